@@ -1,0 +1,133 @@
+cmake_minimum_required(VERSION 3.20)
+
+# The one place the version is written: Python's __version__ and pedtrack/version.hpp read it.
+project(pedtrack VERSION 0.1.0 LANGUAGES CXX)
+
+# Master-project detection (as fmtlib does): options default on only when pedtrack is the top
+# project, so add_subdirectory(pedtrack) in another tree builds just the library target.
+set(PEDTRACK_MASTER_PROJECT OFF)
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(PEDTRACK_MASTER_PROJECT ON)
+endif()
+
+set(_pedtrack_default_tests ${PEDTRACK_MASTER_PROJECT})
+if(SKBUILD)
+  set(_pedtrack_default_tests OFF)
+endif()
+
+option(PEDTRACK_INSTALL "Generate the install target and CMake package" ${PEDTRACK_MASTER_PROJECT})
+option(PEDTRACK_BUILD_TESTS "Build the GoogleTest suite and consumer tests" ${_pedtrack_default_tests})
+option(PEDTRACK_BUILD_APPS "Build the standalone executables" ${PEDTRACK_MASTER_PROJECT})
+option(PEDTRACK_BUILD_PYTHON "Build the pybind11 module pedtrack_cpp._core" ${SKBUILD})
+option(PEDTRACK_PYTHON_INPLACE "Write _core next to python/pedtrack_cpp (development)" OFF)
+option(PEDTRACK_BUILD_BENCHMARKS "Build the C++ benchmarks (needs libbenchmark-dev)" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 NO_MODULE QUIET)
+if(NOT TARGET Eigen3::Eigen)
+  message(FATAL_ERROR
+    "pedtrack needs Eigen 3.3 or newer and could not find it. On Debian/Ubuntu install it with\n"
+    "  sudo apt-get install libeigen3-dev\n"
+    "or point CMake at another copy with -DEigen3_DIR=<prefix>/share/eigen3/cmake.")
+endif()
+
+configure_file(cmake/version.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/include/pedtrack/version.hpp @ONLY)
+
+# ---- The header-focused library -------------------------------------------------------------
+add_library(pedtrack INTERFACE)
+add_library(pedtrack::pedtrack ALIAS pedtrack)
+target_compile_features(pedtrack INTERFACE cxx_std_17)
+target_include_directories(pedtrack INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(pedtrack INTERFACE Eigen3::Eigen)
+
+# Warnings for the project's own targets only (never global flags).
+add_library(pedtrack_warnings INTERFACE)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(pedtrack_warnings INTERFACE -Wall -Wextra -Werror)
+endif()
+
+# ---- Executables ------------------------------------------------------------------------------
+if(PEDTRACK_BUILD_APPS OR SKBUILD)
+  file(GLOB _pedtrack_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/apps/*.cpp)
+  foreach(_app_src IN LISTS _pedtrack_apps)
+    get_filename_component(_app ${_app_src} NAME_WE)
+    add_executable(${_app} ${_app_src})
+    target_link_libraries(${_app} PRIVATE pedtrack::pedtrack pedtrack_warnings)
+    list(APPEND PEDTRACK_APP_TARGETS ${_app})
+  endforeach()
+endif()
+
+# ---- Python module ----------------------------------------------------------------------------
+if(PEDTRACK_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  # One bind_<area>.cpp per group of headers; the registry that calls each bind_<area>() is
+  # generated from the file names, so adding a binding file needs no edit elsewhere.
+  file(GLOB _pedtrack_bind_sources CONFIGURE_DEPENDS
+    ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings/bind_*.cpp)
+  list(SORT _pedtrack_bind_sources)
+  set(_decls "")
+  set(_calls "")
+  foreach(_src IN LISTS _pedtrack_bind_sources)
+    get_filename_component(_name ${_src} NAME_WE)
+    string(APPEND _decls "void ${_name}(pybind11::module_& m);\n")
+    string(APPEND _calls "  ${_name}(m);\n")
+  endforeach()
+  configure_file(cmake/bind_registry.cpp.in
+    ${CMAKE_CURRENT_BINARY_DIR}/generated/bind_registry.cpp @ONLY)
+  pybind11_add_module(_core MODULE
+    ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings/module.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/generated/bind_registry.cpp
+    ${_pedtrack_bind_sources})
+  target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings)
+  target_link_libraries(_core PRIVATE pedtrack::pedtrack pedtrack_warnings)
+  target_compile_definitions(_core PRIVATE PEDTRACK_VERSION_STRING="${PROJECT_VERSION}")
+  if(PEDTRACK_PYTHON_INPLACE)
+    set_target_properties(_core PROPERTIES
+      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python/pedtrack_cpp)
+  endif()
+  install(TARGETS _core LIBRARY DESTINATION pedtrack_cpp COMPONENT python)
+  if(SKBUILD AND PEDTRACK_APP_TARGETS)
+    install(TARGETS ${PEDTRACK_APP_TARGETS} RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR}
+      COMPONENT python)
+  endif()
+endif()
+
+# ---- Install and CMake package ---------------------------------------------------------------
+if(PEDTRACK_INSTALL AND NOT SKBUILD)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY cpp/include/pedtrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    COMPONENT devel)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/include/pedtrack/version.hpp
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pedtrack COMPONENT devel)
+  install(TARGETS pedtrack EXPORT pedtrackTargets)
+  if(PEDTRACK_APP_TARGETS)
+    install(TARGETS ${PEDTRACK_APP_TARGETS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+  set(PEDTRACK_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pedtrack)
+  install(EXPORT pedtrackTargets NAMESPACE pedtrack:: DESTINATION ${PEDTRACK_CMAKE_DIR}
+    COMPONENT devel)
+  configure_package_config_file(cmake/pedtrackConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/pedtrackConfig.cmake INSTALL_DESTINATION ${PEDTRACK_CMAKE_DIR})
+  # An INTERFACE library is architecture-independent: any pointer size may consume it.
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pedtrackConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pedtrackConfig.cmake
+    ${CMAKE_CURRENT_BINARY_DIR}/pedtrackConfigVersion.cmake
+    DESTINATION ${PEDTRACK_CMAKE_DIR} COMPONENT devel)
+endif()
+
+# ---- Tests ------------------------------------------------------------------------------------
+if(PEDTRACK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+
+if(PEDTRACK_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks/cpp)
+endif()

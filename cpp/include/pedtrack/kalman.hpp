@@ -1,0 +1,124 @@
+#pragma once
+// Kalman filter predict and update for linear-Gaussian models of any fixed dimension.
+//
+// Predict:   x^- = F x,   P^- = F P F^T + Q
+// Innovate:  z^ = H x^-,  S = H P^- H^T + R,  S = L L^T (Cholesky, computed once),
+//            K = P^- H^T S^{-1}  (solved with L, never an explicit inverse)
+// Update:    nu = z - z^,  x^+ = x^- + K nu,
+//            P^+ = (I - K H) P^- (I - K H)^T + K R K^T   (Joseph form, then symmetrised)
+// Scores:    d^2 = nu^T S^{-1} nu = |L^{-1} nu|^2,  log|S| = 2 sum_i log L_ii,
+//            log N(z; z^, S) = -(M log(2 pi) + log|S| + d^2) / 2
+//
+// The Innovation holds z^, S, its factor, K and log|S| so that gating, the likelihood and the
+// update all reuse one factorisation.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <cmath>
+
+#include "pedtrack/errors.hpp"
+#include "pedtrack/types.hpp"
+
+namespace pedtrack {
+
+inline constexpr double kLog2Pi = 1.8378770664093454835606594728112;
+
+/// Predicted measurement statistics of one track, factored once.
+template <int N, int M>
+struct Innovation {
+  Vector<M> predicted_measurement;  ///< z^ = H x^-
+  Covariance<M> covariance;         ///< S = H P^- H^T + R
+  Eigen::LLT<Covariance<M>> factor;  ///< S = L L^T
+  KalmanGain<N, M> gain;             ///< K = P^- H^T S^{-1}
+  double log_det = 0.0;              ///< log |S|
+};
+
+/// Prior to predicted density: x^- = F x, P^- = F P F^T + Q (symmetrised).
+template <int N>
+Gaussian<N> predict(const Gaussian<N>& prior, const TransitionMatrix<N>& transition,
+                    const Covariance<N>& process_noise) {
+  Gaussian<N> out;
+  out.mean.noalias() = transition * prior.mean;
+  out.covariance.noalias() = transition * prior.covariance * transition.transpose();
+  out.covariance += process_noise;
+  out.covariance = (0.5 * (out.covariance + out.covariance.transpose())).eval();
+  return out;
+}
+
+/// Innovation statistics of a predicted density under measurement model (H, R).
+/// Throws InvalidArgument when S is not positive definite.
+template <int N, int M>
+Innovation<N, M> innovate(const Gaussian<N>& predicted, const MeasurementMatrix<M, N>& h,
+                          const Covariance<M>& r) {
+  Innovation<N, M> inn;
+  inn.predicted_measurement.noalias() = h * predicted.mean;
+  const Matrix<N, M> pht = predicted.covariance * h.transpose();
+  inn.covariance.noalias() = h * pht;
+  inn.covariance += r;
+  inn.covariance = (0.5 * (inn.covariance + inn.covariance.transpose())).eval();
+  inn.factor.compute(inn.covariance);
+  PEDTRACK_CHECK(inn.factor.info() == Eigen::Success,
+                 "innovation covariance S is not positive definite");
+  // K = P H^T S^{-1}  <=>  S K^T = H P^T = (P H^T)^T  (S symmetric)
+  inn.gain = inn.factor.solve(pht.transpose()).transpose();
+  const auto& l = inn.factor.matrixL();
+  double log_det = 0.0;
+  for (int i = 0; i < M; ++i) log_det += std::log(l(i, i));
+  inn.log_det = 2.0 * log_det;
+  return inn;
+}
+
+/// Squared Mahalanobis distance d^2 = nu^T S^{-1} nu of a measurement.
+template <int N, int M>
+double mahalanobis_squared(const Innovation<N, M>& inn, const Vector<M>& z) {
+  const Vector<M> nu = z - inn.predicted_measurement;
+  const Vector<M> w = inn.factor.matrixL().solve(nu);
+  return w.squaredNorm();
+}
+
+/// log N(z; z^, S) from the squared Mahalanobis distance.
+template <int N, int M>
+double log_likelihood_from_distance(const Innovation<N, M>& inn, double mahalanobis2) {
+  return -0.5 * (M * kLog2Pi + inn.log_det + mahalanobis2);
+}
+
+/// log N(z; z^, S).
+template <int N, int M>
+double log_likelihood(const Innovation<N, M>& inn, const Vector<M>& z) {
+  return log_likelihood_from_distance(inn, mahalanobis_squared(inn, z));
+}
+
+/// Result of a Kalman update with one measurement.
+template <int N, int M>
+struct UpdateResult {
+  Gaussian<N> posterior;
+  Vector<M> residual;         ///< nu = z - z^
+  double mahalanobis2 = 0.0;  ///< nu^T S^{-1} nu
+  double log_likelihood = 0.0;
+};
+
+/// Joseph-form covariance update P^+ = (I - K H) P (I - K H)^T + K R K^T, symmetrised.
+template <int N, int M>
+Covariance<N> joseph_covariance(const Covariance<N>& predicted, const KalmanGain<N, M>& gain,
+                                const MeasurementMatrix<M, N>& h, const Covariance<M>& r) {
+  const Matrix<N, N> a = Matrix<N, N>::Identity() - gain * h;
+  Covariance<N> p = a * predicted * a.transpose();
+  p.noalias() += gain * r * gain.transpose();
+  return 0.5 * (p + p.transpose());
+}
+
+/// Standard Kalman update of a predicted density with measurement z.
+template <int N, int M>
+UpdateResult<N, M> update(const Gaussian<N>& predicted, const Innovation<N, M>& inn,
+                          const MeasurementMatrix<M, N>& h, const Covariance<M>& r,
+                          const Vector<M>& z) {
+  UpdateResult<N, M> out;
+  out.residual = z - inn.predicted_measurement;
+  out.mahalanobis2 = inn.factor.matrixL().solve(out.residual).squaredNorm();
+  out.log_likelihood = log_likelihood_from_distance(inn, out.mahalanobis2);
+  out.posterior.mean = predicted.mean + inn.gain * out.residual;
+  out.posterior.covariance = joseph_covariance(predicted.covariance, inn.gain, h, r);
+  return out;
+}
+
+}  // namespace pedtrack

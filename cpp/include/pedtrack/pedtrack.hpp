@@ -1,0 +1,8 @@
+#pragma once
+// Umbrella header: includes every public header of pedtrack.
+#include "pedtrack/config.hpp"
+#include "pedtrack/errors.hpp"
+#include "pedtrack/kalman.hpp"
+#include "pedtrack/motion.hpp"
+#include "pedtrack/types.hpp"
+#include "pedtrack/version.hpp"

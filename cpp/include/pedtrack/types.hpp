@@ -1,0 +1,62 @@
+#pragma once
+// Matrix types named by meaning and the named indices of the kinematic state.
+//
+// The kinematic state is the paper's constant-velocity state x = [x_p, vx_p, y_p, vy_p]^T
+// (position, velocity, position, velocity: interleaved per axis). The measurement is a position
+// z = [x_p, y_p]^T. Units are whatever the caller measures positions in (metres on the ground
+// plane, pixels in the image plane) and seconds (or frames) for time.
+
+#include <Eigen/Core>
+
+namespace pedtrack {
+
+template <int N>
+using Vector = Eigen::Matrix<double, N, 1>;
+template <int R, int C>
+using Matrix = Eigen::Matrix<double, R, C>;
+/// A symmetric positive-definite N x N covariance.
+template <int N>
+using Covariance = Eigen::Matrix<double, N, N>;
+/// The gain K (S state dims x M measurement dims).
+template <int S, int M>
+using KalmanGain = Eigen::Matrix<double, S, M>;
+/// The measurement matrix H (M measurement dims x S state dims).
+template <int M, int S>
+using MeasurementMatrix = Eigen::Matrix<double, M, S>;
+/// The state transition F (N x N).
+template <int N>
+using TransitionMatrix = Eigen::Matrix<double, N, N>;
+
+/// Dynamic row-major matrix: the layout of N x k NumPy arrays, so they cross without copies.
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixXb = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using VectorXd = Eigen::VectorXd;
+
+/// Dimensions of the constant-velocity model.
+inline constexpr int kStateDim = 4;
+inline constexpr int kMeasurementDim = 2;
+
+/// Named indices into the kinematic state [x, vx, y, vy].
+namespace state {
+inline constexpr int kX = 0;
+inline constexpr int kVx = 1;
+inline constexpr int kY = 2;
+inline constexpr int kVy = 3;
+}  // namespace state
+
+using State = Vector<kStateDim>;
+using StateCovariance = Covariance<kStateDim>;
+using Measurement = Vector<kMeasurementDim>;
+using MeasurementCovariance = Covariance<kMeasurementDim>;
+
+/// A Gaussian density N(mean, covariance) over an N-dimensional state.
+template <int N>
+struct Gaussian {
+  Vector<N> mean = Vector<N>::Zero();
+  Covariance<N> covariance = Covariance<N>::Identity();
+};
+
+using StateGaussian = Gaussian<kStateDim>;
+
+}  // namespace pedtrack

@@ -1,0 +1,53 @@
+#pragma once
+// Helpers shared by the binding files: argument checks that exist only at the Python boundary
+// (array shapes are checked where NumPy meets Eigen) with messages that name the argument.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <string>
+
+#include "pedtrack/errors.hpp"
+#include "pedtrack/types.hpp"
+
+namespace pedtrack::bindings {
+
+namespace py = pybind11;
+
+/// A C-contiguous float64 array, converted (copied) only when the caller's array is not one.
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+/// Checks ndim and, where given (>= 0), each extent; names the argument in the message.
+inline void check_shape(const DoubleArray& a, const char* name, std::initializer_list<long> shape,
+                        const char* shape_text) {
+  const auto ndim = static_cast<long>(shape.size());
+  bool ok = a.ndim() == ndim;
+  if (ok) {
+    long i = 0;
+    for (const long extent : shape) {
+      if (extent >= 0 && a.shape(i) != extent) ok = false;
+      ++i;
+    }
+  }
+  if (!ok) {
+    std::string got = "(";
+    for (long i = 0; i < a.ndim(); ++i) {
+      got += std::to_string(a.shape(i));
+      if (i + 1 < a.ndim() || a.ndim() == 1) got += a.ndim() == 1 ? "," : ", ";
+    }
+    got += ")";
+    throw InvalidArgument(detail::concat(name, " must have shape ", shape_text, ", got ", got));
+  }
+}
+
+/// Row-major Eigen view of a 2-D array (no copy).
+inline Eigen::Map<const RowMatrixXd> as_matrix(const DoubleArray& a) {
+  return Eigen::Map<const RowMatrixXd>(a.data(), a.shape(0), a.shape(1));
+}
+
+/// Eigen view of a 1-D array (no copy).
+inline Eigen::Map<const VectorXd> as_vector(const DoubleArray& a) {
+  return Eigen::Map<const VectorXd>(a.data(), a.shape(0));
+}
+
+}  // namespace pedtrack::bindings

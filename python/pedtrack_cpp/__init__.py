@@ -1,0 +1,35 @@
+"""pedtrack: pedestrian tracking by exact JIPDA and correspondence embeddings.
+
+The engine is C++ (``pedtrack_cpp._core``); this package re-exports it. Array conventions:
+positions and boxes are float64 NumPy arrays in the caller's units (pixels in the image plane,
+metres on the ground plane); N x k arrays are row-major. The Torch models live in
+``pedtrack_cpp.models`` and are imported only when used.
+"""
+
+from ._core import (
+    DetectionConfig,
+    ExistenceConfig,
+    JipdaConfig,
+    KinematicConfig,
+    __version__,
+    cv_process_noise,
+    cv_transition,
+    kalman_predict,
+    kalman_update,
+    position_measurement_matrix,
+    position_measurement_noise,
+)
+
+__all__ = [
+    "DetectionConfig",
+    "ExistenceConfig",
+    "JipdaConfig",
+    "KinematicConfig",
+    "__version__",
+    "cv_process_noise",
+    "cv_transition",
+    "kalman_predict",
+    "kalman_update",
+    "position_measurement_matrix",
+    "position_measurement_noise",
+]

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(pedtrack_consumer_add_subdirectory LANGUAGES CXX)
+add_subdirectory(${PEDTRACK_SOURCE_DIR} pedtrack)
+add_executable(consumer ../consumer.cpp)
+target_link_libraries(consumer PRIVATE pedtrack::pedtrack)

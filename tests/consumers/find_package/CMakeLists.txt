@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(pedtrack_consumer_find_package LANGUAGES CXX)
+find_package(pedtrack CONFIG REQUIRED)
+add_executable(consumer ../consumer.cpp)
+target_link_libraries(consumer PRIVATE pedtrack::pedtrack)

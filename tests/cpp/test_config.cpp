@@ -1,0 +1,50 @@
+#include <gtest/gtest.h>
+
+#include "eigen_matchers.hpp"
+#include "pedtrack/config.hpp"
+
+using namespace pedtrack;
+
+TEST(Config, DefaultsAreThePapersValues) {
+  const KinematicConfig k;
+  EXPECT_EQ(k.sigma_q, 0.836);
+  EXPECT_EQ(k.sigma_r, 0.141);
+  const ExistenceConfig e;
+  EXPECT_EQ(e.p_survival, 0.999);
+  EXPECT_EQ(e.w_init, 0.65);
+  EXPECT_EQ(e.w_confirm, 0.85);
+  EXPECT_EQ(e.w_delete, 0.003);
+  const JipdaConfig j;
+  EXPECT_EQ(j.p_detect, 0.99);
+  EXPECT_EQ(j.p_gate, 0.99);
+  EXPECT_EQ(j.clutter_count, 15.0);
+  EXPECT_EQ(j.birth_threshold, 0.7);
+  EXPECT_EQ(DetectionConfig{}.score_threshold, 0.95);
+  EXPECT_NO_THROW(k.validate());
+  EXPECT_NO_THROW(e.validate());
+  EXPECT_NO_THROW(j.validate());
+  EXPECT_NO_THROW(DetectionConfig{}.validate());
+}
+
+TEST(Config, MessagesNameFieldAndValue) {
+  JipdaConfig j;
+  j.p_detect = 1.5;
+  EXPECT_THROW_MSG(j.validate(), InvalidArgument, "p_detect must be in (0, 1], got 1.5");
+  j = JipdaConfig{};
+  j.p_gate = 1.0;
+  EXPECT_THROW_MSG(j.validate(), InvalidArgument, "p_gate must be in (0, 1), got 1");
+  j = JipdaConfig{};
+  j.clutter_count = -2.0;
+  EXPECT_THROW_MSG(j.validate(), InvalidArgument,
+                   "clutter_count must be positive and finite, got -2");
+  KinematicConfig k;
+  k.sigma_q = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW_MSG(k.validate(), InvalidArgument, "sigma_q must be positive and finite, got nan");
+  ExistenceConfig e;
+  e.w_delete = 0.9;
+  EXPECT_THROW_MSG(e.validate(), InvalidArgument,
+                   "w_delete must be below w_confirm, got w_delete = 0.9 and w_confirm = 0.85");
+  DetectionConfig d;
+  d.score_threshold = 0.1 + 1.0;
+  EXPECT_THROW_MSG(d.validate(), InvalidArgument, "score_threshold must be in [0, 1], got 1.1");
+}
