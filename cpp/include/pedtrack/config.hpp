@@ -16,6 +16,7 @@
 // Each struct has a validate() that throws InvalidArgument naming the field and the value.
 
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include "pedtrack/errors.hpp"
@@ -95,12 +96,19 @@ struct JipdaConfig {
   double clutter_count = 15.0;
   /// A measurement starts a track when 1 - sum_j beta_ij exceeds this.
   double birth_threshold = 0.7;
+  /// Exactness bound of the association (pedtrack/jipda.hpp): a cluster whose hypothesis tree
+  /// would hold more nodes than this (summed over its levels) is approximated by loopy belief
+  /// propagation instead, and counted in JipdaAssociation::approximated_clusters. 2^18 nodes
+  /// take some tens of milliseconds and tens of MB at most.
+  std::size_t max_exact_nodes = std::size_t{1} << 18;
 
   void validate() const {
     detail::check_probability_open_closed("p_detect", p_detect);
     detail::check_probability_open("p_gate", p_gate);
     detail::check_positive("clutter_count", clutter_count);
     detail::check_probability_open("birth_threshold", birth_threshold);
+    PEDTRACK_CHECK(max_exact_nodes >= 1, "max_exact_nodes must be at least 1, got ",
+                   max_exact_nodes);
   }
 };
 

@@ -27,6 +27,8 @@ void bind_config(py::module_& m) {
         "expected false measurements per frame over the surveillance area");
   field(jc, "birth_threshold", &JipdaConfig::birth_threshold,
         "a measurement starts a track when 1 - sum_j beta_ij exceeds this");
+  field(jc, "max_exact_nodes", &JipdaConfig::max_exact_nodes,
+        "clusters whose hypothesis tree exceeds this many nodes are approximated (loopy BP)");
 
   auto dc = bind_config<DetectionConfig>(m, "DetectionConfig", "Detector output filtering.");
   field(dc, "score_threshold", &DetectionConfig::score_threshold,

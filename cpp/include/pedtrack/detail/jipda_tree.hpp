@@ -1,0 +1,308 @@
+#pragma once
+// Internals of pedtrack/jipda.hpp: exact marginals of one cluster by a hypothesis tree in the
+// manner of the efficient hypothesis management (EHM) of Maskell et al. (2004) and Horridge and
+// Maskell (2006).
+//
+// Tracks are processed one per level in an order pi(0..n-1). The node of level l is keyed by
+//   S = { measurements used by the tracks before l that are still gated by a track at or after l },
+// because the measurements gated by no later track cannot constrain the rest of the event: all
+// partial events with the same S merge into one node. Track pi(l) at a node S either misses
+// (weight a~) or takes a gated measurement i not in S (weight w~_i); the child is keyed by
+// (S u {i}) restricted to the measurements still gated at level l + 1.
+//   forward   f_0(root) = 1,  f_{l+1}(S') = sum over (S, outcome -> S') f_l(S) weight
+//   backward  b_n(leaf) = 1,  b_l(S) = sum over outcomes of S  weight b_{l+1}(child)
+//   factors   X_0 = sum_S f_l(S) b_{l+1}(child_miss(S)),  X_i = sum_{S not containing i}
+//             f_l(S) b_{l+1}(child_i(S))   (the ClusterFactors of jipda_cluster.hpp)
+// Each level of f and of b is divided by its sum (scaling as in the forward-backward algorithm
+// of hidden Markov models). X_0 and X_i of a track share the scales of f_l and b_{l+1}, so the
+// scales cancel in a~ X_0 / T and w~_i X_i / T and nothing needs the product of all levels.
+//
+// The order keeps the levels narrow: greedily, the next track is the one that leaves the fewest
+// measurements "open" (gated both by a processed and by an unprocessed track); ties go to the
+// lowest local index, so the result is deterministic. A set S is a bitmask over "slots": a
+// measurement occupies a slot from its first to its last gating track in that order and slots
+// are reused afterwards (interval colouring), so the key is as wide as the largest number of
+// measurements open at once, not the cluster's number of measurements.
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <queue>
+#include <vector>
+
+#include "pedtrack/detail/jipda_cluster.hpp"
+#include "pedtrack/errors.hpp"
+
+namespace pedtrack::detail {
+
+/// Widest key the exact solver builds, in 64-bit words; wider clusters are approximated.
+inline constexpr std::size_t kMaxTreeKeyWords = 8;
+
+/// The elimination order of a cluster and the slot of each measurement in it.
+struct TreeLayout {
+  std::vector<int> order;           ///< local track at each level
+  std::vector<int> slot;            ///< per local measurement; -1 when gated by one track only
+  std::vector<int> first;           ///< first level gating each measurement
+  std::vector<int> last;            ///< last level gating each measurement
+  int num_slots = 0;
+};
+
+/// Greedy minimum-open-set order (see the header comment) and interval-colouring slots.
+inline TreeLayout tree_layout(const AssociationCluster& c) {
+  const int n = c.num_tracks;
+  const int m = c.num_measurements;
+  std::vector<int> remaining(m, 0);  // unprocessed tracks gating each measurement
+  for (const int i : c.edge_measurement) ++remaining[i];
+  std::vector<char> seen(m, 0);      // gated by a processed track
+  std::vector<char> done(n, 0);
+  TreeLayout layout;
+  layout.order.reserve(n);
+  for (int step = 0; step < n; ++step) {
+    int best = -1;
+    int best_delta = 0;
+    for (int t = 0; t < n; ++t) {
+      if (done[t]) continue;
+      int delta = 0;
+      for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) {
+        const int i = c.edge_measurement[e];
+        if (seen[i] && remaining[i] == 1) --delta;        // closes
+        else if (!seen[i] && remaining[i] > 1) ++delta;   // opens
+      }
+      if (best < 0 || delta < best_delta) {
+        best = t;
+        best_delta = delta;
+      }
+    }
+    done[best] = 1;
+    layout.order.push_back(best);
+    for (int e = c.edge_begin[best]; e < c.edge_begin[best + 1]; ++e) {
+      const int i = c.edge_measurement[e];
+      seen[i] = 1;
+      --remaining[i];
+    }
+  }
+
+  layout.first.assign(m, -1);
+  layout.last.assign(m, -1);
+  for (int l = 0; l < n; ++l) {
+    const int t = layout.order[l];
+    for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) {
+      const int i = c.edge_measurement[e];
+      if (layout.first[i] < 0) layout.first[i] = l;
+      layout.last[i] = l;
+    }
+  }
+  // Interval colouring: measurements by first level; a slot frees once its last level passed.
+  std::vector<int> by_first;
+  for (int i = 0; i < m; ++i)
+    if (layout.first[i] < layout.last[i]) by_first.push_back(i);
+  std::stable_sort(by_first.begin(), by_first.end(),
+                   [&](int a, int b) { return layout.first[a] < layout.first[b]; });
+  layout.slot.assign(m, -1);
+  using Busy = std::pair<int, int>;  // (last level, slot)
+  std::priority_queue<Busy, std::vector<Busy>, std::greater<Busy>> busy;
+  std::priority_queue<int, std::vector<int>, std::greater<int>> free_slots;
+  for (const int i : by_first) {
+    while (!busy.empty() && busy.top().first < layout.first[i]) {
+      free_slots.push(busy.top().second);
+      busy.pop();
+    }
+    int s;
+    if (free_slots.empty()) {
+      s = layout.num_slots++;
+    } else {
+      s = free_slots.top();
+      free_slots.pop();
+    }
+    layout.slot[i] = s;
+    busy.push({layout.last[i], s});
+  }
+  return layout;
+}
+
+/// A set of slots, W 64-bit words wide.
+template <std::size_t W>
+struct SlotSet {
+  std::array<std::uint64_t, W> bits{};
+
+  bool test(int s) const { return (bits[s >> 6] >> (s & 63)) & 1u; }
+  void set(int s) { bits[s >> 6] |= std::uint64_t{1} << (s & 63); }
+  SlotSet operator&(const SlotSet& o) const {
+    SlotSet out;
+    for (std::size_t k = 0; k < W; ++k) out.bits[k] = bits[k] & o.bits[k];
+    return out;
+  }
+  bool operator==(const SlotSet& o) const { return bits == o.bits; }
+  std::uint64_t hash() const {
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (std::size_t k = 0; k < W; ++k) {  // splitmix64 finaliser per word
+      std::uint64_t z = bits[k] + h;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+      h = z ^ (z >> 31);
+    }
+    return h;
+  }
+};
+
+/// Open-addressing index from the keys of one level to their position in `keys[base..]`.
+template <typename Key>
+class LevelIndex {
+ public:
+  void reset(std::size_t expected) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * expected) capacity <<= 1;
+    table_.assign(capacity, -1);
+    count_ = 0;
+  }
+
+  /// Position (relative to base) of `key`, appending it to keys (and 0 to weights) when new.
+  int find_or_insert(const Key& key, std::vector<Key>& keys, std::vector<double>& weights,
+                     std::size_t base) {
+    if (2 * (count_ + 1) > table_.size()) grow(keys, base);
+    const std::size_t mask = table_.size() - 1;
+    std::size_t h = static_cast<std::size_t>(key.hash()) & mask;
+    while (true) {
+      const int at = table_[h];
+      if (at < 0) {
+        table_[h] = static_cast<int>(count_);
+        keys.push_back(key);
+        weights.push_back(0.0);
+        return static_cast<int>(count_++);
+      }
+      if (keys[base + static_cast<std::size_t>(at)] == key) return at;
+      h = (h + 1) & mask;
+    }
+  }
+
+ private:
+  void grow(const std::vector<Key>& keys, std::size_t base) {
+    std::vector<int> old(table_.size() * 2, -1);
+    old.swap(table_);
+    const std::size_t mask = table_.size() - 1;
+    for (std::size_t k = 0; k < count_; ++k) {
+      std::size_t h = static_cast<std::size_t>(keys[base + k].hash()) & mask;
+      while (table_[h] >= 0) h = (h + 1) & mask;
+      table_[h] = static_cast<int>(k);
+    }
+  }
+
+  std::vector<int> table_;
+  std::size_t count_ = 0;
+};
+
+/// Forward-backward pass over the hypothesis tree with W-word keys. Returns false, leaving `out`
+/// unspecified, as soon as the tree holds more than max_nodes nodes; otherwise fills `out` and
+/// sets `nodes` to the number of nodes of all levels (root and leaf included).
+template <std::size_t W>
+bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::size_t max_nodes,
+                    ClusterFactors& out, std::size_t& nodes) {
+  using Key = SlotSet<W>;
+  const int n = c.num_tracks;
+  // live[l]: slots that may be set in the keys of level l + 1.
+  std::vector<Key> live(static_cast<std::size_t>(n));
+  for (int i = 0; i < c.num_measurements; ++i) {
+    if (layout.slot[i] < 0) continue;
+    for (int l = layout.first[i]; l < layout.last[i]; ++l) live[l].set(layout.slot[i]);
+  }
+
+  std::vector<Key> keys{Key{}};
+  std::vector<double> f{1.0};
+  std::vector<std::size_t> level_begin{0, 1};
+  std::vector<int> child;  // per node of level l: deg + 1 children in level l + 1 (-1: none)
+  std::vector<std::size_t> child_begin;
+  LevelIndex<Key> index;
+  for (int l = 0; l < n; ++l) {
+    const int t = layout.order[l];
+    const int e0 = c.edge_begin[t];
+    const int deg = c.degree(t);
+    const std::size_t begin = level_begin[l];
+    const std::size_t end = level_begin[l + 1];
+    const std::size_t next = end;
+    child_begin.push_back(child.size());
+    child.resize(child.size() + (end - begin) * static_cast<std::size_t>(deg + 1), -1);
+    index.reset((end - begin) * 2);
+    const double a = c.miss_weight[t];
+    for (std::size_t g = begin; g < end; ++g) {
+      const Key key = keys[g];
+      const double fg = f[g];
+      const std::size_t ch = child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
+      const int miss = index.find_or_insert(key & live[l], keys, f, next);
+      child[ch] = miss;
+      f[next + static_cast<std::size_t>(miss)] += fg * a;
+      for (int o = 0; o < deg; ++o) {
+        const int i = c.edge_measurement[e0 + o];
+        const int s = layout.slot[i];
+        if (s >= 0 && key.test(s)) continue;  // already used before level l
+        Key k2 = key;
+        if (s >= 0) k2.set(s);
+        const int to = index.find_or_insert(k2 & live[l], keys, f, next);
+        child[ch + 1 + static_cast<std::size_t>(o)] = to;
+        f[next + static_cast<std::size_t>(to)] += fg * c.assign_weight[e0 + o];
+      }
+    }
+    level_begin.push_back(keys.size());
+    if (keys.size() > max_nodes) return false;
+    double total = 0.0;
+    for (std::size_t g = next; g < keys.size(); ++g) total += f[g];
+    PEDTRACK_ASSERT(total > 0.0);
+    const double inv = 1.0 / total;
+    for (std::size_t g = next; g < keys.size(); ++g) f[g] *= inv;
+  }
+  PEDTRACK_ASSERT(level_begin[n + 1] - level_begin[n] == 1);  // one leaf: nothing stays open
+
+  nodes = keys.size();
+  out.miss.assign(static_cast<std::size_t>(n), 0.0);
+  out.assign.assign(c.edge_measurement.size(), 0.0);
+  std::vector<double> b(keys.size(), 0.0);
+  b[level_begin[n]] = 1.0;
+  for (int l = n - 1; l >= 0; --l) {
+    const int t = layout.order[l];
+    const int e0 = c.edge_begin[t];
+    const int deg = c.degree(t);
+    const std::size_t begin = level_begin[l];
+    const std::size_t next = level_begin[l + 1];
+    const double a = c.miss_weight[t];
+    double x0 = 0.0;
+    double total = 0.0;
+    for (std::size_t g = begin; g < next; ++g) {
+      const std::size_t ch = child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
+      const double fg = f[g];
+      const double bm = b[next + static_cast<std::size_t>(child[ch])];
+      x0 += fg * bm;
+      double sum = a * bm;
+      for (int o = 0; o < deg; ++o) {
+        const int to = child[ch + 1 + static_cast<std::size_t>(o)];
+        if (to < 0) continue;
+        const double bo = b[next + static_cast<std::size_t>(to)];
+        out.assign[e0 + o] += fg * bo;
+        sum += c.assign_weight[e0 + o] * bo;
+      }
+      b[g] = sum;
+      total += sum;
+    }
+    out.miss[t] = x0;
+    PEDTRACK_ASSERT(total > 0.0);
+    const double inv = 1.0 / total;
+    for (std::size_t g = begin; g < next; ++g) b[g] *= inv;
+  }
+  return true;
+}
+
+/// Exact factors of a cluster, or false when its tree would exceed max_nodes nodes (or its keys
+/// kMaxTreeKeyWords words).
+inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, ClusterFactors& out,
+                         std::size_t& nodes) {
+  const TreeLayout layout = tree_layout(c);
+  const std::size_t words = (static_cast<std::size_t>(layout.num_slots) + 63) / 64;
+  if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes);
+  if (words <= 2) return tree_factors_w<2>(c, layout, max_nodes, out, nodes);
+  if (words <= 4) return tree_factors_w<4>(c, layout, max_nodes, out, nodes);
+  if (words <= kMaxTreeKeyWords)
+    return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes);
+  return false;
+}
+
+}  // namespace pedtrack::detail

@@ -1,0 +1,311 @@
+#pragma once
+// The data-association step of joint integrated probabilistic data association (JIPDA).
+//
+// Paper: Bicanic et al., "Pedestrian Tracking by Probabilistic Data Association and
+// Correspondence Embeddings", Sec. "Joint Integrated Probabilistic Data Association"
+// (\label{sec:jipda}), after Musicki and Evans (2002). Symbols as in the paper: track j with
+// predicted existence P_{H^j} = P_{k|k-1}(H^j) =: r_j, measurement i, detection probability P_D,
+// gating probability P_G, clutter density lambda.
+//
+//  eq:likelihood             g_ij = P_G^{-1} N(z_i; z^_j, S_j) inside the gate, 0 outside
+//                            (built by the caller: the `likelihood` argument, T x M).
+//  eq:joint_event_prob       P(A | Z) = C prod_{j in T0} (1 - P_D P_G r_j)
+//                                         prod_{j in T1} (P_D P_G r_j g_ij / lambda)
+//                            over the joint events A: each track takes at most one measurement,
+//                            each measurement at most one track (T0 missed, T1 detected in A).
+//  eq:p_exist_detected_i     P(H^j, H_i^j | Z) = sum_{A in A(i,j)} P(A | Z)         -> joint
+//  eq:p_exist_not_detected   P(H^j, H_0^j | Z) = (1 - P_D P_G) r_j / (1 - P_D P_G r_j)
+//                                                 sum_{A in A(0,j)} P(A | Z)
+//  eq:a_posteriori_existence_prob
+//                            r_j^+ = P(H^j, H_0^j | Z) + sum_i P(H^j, H_i^j | Z)    -> existence
+//  eq:beta_a_posteriori      beta_ij = P(H^j, H_i^j | Z) / r_j^+,
+//                            beta_0j = P(H^j, H_0^j | Z) / r_j^+                     -> beta
+//  birth marginal            1 - sum_j P(H^j, H_i^j | Z): probability that no track took
+//                            measurement i                                 -> measurement_unassigned
+// Rows of beta sum to 1. With r_j = 0 the track cannot exist: r_j^+ = 0 and beta_0j = 1.
+// beta is formed without dividing by r_j^+: with X_0j, X_ij the weight of the rest of the events
+// (see detail/jipda_cluster.hpp), beta_ij : beta_0j = (P_D P_G g_ij / lambda) X_ij : (1 - P_D P_G)
+// X_0j, the same ratio as eq:beta_a_posteriori, and it stays exact when r_j^+ underflows.
+//
+// Computation.
+//  1. Clusters: connected components of the bipartite validation graph (g_ij > 0). Clusters are
+//     independent (the events factor over them) and numbered by their lowest track index. A
+//     track gating no measurement is a cluster of its own and gets the closed-form IPDA miss
+//     update r_j^+ = (1 - P_D P_G) r_j / (1 - P_D P_G r_j), beta_0j = 1.
+//  2. Per track, its weights (1 - P_D P_G r_j and P_D P_G r_j g_ij / lambda, formed from logs)
+//     are divided by their largest, which leaves every P(A | Z) unchanged.
+//  3. Exact marginals of a cluster by the hypothesis tree of Maskell et al. ("Fast mutual
+//     exclusion", SPIE 2004) and Horridge and Maskell ("Real-time tracking of hundreds of targets
+//     with efficient exact JPDAF implementation", FUSION 2006): nodes at track level l are keyed
+//     by the measurements used before l that are still gated at or after l; a forward and a
+//     backward pass, each normalised per level, give all marginals (detail/jipda_tree.hpp).
+//  4. A cluster whose tree would exceed options.max_exact_nodes nodes is approximated by loopy
+//     belief propagation (Williams and Lau, IEEE Trans. AES 2014; detail/jipda_bp.hpp) and then
+//     the same existence and beta formulas; it is counted in approximated_clusters.
+// The result does not depend on the order of tracks or measurements (up to rounding), except
+// for the numbering of clusters.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numeric>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "pedtrack/config.hpp"
+#include "pedtrack/detail/jipda_bp.hpp"
+#include "pedtrack/detail/jipda_cluster.hpp"
+#include "pedtrack/detail/jipda_tree.hpp"
+#include "pedtrack/errors.hpp"
+#include "pedtrack/types.hpp"
+
+namespace pedtrack {
+
+/// Parameters of one association. p_detect, p_gate and max_exact_nodes default to JipdaConfig's;
+/// the clutter density lambda = clutter_count / V depends on the surveillance area V and has no
+/// default (NaN, rejected until set).
+struct JipdaAssociationOptions {
+  /// P_D in (0, 1].
+  double p_detect = JipdaConfig{}.p_detect;
+  /// P_G in (0, 1).
+  double p_gate = JipdaConfig{}.p_gate;
+  /// lambda > 0: expected clutter measurements per unit of measurement space.
+  double clutter_density = std::numeric_limits<double>::quiet_NaN();
+  /// Clusters whose hypothesis tree would exceed this many nodes are approximated.
+  std::size_t max_exact_nodes = JipdaConfig{}.max_exact_nodes;
+
+  void validate() const {
+    detail::check_probability_open_closed("p_detect", p_detect);
+    detail::check_probability_open("p_gate", p_gate);
+    detail::check_positive("clutter_density", clutter_density);
+    PEDTRACK_CHECK(max_exact_nodes >= 1, "max_exact_nodes must be at least 1, got ",
+                   max_exact_nodes);
+  }
+};
+
+/// Marginals of one JIPDA association of T tracks and M measurements.
+struct JipdaAssociation {
+  /// beta, T x (M + 1): column 0 is beta_0j (missed), column 1 + i is beta_ij. Rows sum to 1.
+  RowMatrixXd beta;
+  /// r_j^+ = P_{k|k}(H^j | Z), T.
+  VectorXd existence;
+  /// P(H^j, H_i^j | Z), T x M (row j, column i).
+  RowMatrixXd joint;
+  /// 1 - sum_j P(H^j, H_i^j | Z), M: the probability that measurement i is no track's (birth).
+  VectorXd measurement_unassigned;
+  /// Cluster of each track (T), numbered 0.. by lowest track index.
+  std::vector<int> cluster_of_track;
+  /// Number of tracks in each cluster.
+  std::vector<int> cluster_sizes;
+  /// Largest entry of cluster_sizes (0 without tracks).
+  int largest_cluster = 0;
+  /// Clusters solved by loopy belief propagation instead of exactly.
+  int approximated_clusters = 0;
+  /// Nodes of the hypothesis trees of the clusters solved exactly, all levels included.
+  std::size_t hypothesis_nodes = 0;
+};
+
+namespace detail {
+
+/// Validates the arguments of jipda_association (messages name the argument and entry).
+inline void check_jipda_inputs(const Eigen::Ref<const RowMatrixXd>& likelihood,
+                               const Eigen::Ref<const VectorXd>& existence,
+                               const JipdaAssociationOptions& options) {
+  options.validate();
+  PEDTRACK_CHECK(existence.size() == likelihood.rows(), "existence must have ",
+                 likelihood.rows(), " entries (one per row of likelihood), got ",
+                 existence.size());
+  for (Eigen::Index j = 0; j < existence.size(); ++j)
+    PEDTRACK_CHECK(existence[j] >= 0.0 && existence[j] <= 1.0, "existence[", j,
+                   "] must be in [0, 1], got ", existence[j]);
+  for (Eigen::Index j = 0; j < likelihood.rows(); ++j)
+    for (Eigen::Index i = 0; i < likelihood.cols(); ++i) {
+      const double g = likelihood(j, i);
+      PEDTRACK_CHECK(std::isfinite(g) && g >= 0.0, "likelihood[", j, ", ", i,
+                     "] must be finite and >= 0, got ", g);
+    }
+}
+
+inline int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+}  // namespace detail
+
+/// One JIPDA association step: beta, posterior existence and the birth marginal of every track
+/// and measurement (equations in the header comment). likelihood is T x M with g_ij >= 0 (0 =
+/// outside the gate), existence is r_j (T). Throws InvalidArgument on bad input.
+inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& likelihood,
+                                          const Eigen::Ref<const VectorXd>& existence,
+                                          const JipdaAssociationOptions& options) {
+  detail::check_jipda_inputs(likelihood, existence, options);
+  const int num_tracks = static_cast<int>(likelihood.rows());
+  const int num_meas = static_cast<int>(likelihood.cols());
+  const double pdg = options.p_detect * options.p_gate;
+  const double log_pdg = std::log(pdg);
+  const double log_lambda = std::log(options.clutter_density);
+  const double log_not_detected = std::log1p(-pdg);  // log(1 - P_D P_G), finite: P_G < 1
+
+  JipdaAssociation out;
+  out.beta = RowMatrixXd::Zero(num_tracks, num_meas + 1);
+  out.existence = VectorXd::Zero(num_tracks);
+  out.joint = RowMatrixXd::Zero(num_tracks, num_meas);
+  out.measurement_unassigned = VectorXd::Ones(num_meas);
+  out.cluster_of_track.assign(static_cast<std::size_t>(num_tracks), -1);
+
+  // Gated measurements of each track (CSR) and the clusters, by union-find over measurements.
+  std::vector<int> row_begin(static_cast<std::size_t>(num_tracks) + 1, 0);
+  std::vector<int> row_meas;
+  std::vector<int> parent(static_cast<std::size_t>(num_tracks));
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<int> owner(static_cast<std::size_t>(num_meas), -1);
+  for (int j = 0; j < num_tracks; ++j) {
+    for (int i = 0; i < num_meas; ++i) {
+      if (!(likelihood(j, i) > 0.0)) continue;
+      row_meas.push_back(i);
+      if (owner[i] < 0) {
+        owner[i] = j;
+      } else {
+        const int a = detail::find_root(parent, owner[i]);
+        const int b = detail::find_root(parent, j);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+    }
+    row_begin[j + 1] = static_cast<int>(row_meas.size());
+  }
+  std::vector<int> cluster_of_root(static_cast<std::size_t>(num_tracks), -1);
+  for (int j = 0; j < num_tracks; ++j) {
+    const int root = detail::find_root(parent, j);
+    if (cluster_of_root[root] < 0) {
+      cluster_of_root[root] = static_cast<int>(out.cluster_sizes.size());
+      out.cluster_sizes.push_back(0);
+    }
+    out.cluster_of_track[j] = cluster_of_root[root];
+    ++out.cluster_sizes[cluster_of_root[root]];
+  }
+  for (const int size : out.cluster_sizes) out.largest_cluster = std::max(out.largest_cluster, size);
+  std::vector<std::vector<int>> cluster_tracks(out.cluster_sizes.size());
+  for (int j = 0; j < num_tracks; ++j) cluster_tracks[out.cluster_of_track[j]].push_back(j);
+
+  // log(P_D P_G g_ij / lambda) per edge: the weight of an assignment without r_j.
+  std::vector<double> log_detect(row_meas.size());
+  for (int j = 0; j < num_tracks; ++j)
+    for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
+      log_detect[e] = log_pdg + std::log(likelihood(j, row_meas[e])) - log_lambda;
+
+  std::vector<int> local_of_meas(static_cast<std::size_t>(num_meas), -1);
+  std::vector<int> meas_of_local;
+  detail::AssociationCluster cluster;
+  detail::ClusterFactors factors;
+  std::vector<double> log_weight;
+  std::vector<double> assigned(static_cast<std::size_t>(num_meas), 0.0);  // sum_j joint
+  for (const auto& tracks : cluster_tracks) {
+    // Local problem with per-track rescaled weights.
+    const int n = static_cast<int>(tracks.size());
+    cluster.num_tracks = n;
+    cluster.edge_begin.assign(1, 0);
+    cluster.edge_measurement.clear();
+    cluster.assign_weight.clear();
+    cluster.miss_weight.clear();
+    meas_of_local.clear();
+    for (const int j : tracks)
+      for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
+        if (local_of_meas[row_meas[e]] < 0) {
+          local_of_meas[row_meas[e]] = 0;
+          meas_of_local.push_back(row_meas[e]);
+        }
+    std::sort(meas_of_local.begin(), meas_of_local.end());
+    for (std::size_t k = 0; k < meas_of_local.size(); ++k)
+      local_of_meas[meas_of_local[k]] = static_cast<int>(k);
+    cluster.num_measurements = static_cast<int>(meas_of_local.size());
+    for (const int j : tracks) {
+      const double r = existence[j];
+      const double log_r = std::log(r);  // -inf for r = 0: assignment weights 0
+      const double log_miss = std::log1p(-pdg * r);
+      double top = log_miss;
+      for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
+        top = std::max(top, log_detect[e] + log_r);
+      cluster.miss_weight.push_back(std::exp(log_miss - top));
+      for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
+        cluster.edge_measurement.push_back(local_of_meas[row_meas[e]]);
+        cluster.assign_weight.push_back(std::exp(log_detect[e] + log_r - top));
+      }
+      cluster.edge_begin.push_back(static_cast<int>(cluster.edge_measurement.size()));
+    }
+
+    if (cluster.edge_measurement.empty()) {  // one track, no gated measurement
+      factors.miss.assign(1, 1.0);
+      factors.assign.clear();
+    } else {
+      std::size_t nodes = 0;
+      if (detail::tree_factors(cluster, options.max_exact_nodes, factors, nodes)) {
+        out.hypothesis_nodes += nodes;
+      } else {
+        factors = detail::belief_propagation_factors(cluster);
+        ++out.approximated_clusters;
+      }
+    }
+
+    // eq:p_exist_detected_i .. eq:beta_a_posteriori from the factors.
+    for (int t = 0; t < n; ++t) {
+      const int j = tracks[t];
+      const double r = existence[j];
+      const double log_r = std::log(r);
+      const double miss_weight = 1.0 - pdg * r;
+      const int e0 = cluster.edge_begin[t];
+      const int e1 = cluster.edge_begin[t + 1];
+      const double log_x0 = std::log(factors.miss[t]);
+      // Event masses: log of (1 - P_D P_G r) X_0 and of P_D P_G r g / lambda X_i.
+      log_weight.clear();
+      const double log_m = std::log(miss_weight) + log_x0;
+      double top = log_m;
+      for (int e = e0; e < e1; ++e) {
+        const int ge = row_begin[j] + (e - e0);
+        log_weight.push_back(log_detect[ge] + log_r + std::log(factors.assign[e]));
+        top = std::max(top, log_weight.back());
+      }
+      double total = std::exp(log_m - top);
+      for (const double lw : log_weight) total += std::exp(lw - top);
+      const double p_missed = std::exp(log_m - top) / total;  // sum over A(0, j)
+      double existence_post = (1.0 - pdg) * r / miss_weight * p_missed;
+      for (int e = e0; e < e1; ++e) {
+        const double p = std::exp(log_weight[e - e0] - top) / total;
+        const int i = row_meas[row_begin[j] + (e - e0)];
+        out.joint(j, i) = p;
+        assigned[i] += p;
+        existence_post += p;
+      }
+      out.existence[j] = existence_post;
+      if (r == 0.0) {
+        out.beta(j, 0) = 1.0;
+        continue;
+      }
+      // beta without r_j: (1 - P_D P_G) X_0 and P_D P_G g / lambda X_i, normalised.
+      const double log_b0 = log_not_detected + log_x0;
+      top = log_b0;
+      for (int e = e0; e < e1; ++e) {
+        log_weight[e - e0] -= log_r;
+        top = std::max(top, log_weight[e - e0]);
+      }
+      total = std::exp(log_b0 - top);
+      for (const double lw : log_weight) total += std::exp(lw - top);
+      out.beta(j, 0) = std::exp(log_b0 - top) / total;
+      for (int e = e0; e < e1; ++e)
+        out.beta(j, 1 + row_meas[row_begin[j] + (e - e0)]) =
+            std::exp(log_weight[e - e0] - top) / total;
+    }
+    for (const int i : meas_of_local) {
+      out.measurement_unassigned[i] = std::clamp(1.0 - assigned[i], 0.0, 1.0);
+      local_of_meas[i] = -1;
+    }
+  }
+  return out;
+}
+
+}  // namespace pedtrack

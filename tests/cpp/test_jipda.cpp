@@ -1,0 +1,279 @@
+// Tests of pedtrack/jipda.hpp against an independent brute-force enumeration of the joint events
+// (written here from eq:joint_event_prob .. eq:beta_a_posteriori of the paper).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "eigen_matchers.hpp"
+#include "pedtrack/jipda.hpp"
+
+using namespace pedtrack;
+
+namespace {
+
+struct Reference {
+  RowMatrixXd beta;
+  VectorXd existence;
+  RowMatrixXd joint;
+  VectorXd unassigned;
+};
+
+// Sums P(A) over every joint event A by depth-first enumeration of the tracks' choices.
+class BruteForce {
+ public:
+  BruteForce(const RowMatrixXd& g, const VectorXd& r, double pd, double pg, double lambda)
+      : g_(g), r_(r), pd_(pd), pg_(pg), lambda_(lambda) {}
+
+  Reference run() {
+    const auto t = g_.rows();
+    const auto m = g_.cols();
+    used_.assign(static_cast<std::size_t>(m), false);
+    choice_.assign(static_cast<std::size_t>(t), -1);
+    miss_sum_ = VectorXd::Zero(t);
+    joint_sum_ = RowMatrixXd::Zero(t, m);
+    total_ = 0.0;
+    visit(0, 1.0);
+    Reference out;
+    out.joint = joint_sum_ / total_;
+    out.existence.resize(t);
+    out.beta = RowMatrixXd::Zero(t, m + 1);
+    for (Eigen::Index j = 0; j < t; ++j) {
+      const double p_missed = miss_sum_[j] / total_;
+      const double p0 = (1.0 - pd_ * pg_) * r_[j] / (1.0 - pd_ * pg_ * r_[j]) * p_missed;
+      const double post = p0 + out.joint.row(j).sum();
+      out.existence[j] = post;
+      if (post == 0.0) {
+        out.beta(j, 0) = 1.0;
+      } else {
+        out.beta(j, 0) = p0 / post;
+        for (Eigen::Index i = 0; i < m; ++i) out.beta(j, 1 + i) = out.joint(j, i) / post;
+      }
+    }
+    out.unassigned = VectorXd::Ones(m) - out.joint.colwise().sum().transpose();
+    return out;
+  }
+
+ private:
+  void visit(Eigen::Index j, double weight) {
+    if (j == g_.rows()) {
+      total_ += weight;
+      for (Eigen::Index k = 0; k < g_.rows(); ++k) {
+        if (choice_[k] < 0) miss_sum_[k] += weight;
+        else joint_sum_(k, choice_[k]) += weight;
+      }
+      return;
+    }
+    choice_[j] = -1;
+    visit(j + 1, weight * (1.0 - pd_ * pg_ * r_[j]));
+    for (Eigen::Index i = 0; i < g_.cols(); ++i) {
+      if (used_[i] || g_(j, i) <= 0.0) continue;
+      used_[i] = true;
+      choice_[j] = static_cast<int>(i);
+      visit(j + 1, weight * pd_ * pg_ * r_[j] * g_(j, i) / lambda_);
+      used_[i] = false;
+    }
+    choice_[j] = -1;
+  }
+
+  RowMatrixXd g_;
+  VectorXd r_;
+  double pd_, pg_, lambda_;
+  std::vector<bool> used_;
+  std::vector<int> choice_;
+  VectorXd miss_sum_;
+  RowMatrixXd joint_sum_;
+  double total_ = 0.0;
+};
+
+JipdaAssociationOptions options(double pd, double pg, double lambda,
+                                std::size_t max_nodes = JipdaConfig{}.max_exact_nodes) {
+  JipdaAssociationOptions o;
+  o.p_detect = pd;
+  o.p_gate = pg;
+  o.clutter_density = lambda;
+  o.max_exact_nodes = max_nodes;
+  return o;
+}
+
+void expect_matches(const JipdaAssociation& a, const Reference& ref, double tol) {
+  EXPECT_EIGEN_NEAR(a.beta, ref.beta, tol);
+  EXPECT_EIGEN_NEAR(a.existence, ref.existence, tol);
+  EXPECT_EIGEN_NEAR(a.joint, ref.joint, tol);
+  EXPECT_EIGEN_NEAR(a.measurement_unassigned, ref.unassigned, tol);
+}
+
+// Track j gates measurements j .. j + width - 1 (a band: one chain-shaped cluster).
+RowMatrixXd band(int tracks, int width, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.05, 3.0);
+  RowMatrixXd g = RowMatrixXd::Zero(tracks, tracks + width - 1);
+  for (int j = 0; j < tracks; ++j)
+    for (int k = 0; k < width; ++k) g(j, j + k) = u(rng);
+  return g;
+}
+
+}  // namespace
+
+TEST(Jipda, MatchesBruteForceOnRandomScenes) {
+  std::mt19937 rng(20240611);
+  std::uniform_int_distribution<int> n_tracks(0, 7);
+  std::uniform_int_distribution<int> n_meas(0, 7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int scene = 0; scene < 600; ++scene) {
+    const int t = n_tracks(rng);
+    const int m = n_meas(rng);
+    const double density = u(rng);
+    RowMatrixXd g = RowMatrixXd::Zero(t, m);
+    for (int j = 0; j < t; ++j)
+      for (int i = 0; i < m; ++i)
+        if (u(rng) < density) g(j, i) = std::exp(4.0 * u(rng) - 2.0);
+    VectorXd r(t);
+    for (int j = 0; j < t; ++j) {
+      const double x = u(rng);
+      r[j] = x < 0.05 ? 0.0 : (x < 0.1 ? 1.0 : u(rng));
+    }
+    const double pd = u(rng) < 0.2 ? 1.0 : 0.5 + 0.5 * u(rng);
+    const double pg = 0.5 + 0.49 * u(rng);
+    const double lambda = std::exp(4.0 * u(rng) - 2.0);
+    const auto ref = BruteForce(g, r, pd, pg, lambda).run();
+    const auto a = jipda_association(g, r, options(pd, pg, lambda));
+    SCOPED_TRACE(scene);
+    expect_matches(a, ref, 1e-10);
+    EXPECT_EQ(a.approximated_clusters, 0);
+    for (int j = 0; j < t; ++j) EXPECT_NEAR(a.beta.row(j).sum(), 1.0, 1e-12);
+  }
+}
+
+TEST(Jipda, BandClusterMatchesBruteForceAndIgnoresOrder) {
+  std::mt19937 rng(7);
+  const RowMatrixXd g = band(12, 3, rng);
+  VectorXd r(12);
+  std::uniform_real_distribution<double> u(0.05, 1.0);
+  for (int j = 0; j < 12; ++j) r[j] = u(rng);
+  const auto ref = BruteForce(g, r, 0.9, 0.95, 0.4).run();
+  const auto a = jipda_association(g, r, options(0.9, 0.95, 0.4));
+  expect_matches(a, ref, 1e-10);
+  EXPECT_EQ(a.largest_cluster, 12);
+  EXPECT_EQ(a.approximated_clusters, 0);
+  EXPECT_GT(a.hypothesis_nodes, 0u);
+
+  // Permuting tracks and measurements permutes the result.
+  std::vector<int> pt(12), pm(static_cast<std::size_t>(g.cols()));
+  std::iota(pt.begin(), pt.end(), 0);
+  std::iota(pm.begin(), pm.end(), 0);
+  std::shuffle(pt.begin(), pt.end(), rng);
+  std::shuffle(pm.begin(), pm.end(), rng);
+  RowMatrixXd gp(g.rows(), g.cols());
+  VectorXd rp(12);
+  for (int j = 0; j < 12; ++j) {
+    rp[j] = r[pt[j]];
+    for (Eigen::Index i = 0; i < g.cols(); ++i) gp(j, i) = g(pt[j], pm[i]);
+  }
+  const auto b = jipda_association(gp, rp, options(0.9, 0.95, 0.4));
+  for (int j = 0; j < 12; ++j) {
+    EXPECT_NEAR(b.existence[j], a.existence[pt[j]], 1e-12);
+    EXPECT_NEAR(b.beta(j, 0), a.beta(pt[j], 0), 1e-12);
+    for (Eigen::Index i = 0; i < g.cols(); ++i)
+      EXPECT_NEAR(b.beta(j, 1 + i), a.beta(pt[j], 1 + pm[i]), 1e-12);
+  }
+}
+
+TEST(Jipda, ClustersAreComponentsInTrackOrder) {
+  // Tracks 0 and 3 share measurement 1; 1 gates nothing; 2 and 4 share measurement 3 via 4.
+  RowMatrixXd g = RowMatrixXd::Zero(5, 5);
+  g(0, 0) = 1.0;
+  g(0, 1) = 2.0;
+  g(3, 1) = 1.5;
+  g(2, 2) = 0.5;
+  g(2, 3) = 0.7;
+  g(4, 3) = 0.2;
+  const VectorXd r = VectorXd::Constant(5, 0.6);
+  const auto a = jipda_association(g, r, options(0.9, 0.9, 1.0));
+  EXPECT_EQ(a.cluster_of_track, (std::vector<int>{0, 1, 2, 0, 2}));
+  EXPECT_EQ(a.cluster_sizes, (std::vector<int>{2, 1, 2}));
+  EXPECT_EQ(a.largest_cluster, 2);
+  // The track without gated measurement: IPDA miss update, beta_0 = 1.
+  EXPECT_DOUBLE_EQ(a.existence[1], (1.0 - 0.81) * 0.6 / (1.0 - 0.81 * 0.6));
+  EXPECT_EQ(a.beta(1, 0), 1.0);
+  EXPECT_EQ(a.measurement_unassigned[4], 1.0);
+  expect_matches(a, BruteForce(g, r, 0.9, 0.9, 1.0).run(), 1e-12);
+}
+
+TEST(Jipda, EmptyInputs) {
+  const auto none = jipda_association(RowMatrixXd(0, 3), VectorXd(0), options(0.9, 0.9, 1.0));
+  EXPECT_EQ(none.beta.rows(), 0);
+  EXPECT_EQ(none.largest_cluster, 0);
+  EXPECT_EIGEN_NEAR(none.measurement_unassigned, VectorXd::Ones(3), 0.0);
+  const auto no_meas =
+      jipda_association(RowMatrixXd(2, 0), VectorXd::Constant(2, 0.5), options(0.9, 0.9, 1.0));
+  EXPECT_EQ(no_meas.beta.cols(), 1);
+  EXPECT_EQ(no_meas.cluster_sizes, (std::vector<int>{1, 1}));
+  EXPECT_EQ(no_meas.hypothesis_nodes, 0u);
+}
+
+TEST(Jipda, ApproximationIsCountedAndExactOnTrees) {
+  // A path-shaped validation graph (track j gates j and j + 1) is a tree: loopy belief
+  // propagation is exact there.
+  std::mt19937 rng(3);
+  const RowMatrixXd g = band(9, 2, rng);
+  const VectorXd r = VectorXd::Constant(9, 0.8);
+  const auto exact = jipda_association(g, r, options(0.95, 0.99, 0.5));
+  const auto approx = jipda_association(g, r, options(0.95, 0.99, 0.5, 1));
+  EXPECT_EQ(exact.approximated_clusters, 0);
+  EXPECT_EQ(approx.approximated_clusters, 1);
+  EXPECT_EQ(approx.hypothesis_nodes, 0u);
+  EXPECT_EIGEN_NEAR(approx.beta, exact.beta, 1e-9);
+  EXPECT_EIGEN_NEAR(approx.existence, exact.existence, 1e-9);
+}
+
+TEST(Jipda, ExtremeWeightsStayFinite) {
+  RowMatrixXd g(2, 2);
+  g << 1e300, 1e-300, 1e200, 0.0;
+  VectorXd r(2);
+  r << 1e-300, 1.0;
+  const auto a = jipda_association(g, r, options(1.0, 0.999, 1e-250));
+  EXPECT_TRUE(a.beta.allFinite());
+  EXPECT_TRUE(a.existence.allFinite());
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(a.beta.row(j).sum(), 1.0, 1e-12);
+  EXPECT_NEAR(a.existence[1], 1.0, 1e-12);
+}
+
+TEST(Jipda, MessagesNameArgumentAndEntry) {
+  const RowMatrixXd g = RowMatrixXd::Ones(2, 3);
+  const VectorXd r = VectorXd::Constant(2, 0.5);
+  EXPECT_THROW_MSG(jipda_association(g, r, options(1.5, 0.9, 1.0)), InvalidArgument,
+                   "p_detect must be in (0, 1], got 1.5");
+  EXPECT_THROW_MSG(jipda_association(g, r, options(0.9, 1.0, 1.0)), InvalidArgument,
+                   "p_gate must be in (0, 1), got 1");
+  EXPECT_THROW_MSG(jipda_association(g, r, options(0.9, 0.9, 0.0)), InvalidArgument,
+                   "clutter_density must be positive and finite, got 0");
+  EXPECT_THROW_MSG(
+      jipda_association(g, r, options(0.9, 0.9, std::numeric_limits<double>::infinity())),
+      InvalidArgument, "clutter_density must be positive and finite, got inf");
+  EXPECT_THROW_MSG(jipda_association(g, r, options(0.9, 0.9, 1.0, 0)), InvalidArgument,
+                   "max_exact_nodes must be at least 1, got 0");
+  EXPECT_THROW_MSG(jipda_association(g, VectorXd::Constant(3, 0.5), options(0.9, 0.9, 1.0)),
+                   InvalidArgument,
+                   "existence must have 2 entries (one per row of likelihood), got 3");
+  VectorXd bad_r = r;
+  bad_r[1] = 1.25;
+  EXPECT_THROW_MSG(jipda_association(g, bad_r, options(0.9, 0.9, 1.0)), InvalidArgument,
+                   "existence[1] must be in [0, 1], got 1.25");
+  RowMatrixXd bad_g = g;
+  bad_g(1, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW_MSG(jipda_association(bad_g, r, options(0.9, 0.9, 1.0)), InvalidArgument,
+                   "likelihood[1, 2] must be finite and >= 0, got nan");
+  bad_g(1, 2) = -0.5;
+  EXPECT_THROW_MSG(jipda_association(bad_g, r, options(0.9, 0.9, 1.0)), InvalidArgument,
+                   "likelihood[1, 2] must be finite and >= 0, got -0.5");
+  JipdaAssociationOptions unset;  // clutter density has no default
+  EXPECT_THROW_MSG(jipda_association(g, r, unset), InvalidArgument,
+                   "clutter_density must be positive and finite, got nan");
+  JipdaConfig config;
+  config.max_exact_nodes = 0;
+  EXPECT_THROW_MSG(config.validate(), InvalidArgument, "max_exact_nodes must be at least 1, got 0");
+}
