@@ -14,10 +14,16 @@ from ._core import (
     __version__,
     cv_process_noise,
     cv_transition,
+    frame_ranges,
     kalman_predict,
     kalman_update,
     position_measurement_matrix,
     position_measurement_noise,
+    read_detections,
+    read_ground_truth,
+    read_results,
+    read_seqinfo,
+    write_results,
 )
 
 __all__ = [
@@ -28,8 +34,14 @@ __all__ = [
     "__version__",
     "cv_process_noise",
     "cv_transition",
+    "frame_ranges",
     "kalman_predict",
     "kalman_update",
     "position_measurement_matrix",
     "position_measurement_noise",
+    "read_detections",
+    "read_ground_truth",
+    "read_results",
+    "read_seqinfo",
+    "write_results",
 ]

@@ -2,6 +2,7 @@
 // Umbrella header: includes every public header of pedtrack.
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/io/mot.hpp"
 #include "pedtrack/kalman.hpp"
 #include "pedtrack/motion.hpp"
 #include "pedtrack/types.hpp"

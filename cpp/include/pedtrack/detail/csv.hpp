@@ -1,0 +1,198 @@
+#pragma once
+// Comma-separated text: the tokenizer and field parsers under pedtrack/io's readers.
+//
+// Accepted layout: fields separated by commas, spaces and tabs around a field ignored, LF or CRLF
+// line endings, an optional UTF-8 byte order mark, an optional header on line 1 (a line none of
+// whose fields is a number), and empty lines only at the end. Numbers are read locale-free
+// (std::from_chars where the standard library has it). Every rejected value raises ParseError
+// naming the file, the line, the field's position and name, and the text found.
+
+#include <cctype>
+#include <charconv>
+#include <clocale>
+#include <cmath>
+#include <istream>
+#include <limits>
+#include <locale>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include "pedtrack/errors.hpp"
+
+namespace pedtrack::detail {
+
+/// `s` without leading and trailing spaces, tabs and carriage returns.
+inline std::string_view trim(std::string_view s) {
+  constexpr std::string_view blanks = " \t\r";
+  const auto first = s.find_first_not_of(blanks);
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(blanks);
+  return s.substr(first, last - first + 1);
+}
+
+/// Splits `line` at commas into trimmed fields (an empty line gives one empty field).
+inline void split_fields(std::string_view line, std::vector<std::string_view>& fields) {
+  fields.clear();
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    fields.push_back(trim(line.substr(start, comma == std::string_view::npos
+                                                 ? std::string_view::npos
+                                                 : comma - start)));
+    if (comma == std::string_view::npos) return;
+    start = comma + 1;
+  }
+}
+
+/// Reads the whole of `text` as a double ("1", "-2.5", "1e3", "+4", "nan", "inf"). False when
+/// `text` is empty, has anything after the number, or overflows a double.
+inline bool parse_number(std::string_view text, double& value) {
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.empty() || text.front() == '+') return false;
+#if defined(__cpp_lib_to_chars) && __cpp_lib_to_chars >= 201611L
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value);
+  return result.ec == std::errc() && result.ptr == end;
+#else
+  // Fallback for standard libraries without floating-point from_chars: a stream imbued with the
+  // classic locale, so the program's locale never changes how numbers read.
+  std::istringstream in{std::string(text)};
+  in.imbue(std::locale::classic());
+  in >> value;
+  return !in.fail() && in.peek() == std::char_traits<char>::eof();
+#endif
+}
+
+/// The fields of one data line, with the file name and line number for error messages.
+class FieldReader {
+ public:
+  FieldReader(const std::string& path, long line, const std::vector<std::string_view>& fields)
+      : path_(path), line_(line), fields_(fields) {}
+
+  std::size_t size() const { return fields_.size(); }
+
+  /// Throws ParseError: "field <index + 1> (<name>) must be <requirement>, got '<text>'".
+  [[noreturn]] void fail(std::size_t index, const char* name, const std::string& requirement) const {
+    throw ParseError(path_, line_,
+                     concat("field ", index + 1, " (", name, ") must be ", requirement, ", got '",
+                            fields_[index], "'"));
+  }
+
+  double finite(std::size_t index, const char* name) const {
+    double value = 0.0;
+    if (!parse_number(fields_[index], value) || !std::isfinite(value))
+      fail(index, name, "a finite number");
+    return value;
+  }
+
+  double non_negative(std::size_t index, const char* name) const {
+    double value = 0.0;
+    if (!parse_number(fields_[index], value) || !std::isfinite(value) || value < 0.0)
+      fail(index, name, "a finite number >= 0");
+    return value;
+  }
+
+  /// A finite number in [lo, hi]; `requirement` is the text of the rule ("a number in [0, 1]").
+  double in_range(std::size_t index, const char* name, double lo, double hi,
+                  const char* requirement) const {
+    double value = 0.0;
+    if (!parse_number(fields_[index], value) || !(value >= lo && value <= hi))
+      fail(index, name, requirement);
+    return value;
+  }
+
+  /// An integral value (written "3", "3.0" or "3e0") in [lo, hi] that fits an int.
+  int integer(std::size_t index, const char* name, long lo, long hi,
+              const std::string& requirement) const {
+    double value = 0.0;
+    if (!parse_number(fields_[index], value) || !std::isfinite(value) ||
+        std::floor(value) != value || value < static_cast<double>(lo) ||
+        value > static_cast<double>(hi))
+      fail(index, name, requirement);
+    return static_cast<int>(value);
+  }
+
+  int any_integer(std::size_t index, const char* name) const {
+    return integer(index, name, std::numeric_limits<int>::min(), std::numeric_limits<int>::max(),
+                   "an integer");
+  }
+
+  int integer_at_least(std::size_t index, const char* name, int lo) const {
+    return integer(index, name, lo, std::numeric_limits<int>::max(),
+                   concat("an integer >= ", lo));
+  }
+
+ private:
+  const std::string& path_;
+  long line_;
+  const std::vector<std::string_view>& fields_;
+};
+
+/// Checks that a data line has one of the `allowed` field counts and the same count as the
+/// first data line (`first_count`/`first_line` are 0 until that line is seen, then set by this).
+inline void check_field_count(const std::string& path, long line, std::size_t count,
+                              std::initializer_list<std::size_t> allowed, std::size_t& first_count,
+                              long& first_line) {
+  if (first_count == 0) {
+    bool ok = false;
+    std::ostringstream text;
+    std::size_t i = 0;
+    for (const auto n : allowed) {
+      ok = ok || n == count;
+      text << (i == 0 ? "" : (i + 1 == allowed.size() ? " or " : ", ")) << n;
+      ++i;
+    }
+    if (!ok) throw ParseError(path, line, concat("expected ", text.str(), " fields, got ", count));
+    first_count = count;
+    first_line = line;
+  } else if (count != first_count) {
+    throw ParseError(path, line,
+                     concat("expected ", first_count, " fields as on line ", first_line, ", got ",
+                            count));
+  }
+}
+
+/// True when the line is a header: it starts with neither a digit nor a sign nor a point, and
+/// none of its fields is a number ("frame, id, bb_left, ..."). A mangled data line such as
+/// "1;-1;5" is therefore data, and raises an error rather than being skipped.
+inline bool is_header(std::string_view line, const std::vector<std::string_view>& fields) {
+  const auto text = trim(line);
+  if (text.empty() || std::isdigit(static_cast<unsigned char>(text.front())) ||
+      text.front() == '+' || text.front() == '-' || text.front() == '.')
+    return false;
+  double value = 0.0;
+  for (const auto f : fields)
+    if (parse_number(f, value)) return false;
+  return true;
+}
+
+/// Calls on_row(line_number, fields) for every data line of comma-separated `in` (see the
+/// layout at the top). `path` names the input in error messages.
+template <typename OnRow>
+void for_each_csv_row(std::istream& in, const std::string& path, OnRow&& on_row) {
+  std::string text;
+  std::vector<std::string_view> fields;
+  long number = 0;
+  long first_empty = 0;  // the first empty line after the last data line, 0 if none
+  while (std::getline(in, text)) {
+    ++number;
+    std::string_view line(text);
+    if (number == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+    if (trim(line).empty()) {
+      if (first_empty == 0) first_empty = number;
+      continue;
+    }
+    if (first_empty != 0)
+      throw ParseError(path, first_empty,
+                       "empty line before more data (only trailing empty lines are allowed)");
+    split_fields(line, fields);
+    if (number == 1 && is_header(line, fields)) continue;
+    on_row(number, static_cast<const std::vector<std::string_view>&>(fields));
+  }
+  if (in.bad()) throw IoError("error while reading '" + path + "'");
+}
+
+}  // namespace pedtrack::detail

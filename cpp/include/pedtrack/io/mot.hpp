@@ -1,0 +1,544 @@
+#pragma once
+// MOTChallenge text files: detections, ground truth, seqinfo.ini and tracker results.
+//
+// Formats (Milan et al., "MOT16: A Benchmark for Multi-Object Tracking", arXiv:1603.00831,
+// Sec. 3.3; Leal-Taixe et al., "MOTChallenge 2015", arXiv:1504.01942). One object per line,
+// comma-separated, frames numbered from 1, boxes in pixels with (left, top) the top-left corner:
+//   detections   frame, id, left, top, width, height, score[, x, y, z]        (7 or 10 fields)
+//   results      frame, id, left, top, width, height, conf, -1, -1, -1         (written: 10)
+//   ground truth frame, id, left, top, width, height, consider, x, y, z        (MOT15: 10 fields)
+//                frame, id, left, top, width, height, consider, class, visibility (MOT16/17/20: 9)
+// where id is -1 for detections, consider is 1 for a box to evaluate and 0 for one to ignore,
+// (x, y, z) is a world position (-1 when unknown) and visibility is in [0, 1].
+// seqinfo.ini is an INI file whose [Sequence] section holds name, imDir, frameRate, seqLength,
+// imWidth, imHeight and imExt.
+//
+// Reading: see detail/csv.hpp for the accepted text layout. Nothing is dropped: every malformed
+// line raises ParseError "<path>:<line>: field <k> (<name>) must be <rule>, got '<text>'", and a
+// file that cannot be opened raises IoError naming the path. Tables come back sorted by frame
+// (stable: rows of one frame keep their file order) with each row's source line number.
+//
+// Writing: numbers in their shortest round-trip form (std::to_chars), so a written file reads
+// back to the same doubles whatever the locale, and the file is replaced atomically (written to a
+// temporary file in the same folder, then renamed over the target) so that a failing run leaves
+// an earlier file intact.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <string>
+#include <system_error>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "pedtrack/detail/csv.hpp"
+#include "pedtrack/errors.hpp"
+#include "pedtrack/types.hpp"
+
+namespace pedtrack::io {
+
+/// Detections of one sequence, one row per box, sorted by frame.
+struct DetectionTable {
+  std::vector<int> frame;  ///< frame number, >= 1
+  RowMatrixXd boxes;       ///< N x 4: left, top, width, height [px]; width, height >= 0
+  VectorXd scores;         ///< N detector scores (any finite value)
+  RowMatrixXd world;       ///< N x 3 world x, y, z from 10-field files (-1 = unknown), else N x 0
+  std::vector<long> line;  ///< source line number of each row
+
+  Eigen::Index size() const { return static_cast<Eigen::Index>(frame.size()); }
+};
+
+/// Tracker output of one sequence, sorted by frame; (frame, id) pairs are unique.
+struct ResultTable {
+  std::vector<int> frame;  ///< frame number, >= 1
+  std::vector<int> id;     ///< track id, >= 1
+  RowMatrixXd boxes;       ///< N x 4: left, top, width, height [px]
+  VectorXd scores;         ///< N confidences
+  std::vector<long> line;  ///< source line number of each row (empty for tables built in code)
+
+  Eigen::Index size() const { return static_cast<Eigen::Index>(frame.size()); }
+};
+
+/// Ground truth of one sequence, sorted by frame.
+struct GroundTruthTable {
+  std::vector<int> frame;     ///< frame number, >= 1
+  std::vector<int> id;        ///< object id, >= 1
+  RowMatrixXd boxes;          ///< N x 4: left, top, width, height [px]
+  std::vector<int> consider;  ///< 1: evaluate this box, 0: ignore it
+  std::vector<int> klass;     ///< MOT16/17/20 class (1 = pedestrian, ...); -1 in MOT15 files
+  VectorXd visibility;        ///< visible fraction in [0, 1]; -1 in MOT15 files
+  RowMatrixXd world;          ///< MOT15: N x 3 world x, y, z (-1 = unknown); MOT16/17/20: N x 0
+  std::vector<long> line;     ///< source line number of each row
+
+  Eigen::Index size() const { return static_cast<Eigen::Index>(frame.size()); }
+};
+
+/// The [Sequence] section of a seqinfo.ini.
+struct SequenceInfo {
+  std::string name;      ///< name
+  std::string im_dir;    ///< imDir: image folder relative to the sequence folder
+  double frame_rate{};   ///< frameRate [frames/s], > 0
+  int seq_length{};      ///< seqLength: number of frames, >= 1
+  int im_width{};        ///< imWidth [px], >= 1
+  int im_height{};       ///< imHeight [px], >= 1
+  std::string im_ext;    ///< imExt, e.g. ".jpg"
+};
+
+/// Rows [begin, end) of a frame-sorted table that belong to one frame.
+struct FrameRange {
+  Eigen::Index begin = 0;
+  Eigen::Index end = 0;
+  Eigen::Index size() const { return end - begin; }
+};
+
+namespace detail {
+
+using pedtrack::detail::FieldReader;
+
+/// Row permutation that sorts `frame` ascending and keeps equal frames in input order.
+inline std::vector<Eigen::Index> stable_frame_order(const std::vector<int>& frame) {
+  std::vector<Eigen::Index> order(frame.size());
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  if (!std::is_sorted(frame.begin(), frame.end()))
+    std::stable_sort(order.begin(), order.end(),
+                     [&](Eigen::Index a, Eigen::Index b) { return frame[a] < frame[b]; });
+  return order;
+}
+
+template <typename T>
+std::vector<T> permuted(const std::vector<T>& values, const std::vector<Eigen::Index>& order) {
+  std::vector<T> out;
+  out.reserve(order.size());
+  for (const auto i : order) out.push_back(values[static_cast<std::size_t>(i)]);
+  return out;
+}
+
+/// The N x cols matrix whose row r is row order[r] of the row-major `flat` values.
+inline RowMatrixXd permuted_rows(const std::vector<double>& flat, Eigen::Index cols,
+                                 const std::vector<Eigen::Index>& order) {
+  const auto rows = static_cast<Eigen::Index>(order.size());
+  RowMatrixXd out(rows, cols);
+  for (Eigen::Index r = 0; r < rows; ++r)
+    for (Eigen::Index c = 0; c < cols; ++c)
+      out(r, c) = flat[static_cast<std::size_t>(order[static_cast<std::size_t>(r)] * cols + c)];
+  return out;
+}
+
+inline VectorXd permuted_vector(const std::vector<double>& values,
+                                const std::vector<Eigen::Index>& order) {
+  return permuted_rows(values, 1, order);
+}
+
+inline std::ifstream open_for_reading(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw IoError("cannot read '" + path.string() + "': it is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot open '" + path.string() + "' for reading");
+  return in;
+}
+
+/// Columns shared by detection and result files: frame, id, box, score and world position.
+struct BoxRows {
+  std::vector<int> frame;
+  std::vector<int> id;
+  std::vector<double> boxes;  // row-major N x 4
+  std::vector<double> scores;
+  std::vector<double> world;  // row-major N x 3 when the file has 10 fields
+  std::vector<long> line;
+  std::size_t field_count = 0;
+};
+
+/// Reads frame, id, left, top, width, height, score[, x, y, z]. `min_id` is the smallest id
+/// accepted and `max_frame` the largest frame (0: no limit).
+inline BoxRows parse_box_rows(std::istream& in, const std::string& path, long min_id,
+                              int max_frame) {
+  BoxRows rows;
+  long first_line = 0;
+  const std::string frame_rule =
+      max_frame > 0 ? pedtrack::detail::concat("an integer in [1, ", max_frame, "]")
+                    : std::string("an integer >= 1");
+  const std::string id_rule = min_id == std::numeric_limits<int>::min()
+                                  ? std::string("an integer")
+                                  : pedtrack::detail::concat("an integer >= ", min_id);
+  pedtrack::detail::for_each_csv_row(
+      in, path, [&](long line, const std::vector<std::string_view>& fields) {
+        pedtrack::detail::check_field_count(path, line, fields.size(), {7, 10}, rows.field_count,
+                                            first_line);
+        const FieldReader f(path, line, fields);
+        rows.frame.push_back(f.integer(0, "frame", 1,
+                                       max_frame > 0 ? max_frame : std::numeric_limits<int>::max(),
+                                       frame_rule));
+        rows.id.push_back(f.integer(1, "id", min_id, std::numeric_limits<int>::max(), id_rule));
+        rows.boxes.push_back(f.finite(2, "left"));
+        rows.boxes.push_back(f.finite(3, "top"));
+        rows.boxes.push_back(f.non_negative(4, "width"));
+        rows.boxes.push_back(f.non_negative(5, "height"));
+        rows.scores.push_back(f.finite(6, "score"));
+        if (fields.size() == 10) {
+          rows.world.push_back(f.finite(7, "x"));
+          rows.world.push_back(f.finite(8, "y"));
+          rows.world.push_back(f.finite(9, "z"));
+        }
+        rows.line.push_back(line);
+      });
+  return rows;
+}
+
+/// Shortest round-trip text of `value`, with -0 written as 0.
+inline std::string format_number(double value) {
+  return pedtrack::detail::format_double(value == 0.0 ? 0.0 : value);
+}
+
+/// Writes `text` to a temporary file next to `path`, then renames it over `path`.
+inline void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  static std::atomic<unsigned long> counter{0};
+  std::random_device random;
+  const std::string suffix = pedtrack::detail::concat(
+      ".tmp-", random(), "-", counter.fetch_add(1, std::memory_order_relaxed));
+  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + suffix);
+  std::error_code ignored;
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out)
+      throw IoError("cannot write '" + path.string() + "': cannot create the temporary file '" +
+                    tmp.string() + "'");
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.close();
+    if (out.fail()) {
+      fs::remove(tmp, ignored);
+      throw IoError("cannot write '" + path.string() + "': writing '" + tmp.string() +
+                    "' failed");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ignored);
+    throw IoError("cannot write '" + path.string() + "': " + ec.message());
+  }
+}
+
+}  // namespace detail
+
+// ---- Detections ---------------------------------------------------------------------------
+
+/// Parses a detection file's text; `path` names it in error messages.
+inline DetectionTable parse_detections(std::istream& in, const std::string& path) {
+  const auto rows =
+      detail::parse_box_rows(in, path, std::numeric_limits<int>::min(), /*max_frame=*/0);
+  const auto order = detail::stable_frame_order(rows.frame);
+  DetectionTable table;
+  table.frame = detail::permuted(rows.frame, order);
+  table.boxes = detail::permuted_rows(rows.boxes, 4, order);
+  table.scores = detail::permuted_vector(rows.scores, order);
+  table.world = detail::permuted_rows(rows.world, rows.field_count == 10 ? 3 : 0, order);
+  table.line = detail::permuted(rows.line, order);
+  return table;
+}
+
+/// Reads a MOTChallenge detection file (7 or 10 fields per line; see the top of this header).
+inline DetectionTable read_detections(const std::filesystem::path& path) {
+  auto in = detail::open_for_reading(path);
+  return parse_detections(in, path.string());
+}
+
+// ---- Results ------------------------------------------------------------------------------
+
+/// Parses a tracker result file's text. Ids must be >= 1 and unique within a frame; when
+/// `num_frames` > 0, frames must be <= num_frames (the sequence length).
+inline ResultTable parse_results(std::istream& in, const std::string& path, int num_frames = 0) {
+  PEDTRACK_CHECK(num_frames >= 0, "num_frames must be >= 0, got ", num_frames);
+  const auto rows = detail::parse_box_rows(in, path, /*min_id=*/1, num_frames);
+  // (frame, id) -> line of its first row
+  std::unordered_map<long long, long> seen;
+  seen.reserve(rows.frame.size());
+  for (std::size_t i = 0; i < rows.frame.size(); ++i) {
+    const long long key = (static_cast<long long>(rows.frame[i]) << 32) | rows.id[i];
+    const auto [it, inserted] = seen.emplace(key, rows.line[i]);
+    if (!inserted)
+      throw ParseError(path, rows.line[i],
+                       pedtrack::detail::concat("id ", rows.id[i], " appears twice in frame ",
+                                                rows.frame[i], " (first on line ", it->second,
+                                                ")"));
+  }
+  const auto order = detail::stable_frame_order(rows.frame);
+  ResultTable table;
+  table.frame = detail::permuted(rows.frame, order);
+  table.id = detail::permuted(rows.id, order);
+  table.boxes = detail::permuted_rows(rows.boxes, 4, order);
+  table.scores = detail::permuted_vector(rows.scores, order);
+  table.line = detail::permuted(rows.line, order);
+  return table;
+}
+
+/// Reads a MOTChallenge result file (7 or 10 fields per line). See parse_results.
+inline ResultTable read_results(const std::filesystem::path& path, int num_frames = 0) {
+  auto in = detail::open_for_reading(path);
+  return parse_results(in, path.string(), num_frames);
+}
+
+/// The text of a result file: one line "frame,id,left,top,width,height,conf,-1,-1,-1" per row,
+/// in the given row order. Checks: equal lengths, boxes N x 4, frame >= 1, id >= 1, finite
+/// boxes with width, height >= 0, finite scores, (frame, id) unique.
+inline std::string format_results(const std::vector<int>& frame, const std::vector<int>& id,
+                                  const Eigen::Ref<const RowMatrixXd>& boxes,
+                                  const Eigen::Ref<const VectorXd>& scores) {
+  using pedtrack::detail::concat;
+  const auto n = frame.size();
+  PEDTRACK_CHECK(boxes.cols() == 4, "boxes must have 4 columns (left, top, width, height), got ",
+                 boxes.cols());
+  PEDTRACK_CHECK(id.size() == n && static_cast<std::size_t>(boxes.rows()) == n &&
+                     static_cast<std::size_t>(scores.size()) == n,
+                 "frame, ids, boxes and scores must have the same length, got ", n, ", ",
+                 id.size(), ", ", boxes.rows(), " and ", scores.size());
+  static constexpr const char* kBoxNames[4] = {"left", "top", "width", "height"};
+  std::unordered_map<long long, std::size_t> seen;
+  seen.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    PEDTRACK_CHECK(frame[i] >= 1, "frame[", i, "] must be >= 1, got ", frame[i]);
+    PEDTRACK_CHECK(id[i] >= 1, "ids[", i, "] must be >= 1, got ", id[i]);
+    for (Eigen::Index c = 0; c < 4; ++c) {
+      const double v = boxes(r, c);
+      if (c < 2) {
+        PEDTRACK_CHECK(std::isfinite(v), "boxes[", i, ", ", c, "] (", kBoxNames[c],
+                       ") must be finite, got ", v);
+      } else {
+        PEDTRACK_CHECK(std::isfinite(v) && v >= 0.0, "boxes[", i, ", ", c, "] (", kBoxNames[c],
+                       ") must be finite and >= 0, got ", v);
+      }
+    }
+    PEDTRACK_CHECK(std::isfinite(scores(r)), "scores[", i, "] must be finite, got ", scores(r));
+    const long long key = (static_cast<long long>(frame[i]) << 32) | id[i];
+    const auto [it, inserted] = seen.emplace(key, i);
+    PEDTRACK_CHECK(inserted, "id ", id[i], " appears twice in frame ", frame[i], " (rows ",
+                   it->second, " and ", i, ")");
+  }
+  std::string text;
+  text.reserve(n * 48);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    text += std::to_string(frame[i]);
+    text += ',';
+    text += std::to_string(id[i]);
+    for (Eigen::Index c = 0; c < 4; ++c) {
+      text += ',';
+      text += detail::format_number(boxes(r, c));
+    }
+    text += ',';
+    text += detail::format_number(scores(r));
+    text += ",-1,-1,-1\n";
+  }
+  return text;
+}
+
+/// Writes a MOTChallenge result file atomically (see format_results for the checks, which all
+/// happen before anything is written). Throws IoError when the folder does not exist or the
+/// file cannot be written; an existing file is then left as it was.
+inline void write_results(const std::filesystem::path& path, const std::vector<int>& frame,
+                          const std::vector<int>& id, const Eigen::Ref<const RowMatrixXd>& boxes,
+                          const Eigen::Ref<const VectorXd>& scores) {
+  detail::write_file_atomically(path, format_results(frame, id, boxes, scores));
+}
+
+inline void write_results(const std::filesystem::path& path, const ResultTable& table) {
+  write_results(path, table.frame, table.id, table.boxes, table.scores);
+}
+
+// ---- Ground truth -------------------------------------------------------------------------
+
+/// Parses a ground-truth file's text (10 fields: MOT15, 9 fields: MOT16/17/20).
+inline GroundTruthTable parse_ground_truth(std::istream& in, const std::string& path) {
+  std::vector<int> frame, id, consider, klass;
+  std::vector<double> boxes, visibility, world;
+  std::vector<long> lines;
+  std::size_t field_count = 0;
+  long first_line = 0;
+  pedtrack::detail::for_each_csv_row(
+      in, path, [&](long line, const std::vector<std::string_view>& fields) {
+        pedtrack::detail::check_field_count(path, line, fields.size(), {9, 10}, field_count,
+                                            first_line);
+        const detail::FieldReader f(path, line, fields);
+        frame.push_back(f.integer_at_least(0, "frame", 1));
+        id.push_back(f.integer_at_least(1, "id", 1));
+        boxes.push_back(f.finite(2, "left"));
+        boxes.push_back(f.finite(3, "top"));
+        boxes.push_back(f.non_negative(4, "width"));
+        boxes.push_back(f.non_negative(5, "height"));
+        consider.push_back(f.integer(6, "consider", 0, 1, "0 or 1"));
+        if (fields.size() == 10) {
+          klass.push_back(-1);
+          visibility.push_back(-1.0);
+          world.push_back(f.finite(7, "x"));
+          world.push_back(f.finite(8, "y"));
+          world.push_back(f.finite(9, "z"));
+        } else {
+          klass.push_back(f.integer_at_least(7, "class", 1));
+          visibility.push_back(f.in_range(8, "visibility", 0.0, 1.0, "a number in [0, 1]"));
+        }
+        lines.push_back(line);
+      });
+  const auto order = detail::stable_frame_order(frame);
+  GroundTruthTable table;
+  table.frame = detail::permuted(frame, order);
+  table.id = detail::permuted(id, order);
+  table.boxes = detail::permuted_rows(boxes, 4, order);
+  table.consider = detail::permuted(consider, order);
+  table.klass = detail::permuted(klass, order);
+  table.visibility = detail::permuted_vector(visibility, order);
+  table.world = detail::permuted_rows(world, field_count == 10 ? 3 : 0, order);
+  table.line = detail::permuted(lines, order);
+  return table;
+}
+
+/// Reads a MOTChallenge ground-truth file (see the top of this header).
+inline GroundTruthTable read_ground_truth(const std::filesystem::path& path) {
+  auto in = detail::open_for_reading(path);
+  return parse_ground_truth(in, path.string());
+}
+
+// ---- seqinfo.ini --------------------------------------------------------------------------
+
+/// Parses a seqinfo.ini's text. Lines starting with ';' or '#' are comments; keys match
+/// case-insensitively (as Python's configparser does); other sections and unknown keys are
+/// ignored. Errors: no [Sequence] section (reported on the last line), a missing key (reported on
+/// the section's line), a duplicate key, a line without '=', an empty or invalid value.
+inline SequenceInfo parse_seqinfo(std::istream& in, const std::string& path) {
+  using pedtrack::detail::concat;
+  using pedtrack::detail::trim;
+  static constexpr const char* kKeys[7] = {"name",    "imDir",    "frameRate", "seqLength",
+                                           "imWidth", "imHeight", "imExt"};
+  const auto lower = [](std::string_view s) {
+    std::string out(s);
+    for (auto& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return out;
+  };
+  struct Entry {
+    std::string value;
+    long line = 0;
+  };
+  Entry entries[7];
+  long section_line = 0;
+  bool in_section = false;
+  long number = 0;
+  std::string text;
+  while (std::getline(in, text)) {
+    ++number;
+    std::string_view line(text);
+    if (number == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+    line = trim(line);
+    if (line.empty() || line.front() == ';' || line.front() == '#') continue;
+    if (line.front() == '[') {
+      if (line.back() != ']')
+        throw ParseError(path, number, concat("expected a section header [name], got '", line,
+                                              "'"));
+      in_section = lower(trim(line.substr(1, line.size() - 2))) == "sequence";
+      if (in_section && section_line != 0)
+        throw ParseError(path, number, concat("duplicate section [Sequence] (first on line ",
+                                              section_line, ")"));
+      if (in_section) section_line = number;
+      continue;
+    }
+    if (!in_section) continue;
+    const auto eq = line.find('=');
+    if (eq == std::string_view::npos)
+      throw ParseError(path, number, concat("expected key=value, got '", line, "'"));
+    const auto key = lower(trim(line.substr(0, eq)));
+    const auto value = trim(line.substr(eq + 1));
+    for (int k = 0; k < 7; ++k) {
+      if (key != lower(kKeys[k])) continue;
+      if (entries[k].line != 0)
+        throw ParseError(path, number, concat("duplicate key '", kKeys[k], "' (first on line ",
+                                              entries[k].line, ")"));
+      entries[k] = Entry{std::string(value), number};
+    }
+  }
+  if (in.bad()) throw IoError("error while reading '" + path + "'");
+  if (section_line == 0)
+    throw ParseError(path, std::max(number, 1L), "no [Sequence] section");
+  for (int k = 0; k < 7; ++k)
+    if (entries[k].line == 0)
+      throw ParseError(path, section_line, concat("[Sequence] has no key '", kKeys[k], "'"));
+
+  const auto text_value = [&](int k) {
+    if (entries[k].value.empty())
+      throw ParseError(path, entries[k].line, concat("key '", kKeys[k], "' must not be empty"));
+    return entries[k].value;
+  };
+  const auto integer_value = [&](int k) {
+    double v = 0.0;
+    if (!pedtrack::detail::parse_number(entries[k].value, v) || !std::isfinite(v) ||
+        std::floor(v) != v || v < 1.0 || v > std::numeric_limits<int>::max())
+      throw ParseError(path, entries[k].line,
+                       concat("key '", kKeys[k], "' must be an integer >= 1, got '",
+                              entries[k].value, "'"));
+    return static_cast<int>(v);
+  };
+  SequenceInfo info;
+  info.name = text_value(0);
+  info.im_dir = text_value(1);
+  double rate = 0.0;
+  if (!pedtrack::detail::parse_number(entries[2].value, rate) || !std::isfinite(rate) ||
+      rate <= 0.0)
+    throw ParseError(path, entries[2].line,
+                     concat("key 'frameRate' must be a finite number > 0, got '",
+                            entries[2].value, "'"));
+  info.frame_rate = rate;
+  info.seq_length = integer_value(3);
+  info.im_width = integer_value(4);
+  info.im_height = integer_value(5);
+  info.im_ext = text_value(6);
+  return info;
+}
+
+/// Reads a seqinfo.ini (see parse_seqinfo).
+inline SequenceInfo read_seqinfo(const std::filesystem::path& path) {
+  auto in = detail::open_for_reading(path);
+  return parse_seqinfo(in, path.string());
+}
+
+// ---- Frame stepping -----------------------------------------------------------------------
+
+/// For frames 1..num_frames, element f - 1 is the [begin, end) range of the rows of frame f in
+/// the ascending `frame` column (empty for a frame without rows), so a tracker steps every
+/// frame. Throws InvalidArgument when `frame` is not sorted, holds a frame < 1 or one beyond
+/// num_frames.
+inline std::vector<FrameRange> frame_ranges(const std::vector<int>& frame, int num_frames) {
+  PEDTRACK_CHECK(num_frames >= 0, "num_frames must be >= 0, got ", num_frames);
+  std::vector<FrameRange> ranges(static_cast<std::size_t>(num_frames));
+  const auto n = static_cast<Eigen::Index>(frame.size());
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const int f = frame[static_cast<std::size_t>(r)];
+    PEDTRACK_CHECK(f >= 1, "frame[", r, "] must be >= 1, got ", f);
+    PEDTRACK_CHECK(r == 0 || f >= frame[static_cast<std::size_t>(r - 1)],
+                   "frame must be sorted ascending, got ", frame[static_cast<std::size_t>(r - 1)],
+                   " before ", f, " at row ", r);
+  }
+  PEDTRACK_CHECK(n == 0 || frame.back() <= num_frames, "num_frames must be >= the last frame ",
+                 n == 0 ? 0 : frame.back(), ", got ", num_frames);
+  Eigen::Index row = 0;
+  for (int f = 1; f <= num_frames; ++f) {
+    auto& range = ranges[static_cast<std::size_t>(f - 1)];
+    range.begin = row;
+    while (row < n && frame[static_cast<std::size_t>(row)] == f) ++row;
+    range.end = row;
+  }
+  return ranges;
+}
+
+/// frame_ranges over frames 1..(last frame of the table); empty when the table is.
+inline std::vector<FrameRange> frame_ranges(const std::vector<int>& frame) {
+  return frame_ranges(frame, frame.empty() ? 0 : *std::max_element(frame.begin(), frame.end()));
+}
+
+}  // namespace pedtrack::io
