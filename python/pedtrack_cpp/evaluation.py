@@ -97,7 +97,8 @@ def _import_trackeval() -> Any:
         import trackeval
     except ImportError as err:  # pragma: no cover - depends on the environment
         raise ImportError(
-            "evaluation needs TrackEval: pip install 'pedtrack-cpp[eval]' (or pip install trackeval)"
+            "evaluation needs TrackEval: pip install 'pedtrack-cpp[eval]' "
+            "(or pip install trackeval)"
         ) from err
     return trackeval
 

@@ -117,6 +117,8 @@ struct MalformedCase {
   const char* what;
 };
 
+using Bad = MalformedCase;
+
 class MalformedDetections : public MotFiles,
                             public ::testing::WithParamInterface<MalformedCase> {};
 
@@ -135,31 +137,31 @@ TEST_P(MalformedDetections, NameFileLineFieldAndValue) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, MalformedDetections,
     ::testing::Values(
-        MalformedCase{"1,-1,0,0,1,1,1\n1,-1,0,0,1,1,1,2,3\n", 2, "expected 7 fields as on line 1, got 9"},
-        MalformedCase{"1,-1,0,0,1,1\n", 1, "expected 7 or 10 fields, got 6"},
-        MalformedCase{"1,-1,0,0,1,1,1,\n", 1, "expected 7 or 10 fields, got 8"},
-        MalformedCase{"1,-1,0,0,1,1,1\n2,-1,0,0,abc,1,1\n", 2,
+        Bad{"1,-1,0,0,1,1,1\n1,-1,0,0,1,1,1,2,3\n", 2, "expected 7 fields as on line 1, got 9"},
+        Bad{"1,-1,0,0,1,1\n", 1, "expected 7 or 10 fields, got 6"},
+        Bad{"1,-1,0,0,1,1,1,\n", 1, "expected 7 or 10 fields, got 8"},
+        Bad{"1,-1,0,0,1,1,1\n2,-1,0,0,abc,1,1\n", 2,
                       "field 5 (width) must be a finite number >= 0, got 'abc'"},
-        MalformedCase{"1,-1,0,0,-2,1,1\n", 1, "field 5 (width) must be a finite number >= 0, got '-2'"},
-        MalformedCase{"1,-1,0,0,2,-0.5,1\n", 1,
+        Bad{"1,-1,0,0,-2,1,1\n", 1, "field 5 (width) must be a finite number >= 0, got '-2'"},
+        Bad{"1,-1,0,0,2,-0.5,1\n", 1,
                       "field 6 (height) must be a finite number >= 0, got '-0.5'"},
-        MalformedCase{"1,-1,nan,0,2,1,1\n", 1, "field 3 (left) must be a finite number, got 'nan'"},
-        MalformedCase{"1,-1,0,inf,2,1,1\n", 1, "field 4 (top) must be a finite number, got 'inf'"},
-        MalformedCase{"1,-1,0,1e999,2,1,1\n", 1, "field 4 (top) must be a finite number, got '1e999'"},
-        MalformedCase{"1,-1,0,0,2,1,\n", 1, "field 7 (score) must be a finite number, got ''"},
-        MalformedCase{"1,-1,0,0,2,1,0.5x\n", 1, "field 7 (score) must be a finite number, got '0.5x'"},
-        MalformedCase{"1,-1,0,0,2,1,1,1,NaN,1\n", 1, "field 9 (y) must be a finite number, got 'NaN'"},
-        MalformedCase{"0,-1,0,0,2,1,1\n", 1, "field 1 (frame) must be an integer >= 1, got '0'"},
-        MalformedCase{"1.5,-1,0,0,2,1,1\n", 1, "field 1 (frame) must be an integer >= 1, got '1.5'"},
-        MalformedCase{"x,-1,0,0,2,1,1\n", 1, "field 1 (frame) must be an integer >= 1, got 'x'"},
-        MalformedCase{"1,-1.5,0,0,2,1,1\n", 1, "field 2 (id) must be an integer, got '-1.5'"},
-        MalformedCase{"1,-1,0,0,2,1,1\n\n2,-1,0,0,2,1,1\n", 2,
+        Bad{"1,-1,nan,0,2,1,1\n", 1, "field 3 (left) must be a finite number, got 'nan'"},
+        Bad{"1,-1,0,inf,2,1,1\n", 1, "field 4 (top) must be a finite number, got 'inf'"},
+        Bad{"1,-1,0,1e999,2,1,1\n", 1, "field 4 (top) must be a finite number, got '1e999'"},
+        Bad{"1,-1,0,0,2,1,\n", 1, "field 7 (score) must be a finite number, got ''"},
+        Bad{"1,-1,0,0,2,1,0.5x\n", 1, "field 7 (score) must be a finite number, got '0.5x'"},
+        Bad{"1,-1,0,0,2,1,1,1,NaN,1\n", 1, "field 9 (y) must be a finite number, got 'NaN'"},
+        Bad{"0,-1,0,0,2,1,1\n", 1, "field 1 (frame) must be an integer >= 1, got '0'"},
+        Bad{"1.5,-1,0,0,2,1,1\n", 1, "field 1 (frame) must be an integer >= 1, got '1.5'"},
+        Bad{"x,-1,0,0,2,1,1\n", 1, "field 1 (frame) must be an integer >= 1, got 'x'"},
+        Bad{"1,-1.5,0,0,2,1,1\n", 1, "field 2 (id) must be an integer, got '-1.5'"},
+        Bad{"1,-1,0,0,2,1,1\n\n2,-1,0,0,2,1,1\n", 2,
                       "empty line before more data (only trailing empty lines are allowed)"},
-        MalformedCase{"\n1,-1,0,0,2,1,1\n", 1,
+        Bad{"\n1,-1,0,0,2,1,1\n", 1,
                       "empty line before more data (only trailing empty lines are allowed)"},
-        MalformedCase{"1,-1,0,0,2,1,1\nframe,id,left,top,width,height,score\n", 2,
+        Bad{"1,-1,0,0,2,1,1\nframe,id,left,top,width,height,score\n", 2,
                       "field 1 (frame) must be an integer >= 1, got 'frame'"},
-        MalformedCase{"1;-1;0;0;2;1;1\n", 1, "expected 7 or 10 fields, got 1"}));
+        Bad{"1;-1;0;0;2;1;1\n", 1, "expected 7 or 10 fields, got 1"}));
 
 TEST_F(MotFiles, UnopenableFilesRaiseIoErrorNamingThePath) {
   const auto missing = (dir_ / "missing.txt").string();

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
 import sys
 import types
 from pathlib import Path
@@ -128,8 +129,8 @@ def test_a_broken_optional_module_is_not_hidden(monkeypatch: pytest.MonkeyPatch)
 @pytest.mark.data
 @pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
 def test_eval_on_the_cem_tud_pair(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    gt = Path(DATA) / "MOT15/train"  # type: ignore[arg-type]
-    results = Path(DATA) / "reference/MOT15-CEM/results"  # type: ignore[arg-type]
+    gt = Path(DATA or ".") / "MOT15/train"
+    results = Path(DATA or ".") / "reference/MOT15-CEM/results"
     argv = ["eval", str(gt), str(results), "--sequences", "TUD-Campus", "TUD-Stadtmitte",
             "--out", str(tmp_path)]  # fmt: skip
     assert cli.main(argv) == 0
@@ -137,4 +138,16 @@ def test_eval_on_the_cem_tud_pair(tmp_path: Path, capsys: pytest.CaptureFixture[
     header, combined = lines[0].split(), lines[3].split()
     row = dict(zip(header, combined))
     assert row["Sequence"] == "COMBINED"
-    assert (row["HOTA"], row["MOTA"], row["IDF1"], row["IDSW"]) == ("39.996", "55.512", "62.430", "14")
+    assert row["HOTA"] == "39.996" and row["MOTA"] == "55.512"
+    assert row["IDF1"] == "62.430" and row["IDSW"] == "14"
+
+
+def test_the_module_entry_point_exits_with_mains_code() -> None:
+    package_root = Path(cli.__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": str(package_root)}
+    done = subprocess.run(
+        [sys.executable, "-m", "pedtrack_cpp.cli", "eval"],
+        capture_output=True, text=True, env=env, check=False,
+    )  # fmt: skip
+    assert done.returncode == 2
+    assert one_line(done.stderr).startswith("pedtrack eval: error:")

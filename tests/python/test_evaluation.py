@@ -19,6 +19,8 @@ from pedtrack_cpp.evaluation import COMBINED, METRIC_NAMES, evaluate, format_tab
 
 DATA = os.environ.get("PEDTRACK_DATA")
 needs_data = pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
+ROOT = Path(DATA or ".")
+CEM = ROOT / "reference/MOT15-CEM"
 
 SEQINFO = (
     "[Sequence]\nname={name}\nimDir=img1\nframeRate=10\nseqLength={length}\nimWidth=640\n"
@@ -97,7 +99,9 @@ def test_mot17_layout_drops_tracker_boxes_on_distractors(tmp_path: Path) -> None
     make_sequence(split, "Crowd", gt, 3)
     results.mkdir()
     (results / "Crowd.txt").write_text(
-        "".join(f"{f},1,100,100,40,80,1,-1,-1,-1\n{f},2,300,100,40,80,1,-1,-1,-1\n" for f in range(1, 4))
+        "".join(
+            f"{f},1,100,100,40,80,1,-1,-1,-1\n{f},2,300,100,40,80,1,-1,-1,-1\n" for f in range(1, 4)
+        )
     )
     m = evaluate(split, results)[COMBINED]  # benchmark detected as MOT17
     assert (m["FP"], m["FN"], m["GT_Dets"]) == (0, 0, 3)
@@ -113,7 +117,8 @@ def test_malformed_or_missing_inputs(toy: tuple[Path, Path]) -> None:
         evaluate(split, results)
     assert str(info.value) == f"{bad}:2: field 5 (width) must be a finite number >= 0, got '-40'"
     bad.write_text("11,1,10,100,40,80,1,-1,-1,-1\n")
-    with pytest.raises(ValueError, match=r"field 1 \(frame\) must be an integer in \[1, 10\], got '11'"):
+    late = r"field 1 \(frame\) must be an integer in \[1, 10\], got '11'"
+    with pytest.raises(ValueError, match=late):
         evaluate(split, results)
     bad.unlink()
     with pytest.raises(FileNotFoundError, match="no results for sequence 'Walk'"):
@@ -148,7 +153,9 @@ def test_write_report_csv_and_json(tmp_path: Path) -> None:
     assert json.loads(json_path.read_text()) == report
     with csv_path.open() as f:
         rows = list(csv.reader(f))
-    assert rows == [["sequence", "MOTA", "FP"], ["A", "12.5", "3"], [COMBINED, repr(1.0 / 3.0), "4"]]
+    assert rows == [
+        ["sequence", "MOTA", "FP"], ["A", "12.5", "3"], [COMBINED, repr(1.0 / 3.0), "4"]
+    ]
     table = format_table(report).splitlines()
     assert table[0].split() == ["Sequence", "MOTA", "FP"]
     assert table[2].split() == [COMBINED, "0.333", "4"]
@@ -158,23 +165,23 @@ def test_write_report_csv_and_json(tmp_path: Path) -> None:
 
 
 def reference_summary() -> dict[str, float]:
-    text = (Path(DATA) / "reference/MOT15-CEM/trackeval_pedestrian_summary.txt").read_text()  # type: ignore[arg-type]
+    text = (CEM / "trackeval_pedestrian_summary.txt").read_text()
     names, values = text.split("\n")[:2]
     return dict(zip(names.split(), map(float, values.split())))
 
 
 def reference_detailed() -> dict[str, dict[str, float]]:
-    path = Path(DATA) / "reference/MOT15-CEM/trackeval_pedestrian_detailed.csv"  # type: ignore[arg-type]
-    with path.open() as f:
-        return {r["seq"]: {k: float(v) for k, v in r.items() if k != "seq"} for r in csv.DictReader(f)}
+    with (CEM / "trackeval_pedestrian_detailed.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    return {r["seq"]: {k: float(v) for k, v in r.items() if k != "seq"} for r in rows}
 
 
 @pytest.fixture(scope="module")
 def cem_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
     out = tmp_path_factory.mktemp("cem")
     report = evaluate(
-        Path(DATA) / "MOT15/train",  # type: ignore[arg-type]
-        Path(DATA) / "reference/MOT15-CEM/results",  # type: ignore[arg-type]
+        ROOT / "MOT15/train",
+        CEM / "results",
         out_dir=out,
     )
     return report, out
@@ -201,7 +208,8 @@ def test_cem_all_sequences_match_trackeval_reference(cem_report: tuple[dict, Pat
         assert ours["HOTA"] == pytest.approx(100 * row["HOTA___AUC"], abs=1e-9), seq
         assert ours["MOTA"] == pytest.approx(100 * row["MOTA"], abs=1e-9), seq
         assert ours["IDF1"] == pytest.approx(100 * row["IDF1"], abs=1e-9), seq
-        assert (ours["IDSW"], ours["FP"], ours["FN"]) == (row["IDSW"], row["CLR_FP"], row["CLR_FN"]), seq
+        counts = (ours["IDSW"], ours["FP"], ours["FN"])
+        assert counts == (row["IDSW"], row["CLR_FP"], row["CLR_FN"]), seq
 
 
 @pytest.mark.data
@@ -245,8 +253,8 @@ def test_cem_report_files(cem_report: tuple[dict, Path]) -> None:
 def test_cem_tud_pair_matches_trackeval() -> None:
     # TrackEval on TUD-Campus + TUD-Stadtmitte only (data README).
     m = evaluate(
-        Path(DATA) / "MOT15/train",  # type: ignore[arg-type]
-        Path(DATA) / "reference/MOT15-CEM/results",  # type: ignore[arg-type]
+        ROOT / "MOT15/train",
+        CEM / "results",
         sequences=["TUD-Stadtmitte", "TUD-Campus"],
     )
     assert list(m) == ["TUD-Campus", "TUD-Stadtmitte", COMBINED]

@@ -12,6 +12,7 @@ import pedtrack_cpp
 from pedtrack_cpp import mot
 
 DATA = os.environ.get("PEDTRACK_DATA")
+ROOT = Path(DATA or ".")
 
 
 def write(path: Path, text: str) -> Path:
@@ -25,7 +26,9 @@ def write(path: Path, text: str) -> Path:
 def test_read_detections_returns_sorted_numpy_columns(tmp_path: Path) -> None:
     path = write(
         tmp_path / "det.txt",
-        "2,-1,10,20,30,40,0.5,1,2,3\n1,-1,1.5,2.5,3.5,4.5,0.9,-1,-1,-1\n2,-1,11,21,31,41,-2,4,5,6\n",
+        "2,-1,10,20,30,40,0.5,1,2,3\n"
+        "1,-1,1.5,2.5,3.5,4.5,0.9,-1,-1,-1\n"
+        "2,-1,11,21,31,41,-2,4,5,6\n",
     )
     d = pedtrack_cpp.read_detections(path)
     assert sorted(d) == ["boxes", "frame", "line", "scores", "world"]
@@ -33,7 +36,9 @@ def test_read_detections_returns_sorted_numpy_columns(tmp_path: Path) -> None:
     assert d["boxes"].dtype == np.float64 and d["boxes"].shape == (3, 4)
     np.testing.assert_array_equal(d["frame"], [1, 2, 2])
     np.testing.assert_array_equal(d["line"], [2, 1, 3])
-    np.testing.assert_array_equal(d["boxes"], [[1.5, 2.5, 3.5, 4.5], [10, 20, 30, 40], [11, 21, 31, 41]])
+    np.testing.assert_array_equal(
+        d["boxes"], [[1.5, 2.5, 3.5, 4.5], [10, 20, 30, 40], [11, 21, 31, 41]]
+    )
     np.testing.assert_array_equal(d["scores"], [0.9, 0.5, -2.0])
     np.testing.assert_array_equal(d["world"], [[-1, -1, -1], [1, 2, 3], [4, 5, 6]])
 
@@ -81,7 +86,7 @@ def test_unopenable_file_raises_os_error_naming_the_path(tmp_path: Path) -> None
 @pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
 def test_read_detections_agrees_with_numpy_loadtxt() -> None:
     for seq in ("TUD-Campus", "PETS09-S2L1", "Venice-2"):
-        path = Path(DATA) / "MOT15/train" / seq / "det/det.txt"  # type: ignore[arg-type]
+        path = ROOT / "MOT15/train" / seq / "det/det.txt"
         oracle = np.loadtxt(path, delimiter=",", ndmin=2)
         order = np.argsort(oracle[:, 0], kind="stable")
         d = pedtrack_cpp.read_detections(path)
@@ -114,7 +119,7 @@ def test_read_ground_truth_both_layouts(tmp_path: Path) -> None:
 @pytest.mark.data
 @pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
 def test_mot17_ground_truth_agrees_with_numpy_loadtxt() -> None:
-    path = Path(DATA) / "MOT17/train/MOT17-09/gt/gt.txt"  # type: ignore[arg-type]
+    path = ROOT / "MOT17/train/MOT17-09/gt/gt.txt"
     oracle = np.loadtxt(path, delimiter=",", ndmin=2)
     order = np.argsort(oracle[:, 0], kind="stable")
     g = pedtrack_cpp.read_ground_truth(path)
@@ -182,7 +187,7 @@ def test_write_results_checks_inputs_before_touching_the_file(tmp_path: Path) ->
         (([1, 1], [4, 4], boxes, [1, 1]), "id 4 appears twice in frame 1 (rows 0 and 1)"),
         (([1, 2], [1, 0], boxes, [1, 1]), "ids[1] must be >= 1, got 0"),
         (([1, 2], [1, 2], boxes, [1, np.nan]), "scores[1] must be finite, got nan"),
-        (([1, 2], [1, 2], boxes * -1, [1, 1]), "boxes[0, 2] (width) must be finite and >= 0, got -1"),
+        (([1, 2], [1, 2], -boxes, [1, 1]), "boxes[0, 2] (width) must be finite and >= 0, got -1"),
     ]
     for args, message in cases:
         with pytest.raises(ValueError) as info:
@@ -208,8 +213,12 @@ def test_malformed_results(tmp_path: Path) -> None:
 
 def test_frame_ranges_and_iter_frames_step_empty_frames() -> None:
     frame = np.array([2, 2, 4])
-    np.testing.assert_array_equal(pedtrack_cpp.frame_ranges(frame, 5), [[0, 0], [0, 2], [2, 2], [2, 3], [3, 3]])
-    table = {"frame": frame, "boxes": np.arange(12.0).reshape(3, 4), "scores": np.array([1.0, 2.0, 3.0])}
+    np.testing.assert_array_equal(
+        pedtrack_cpp.frame_ranges(frame, 5), [[0, 0], [0, 2], [2, 2], [2, 3], [3, 3]]
+    )
+    table = {
+        "frame": frame, "boxes": np.arange(12.0).reshape(3, 4), "scores": np.array([1.0, 2.0, 3.0])
+    }
     steps = list(mot.iter_frames(table, 5))
     assert [f for f, _ in steps] == [1, 2, 3, 4, 5]
     for f, rows in steps:  # oracle: a boolean mask per frame
@@ -236,13 +245,14 @@ def test_find_sequences_and_paths(tmp_path: Path) -> None:
     assert mot.seqinfo_path(tmp_path, "B") == tmp_path / "B" / "seqinfo.ini"
     with pytest.raises(NotADirectoryError):
         mot.find_sequences(tmp_path / "file.txt")
-    out = mot.write_sequence_results(tmp_path / "res" / "run1", "A", [1], [1], [[1, 2, 3, 4]], [0.5])
-    assert out == mot.results_path(tmp_path / "res" / "run1", "A")
+    run = tmp_path / "res" / "run1"
+    out = mot.write_sequence_results(run, "A", [1], [1], [[1, 2, 3, 4]], [0.5])
+    assert out == mot.results_path(run, "A")
     assert out.read_text() == "1,1,1,2,3,4,0.5,-1,-1,-1\n"
 
 
 @pytest.mark.data
 @pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
 def test_find_sequences_in_the_mot15_train_split() -> None:
-    names = mot.find_sequences(Path(DATA) / "MOT15/train")  # type: ignore[arg-type]
+    names = mot.find_sequences(ROOT / "MOT15/train")
     assert len(names) == 11 and "TUD-Campus" in names

@@ -82,8 +82,8 @@ void bind_io(py::module_& m) {
       "Returns a dict sorted by frame (stable): frame int64 (N,) >= 1; boxes float64 (N, 4) left,\n"
       "top, width, height in pixels; scores float64 (N,); world float64 (N, 3) for 10-field files\n"
       "(-1 = unknown) or (N, 0) for 7-field files; line int64 (N,) source line numbers.\n"
-      "Raises ValueError '<path>:<line>: field <k> (<name>) must be ..., got '<text>'' on malformed\n"
-      "input and OSError when the file cannot be opened.");
+      "Raises ValueError '<path>:<line>: field <k> (<name>) must be ..., got '<text>'' on\n"
+      "malformed input and OSError when the file cannot be opened.");
 
   m.def(
       "read_results",

@@ -75,7 +75,8 @@ class FieldReader {
   std::size_t size() const { return fields_.size(); }
 
   /// Throws ParseError: "field <index + 1> (<name>) must be <requirement>, got '<text>'".
-  [[noreturn]] void fail(std::size_t index, const char* name, const std::string& requirement) const {
+  [[noreturn]] void fail(std::size_t index, const char* name,
+                         const std::string& requirement) const {
     throw ParseError(path_, line_,
                      concat("field ", index + 1, " (", name, ") must be ", requirement, ", got '",
                             fields_[index], "'"));
