@@ -23,7 +23,8 @@ struct Reference {
   VectorXd unassigned;
 };
 
-// Sums P(A) over every joint event A by depth-first enumeration of the tracks' choices.
+// Sums P(A) over every joint event A by depth-first enumeration of the tracks' choices, in long
+// double (range to 1e4932) so that scenes beyond the range of double can be checked too.
 class BruteForce {
  public:
   BruteForce(const RowMatrixXd& g, const VectorXd& r, double pd, double pg, double lambda)
@@ -34,47 +35,57 @@ class BruteForce {
     const auto m = g_.cols();
     used_.assign(static_cast<std::size_t>(m), false);
     choice_.assign(static_cast<std::size_t>(t), -1);
-    miss_sum_ = VectorXd::Zero(t);
-    joint_sum_ = RowMatrixXd::Zero(t, m);
-    total_ = 0.0;
-    visit(0, 1.0);
+    miss_sum_.assign(static_cast<std::size_t>(t), 0.0L);
+    joint_sum_.assign(static_cast<std::size_t>(t * m), 0.0L);
+    total_ = 0.0L;
+    visit(0, 1.0L);
     Reference out;
-    out.joint = joint_sum_ / total_;
+    out.joint = RowMatrixXd::Zero(t, m);
     out.existence.resize(t);
     out.beta = RowMatrixXd::Zero(t, m + 1);
+    out.unassigned = VectorXd::Ones(m);
+    const long double pdg = static_cast<long double>(pd_) * pg_;
     for (Eigen::Index j = 0; j < t; ++j) {
-      const double p_missed = miss_sum_[j] / total_;
-      const double p0 = (1.0 - pd_ * pg_) * r_[j] / (1.0 - pd_ * pg_ * r_[j]) * p_missed;
-      const double post = p0 + out.joint.row(j).sum();
-      out.existence[j] = post;
-      if (post == 0.0) {
-        out.beta(j, 0) = 1.0;
-      } else {
-        out.beta(j, 0) = p0 / post;
-        for (Eigen::Index i = 0; i < m; ++i) out.beta(j, 1 + i) = out.joint(j, i) / post;
+      const long double r = r_[j];
+      const long double p0 = (1.0L - pdg) * r / (1.0L - pdg * r) * (miss_sum_[j] / total_);
+      long double post = p0;
+      for (Eigen::Index i = 0; i < m; ++i) post += joint_sum_[j * m + i] / total_;
+      out.existence[j] = static_cast<double>(post);
+      if (post == 0.0L) out.beta(j, 0) = 1.0;
+      else out.beta(j, 0) = static_cast<double>(p0 / post);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const long double p = joint_sum_[j * m + i] / total_;
+        out.joint(j, i) = static_cast<double>(p);
+        if (post > 0.0L) out.beta(j, 1 + i) = static_cast<double>(p / post);
       }
     }
-    out.unassigned = VectorXd::Ones(m) - out.joint.colwise().sum().transpose();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      long double taken = 0.0L;
+      for (Eigen::Index j = 0; j < t; ++j) taken += joint_sum_[j * m + i] / total_;
+      out.unassigned[i] = static_cast<double>(1.0L - taken);
+    }
     return out;
   }
 
  private:
-  void visit(Eigen::Index j, double weight) {
+  void visit(Eigen::Index j, long double weight) {
     if (j == g_.rows()) {
       total_ += weight;
       for (Eigen::Index k = 0; k < g_.rows(); ++k) {
         if (choice_[k] < 0) miss_sum_[k] += weight;
-        else joint_sum_(k, choice_[k]) += weight;
+        else joint_sum_[k * g_.cols() + choice_[k]] += weight;
       }
       return;
     }
+    const long double pdg = static_cast<long double>(pd_) * pg_;
+    const long double r = r_[j];
     choice_[j] = -1;
-    visit(j + 1, weight * (1.0 - pd_ * pg_ * r_[j]));
+    visit(j + 1, weight * (1.0L - pdg * r));
     for (Eigen::Index i = 0; i < g_.cols(); ++i) {
       if (used_[i] || g_(j, i) <= 0.0) continue;
       used_[i] = true;
       choice_[j] = static_cast<int>(i);
-      visit(j + 1, weight * pd_ * pg_ * r_[j] * g_(j, i) / lambda_);
+      visit(j + 1, weight * pdg * r * static_cast<long double>(g_(j, i)) / lambda_);
       used_[i] = false;
     }
     choice_[j] = -1;
@@ -85,9 +96,9 @@ class BruteForce {
   double pd_, pg_, lambda_;
   std::vector<bool> used_;
   std::vector<int> choice_;
-  VectorXd miss_sum_;
-  RowMatrixXd joint_sum_;
-  double total_ = 0.0;
+  std::vector<long double> miss_sum_;
+  std::vector<long double> joint_sum_;  // T x M, row-major
+  long double total_ = 0.0L;
 };
 
 JipdaAssociationOptions options(double pd, double pg, double lambda,
@@ -230,16 +241,25 @@ TEST(Jipda, ApproximationIsCountedAndExactOnTrees) {
   EXPECT_EIGEN_NEAR(approx.existence, exact.existence, 1e-9);
 }
 
-TEST(Jipda, ExtremeWeightsStayFinite) {
-  RowMatrixXd g(2, 2);
-  g << 1e300, 1e-300, 1e200, 0.0;
-  VectorXd r(2);
-  r << 1e-300, 1.0;
-  const auto a = jipda_association(g, r, options(1.0, 0.999, 1e-250));
-  EXPECT_TRUE(a.beta.allFinite());
-  EXPECT_TRUE(a.existence.allFinite());
-  for (int j = 0; j < 2; ++j) EXPECT_NEAR(a.beta.row(j).sum(), 1.0, 1e-12);
-  EXPECT_NEAR(a.existence[1], 1.0, 1e-12);
+TEST(Jipda, ExtremeWeightsTakeTheLogPathsAndStayExact) {
+  // g / lambda beyond 1e280 (weights formed from logs), r_j = 1e-300 (r_j^+ below 1e-280: beta
+  // without dividing by r_j^+), and an ordinary track sharing their measurements.
+  RowMatrixXd g(3, 3);
+  g << 1e300, 1e-300, 0.0,  //
+      2.0, 0.0, 1.5,        //
+      0.0, 1e290, 0.7;
+  VectorXd r(3);
+  r << 0.4, 1e-300, 1.0;
+  for (const double lambda : {1e-5, 1.0, 1e250}) {
+    SCOPED_TRACE(lambda);
+    const auto a = jipda_association(g, r, options(1.0, 0.999, lambda));
+    const auto ref = BruteForce(g, r, 1.0, 0.999, lambda).run();
+    EXPECT_TRUE(a.beta.allFinite());
+    expect_matches(a, ref, 1e-9);
+    EXPECT_GT(a.existence[1], 0.0);
+    EXPECT_LT(a.existence[1], 1e-280);
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(a.beta.row(j).sum(), 1.0, 1e-12);
+  }
 }
 
 TEST(Jipda, MessagesNameArgumentAndEntry) {

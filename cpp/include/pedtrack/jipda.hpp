@@ -23,17 +23,18 @@
 //  birth marginal            1 - sum_j P(H^j, H_i^j | Z): probability that no track took
 //                            measurement i                                 -> measurement_unassigned
 // Rows of beta sum to 1. With r_j = 0 the track cannot exist: r_j^+ = 0 and beta_0j = 1.
-// beta is formed without dividing by r_j^+: with X_0j, X_ij the weight of the rest of the events
-// (see detail/jipda_cluster.hpp), beta_ij : beta_0j = (P_D P_G g_ij / lambda) X_ij : (1 - P_D P_G)
-// X_0j, the same ratio as eq:beta_a_posteriori, and it stays exact when r_j^+ underflows.
+// When r_j^+ is so small (< 1e-280) that the division would lose precision, beta comes from the
+// same ratio without r_j: with X_0j, X_ij the weight of the rest of the events (see
+// detail/jipda_cluster.hpp), beta_ij : beta_0j = (P_D P_G g_ij / lambda) X_ij : (1 - P_D P_G) X_0j.
 //
 // Computation.
 //  1. Clusters: connected components of the bipartite validation graph (g_ij > 0). Clusters are
 //     independent (the events factor over them) and numbered by their lowest track index. A
 //     track gating no measurement is a cluster of its own and gets the closed-form IPDA miss
 //     update r_j^+ = (1 - P_D P_G) r_j / (1 - P_D P_G r_j), beta_0j = 1.
-//  2. Per track, its weights (1 - P_D P_G r_j and P_D P_G r_j g_ij / lambda, formed from logs)
-//     are divided by their largest, which leaves every P(A | Z) unchanged.
+//  2. Per track, its weights 1 - P_D P_G r_j and P_D P_G r_j g_ij / lambda are divided by their
+//     largest, which leaves every P(A | Z) unchanged (formed from logs when a weight is outside
+//     [1e-280, 1e280], so g_ij / lambda may overflow a double without harm).
 //  3. Exact marginals of a cluster by the hypothesis tree of Maskell et al. ("Fast mutual
 //     exclusion", SPIE 2004) and Horridge and Maskell ("Real-time tracking of hundreds of targets
 //     with efficient exact JPDAF implementation", FUSION 2006): nodes at track level l are keyed
@@ -109,6 +110,11 @@ struct JipdaAssociation {
 
 namespace detail {
 
+/// Range in which products and ratios of weights keep full double precision; outside it the
+/// weights are formed from logs.
+inline constexpr double kLinearMin = 1e-280;
+inline constexpr double kLinearMax = 1e280;
+
 /// Validates the arguments of jipda_association (messages name the argument and entry).
 inline void check_jipda_inputs(const Eigen::Ref<const RowMatrixXd>& likelihood,
                                const Eigen::Ref<const VectorXd>& existence,
@@ -151,6 +157,8 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
   const double log_pdg = std::log(pdg);
   const double log_lambda = std::log(options.clutter_density);
   const double log_not_detected = std::log1p(-pdg);  // log(1 - P_D P_G), finite: P_G < 1
+  using detail::kLinearMax;
+  using detail::kLinearMin;
 
   JipdaAssociation out;
   out.beta = RowMatrixXd::Zero(num_tracks, num_meas + 1);
@@ -193,11 +201,10 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
   std::vector<std::vector<int>> cluster_tracks(out.cluster_sizes.size());
   for (int j = 0; j < num_tracks; ++j) cluster_tracks[out.cluster_of_track[j]].push_back(j);
 
-  // log(P_D P_G g_ij / lambda) per edge: the weight of an assignment without r_j.
-  std::vector<double> log_detect(row_meas.size());
-  for (int j = 0; j < num_tracks; ++j)
-    for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-      log_detect[e] = log_pdg + std::log(likelihood(j, row_meas[e])) - log_lambda;
+  // log(P_D P_G g_ij / lambda), the assignment weight without r_j: only on the rare log paths.
+  const auto log_detect = [&](int j, int i) {
+    return log_pdg + std::log(likelihood(j, i)) - log_lambda;
+  };
 
   std::vector<int> local_of_meas(static_cast<std::size_t>(num_meas), -1);
   std::vector<int> meas_of_local;
@@ -225,17 +232,34 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
       local_of_meas[meas_of_local[k]] = static_cast<int>(k);
     cluster.num_measurements = static_cast<int>(meas_of_local.size());
     for (const int j : tracks) {
+      // Weights divided by their largest (step 2). Linear unless a weight leaves the range where
+      // doubles keep full precision, then from logs.
       const double r = existence[j];
-      const double log_r = std::log(r);  // -inf for r = 0: assignment weights 0
-      const double log_miss = std::log1p(-pdg * r);
-      double top = log_miss;
-      for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-        top = std::max(top, log_detect[e] + log_r);
-      cluster.miss_weight.push_back(std::exp(log_miss - top));
+      const double miss = 1.0 - pdg * r;  // >= 1 - P_D P_G > 0
+      const double detect = pdg * r / options.clutter_density;
+      double top = miss;
+      bool linear = true;
       for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
-        cluster.edge_measurement.push_back(local_of_meas[row_meas[e]]);
-        cluster.assign_weight.push_back(std::exp(log_detect[e] + log_r - top));
+        const double w = detect * likelihood(j, row_meas[e]);
+        linear = linear && (r == 0.0 || (w >= kLinearMin && w <= kLinearMax));
+        top = std::max(top, w);
       }
+      if (linear) {
+        cluster.miss_weight.push_back(miss / top);
+        for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
+          cluster.assign_weight.push_back(detect * likelihood(j, row_meas[e]) / top);
+      } else {
+        const double log_r = std::log(r);
+        const double log_miss = std::log(miss);
+        double log_top = log_miss;
+        for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
+          log_top = std::max(log_top, log_detect(j, row_meas[e]) + log_r);
+        cluster.miss_weight.push_back(std::exp(log_miss - log_top));
+        for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
+          cluster.assign_weight.push_back(std::exp(log_detect(j, row_meas[e]) + log_r - log_top));
+      }
+      for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
+        cluster.edge_measurement.push_back(local_of_meas[row_meas[e]]);
       cluster.edge_begin.push_back(static_cast<int>(cluster.edge_measurement.size()));
     }
 
@@ -256,26 +280,17 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
     for (int t = 0; t < n; ++t) {
       const int j = tracks[t];
       const double r = existence[j];
-      const double log_r = std::log(r);
-      const double miss_weight = 1.0 - pdg * r;
       const int e0 = cluster.edge_begin[t];
       const int e1 = cluster.edge_begin[t + 1];
-      const double log_x0 = std::log(factors.miss[t]);
-      // Event masses: log of (1 - P_D P_G r) X_0 and of P_D P_G r g / lambda X_i.
-      log_weight.clear();
-      const double log_m = std::log(miss_weight) + log_x0;
-      double top = log_m;
+      const double miss_mass = cluster.miss_weight[t] * factors.miss[t];
+      double total = miss_mass;
+      for (int e = e0; e < e1; ++e) total += cluster.assign_weight[e] * factors.assign[e];
+      PEDTRACK_ASSERT(total > 0.0);
+      const double p_missed = miss_mass / total;  // sum over A(0, j) of P(A | Z)
+      double existence_post = (1.0 - pdg) * r / (1.0 - pdg * r) * p_missed;
+      const double p_exist_missed = existence_post;  // P(H^j, H_0^j | Z)
       for (int e = e0; e < e1; ++e) {
-        const int ge = row_begin[j] + (e - e0);
-        log_weight.push_back(log_detect[ge] + log_r + std::log(factors.assign[e]));
-        top = std::max(top, log_weight.back());
-      }
-      double total = std::exp(log_m - top);
-      for (const double lw : log_weight) total += std::exp(lw - top);
-      const double p_missed = std::exp(log_m - top) / total;  // sum over A(0, j)
-      double existence_post = (1.0 - pdg) * r / miss_weight * p_missed;
-      for (int e = e0; e < e1; ++e) {
-        const double p = std::exp(log_weight[e - e0] - top) / total;
+        const double p = cluster.assign_weight[e] * factors.assign[e] / total;
         const int i = row_meas[row_begin[j] + (e - e0)];
         out.joint(j, i) = p;
         assigned[i] += p;
@@ -284,21 +299,29 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
       out.existence[j] = existence_post;
       if (r == 0.0) {
         out.beta(j, 0) = 1.0;
-        continue;
+      } else if (existence_post >= kLinearMin) {
+        out.beta(j, 0) = p_exist_missed / existence_post;
+        for (int e = e0; e < e1; ++e) {
+          const int i = row_meas[row_begin[j] + (e - e0)];
+          out.beta(j, 1 + i) = out.joint(j, i) / existence_post;
+        }
+      } else {
+        // r_j^+ (nearly) underflows: beta from (1 - P_D P_G) X_0 and P_D P_G g / lambda X_i.
+        const double log_b0 = log_not_detected + std::log(factors.miss[t]);
+        log_weight.clear();
+        double log_top = log_b0;
+        for (int e = e0; e < e1; ++e) {
+          log_weight.push_back(log_detect(j, row_meas[row_begin[j] + (e - e0)]) +
+                               std::log(factors.assign[e]));
+          log_top = std::max(log_top, log_weight.back());
+        }
+        double sum = std::exp(log_b0 - log_top);
+        for (const double lw : log_weight) sum += std::exp(lw - log_top);
+        out.beta(j, 0) = std::exp(log_b0 - log_top) / sum;
+        for (int e = e0; e < e1; ++e)
+          out.beta(j, 1 + row_meas[row_begin[j] + (e - e0)]) =
+              std::exp(log_weight[e - e0] - log_top) / sum;
       }
-      // beta without r_j: (1 - P_D P_G) X_0 and P_D P_G g / lambda X_i, normalised.
-      const double log_b0 = log_not_detected + log_x0;
-      top = log_b0;
-      for (int e = e0; e < e1; ++e) {
-        log_weight[e - e0] -= log_r;
-        top = std::max(top, log_weight[e - e0]);
-      }
-      total = std::exp(log_b0 - top);
-      for (const double lw : log_weight) total += std::exp(lw - top);
-      out.beta(j, 0) = std::exp(log_b0 - top) / total;
-      for (int e = e0; e < e1; ++e)
-        out.beta(j, 1 + row_meas[row_begin[j] + (e - e0)]) =
-            std::exp(log_weight[e - e0] - top) / total;
     }
     for (const int i : meas_of_local) {
       out.measurement_unassigned[i] = std::clamp(1.0 - assigned[i], 0.0, 1.0);

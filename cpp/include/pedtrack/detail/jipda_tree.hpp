@@ -50,36 +50,77 @@ struct TreeLayout {
 };
 
 /// Greedy minimum-open-set order (see the header comment) and interval-colouring slots.
+/// After the first track, only tracks sharing a measurement with a processed one are candidates,
+/// so the order advances one front through the cluster (as Cuthill-McKee does) and costs
+/// O(sum over steps of candidates x degree) instead of O(n^2 degree).
 inline TreeLayout tree_layout(const AssociationCluster& c) {
   const int n = c.num_tracks;
   const int m = c.num_measurements;
   std::vector<int> remaining(m, 0);  // unprocessed tracks gating each measurement
   for (const int i : c.edge_measurement) ++remaining[i];
-  std::vector<char> seen(m, 0);      // gated by a processed track
-  std::vector<char> done(n, 0);
+  // Tracks of each measurement (CSR by measurement).
+  std::vector<int> m_begin(static_cast<std::size_t>(m) + 1, 0);
+  for (const int i : c.edge_measurement) ++m_begin[static_cast<std::size_t>(i) + 1];
+  for (int i = 0; i < m; ++i) m_begin[i + 1] += m_begin[i];
+  std::vector<int> m_tracks(c.edge_measurement.size());
+  {
+    std::vector<int> fill(m_begin.begin(), m_begin.end() - 1);
+    for (int t = 0; t < n; ++t)
+      for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e)
+        m_tracks[fill[c.edge_measurement[e]]++] = t;
+  }
+  std::vector<char> seen(m, 0);   // gated by a processed track
+  std::vector<char> state(n, 0);  // 0 untouched, 1 candidate, 2 processed
+  std::vector<int> candidates;
+  const auto delta_of = [&](int t) {
+    int delta = 0;
+    for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) {
+      const int i = c.edge_measurement[e];
+      if (seen[i] && remaining[i] == 1) --delta;       // closes
+      else if (!seen[i] && remaining[i] > 1) ++delta;  // opens
+    }
+    return delta;
+  };
   TreeLayout layout;
   layout.order.reserve(n);
   for (int step = 0; step < n; ++step) {
     int best = -1;
     int best_delta = 0;
-    for (int t = 0; t < n; ++t) {
-      if (done[t]) continue;
-      int delta = 0;
-      for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) {
-        const int i = c.edge_measurement[e];
-        if (seen[i] && remaining[i] == 1) --delta;        // closes
-        else if (!seen[i] && remaining[i] > 1) ++delta;   // opens
+    std::size_t best_at = 0;
+    if (candidates.empty()) {  // first track (a cluster is connected)
+      for (int t = 0; t < n; ++t) {
+        if (state[t] == 2) continue;
+        const int delta = delta_of(t);
+        if (best < 0 || delta < best_delta) {
+          best = t;
+          best_delta = delta;
+        }
       }
-      if (best < 0 || delta < best_delta) {
-        best = t;
-        best_delta = delta;
+    } else {
+      for (std::size_t k = 0; k < candidates.size(); ++k) {
+        const int t = candidates[k];
+        const int delta = delta_of(t);
+        if (best < 0 || delta < best_delta || (delta == best_delta && t < best)) {
+          best = t;
+          best_delta = delta;
+          best_at = k;
+        }
       }
+      candidates[best_at] = candidates.back();
+      candidates.pop_back();
     }
-    done[best] = 1;
+    state[best] = 2;
     layout.order.push_back(best);
     for (int e = c.edge_begin[best]; e < c.edge_begin[best + 1]; ++e) {
       const int i = c.edge_measurement[e];
-      seen[i] = 1;
+      if (!seen[i]) {
+        seen[i] = 1;
+        for (int k = m_begin[i]; k < m_begin[i + 1]; ++k)
+          if (state[m_tracks[k]] == 0) {
+            state[m_tracks[k]] = 1;
+            candidates.push_back(m_tracks[k]);
+          }
+      }
       --remaining[i];
     }
   }
@@ -134,7 +175,11 @@ struct SlotSet {
     for (std::size_t k = 0; k < W; ++k) out.bits[k] = bits[k] & o.bits[k];
     return out;
   }
-  bool operator==(const SlotSet& o) const { return bits == o.bits; }
+  bool operator==(const SlotSet& o) const {
+    for (std::size_t k = 0; k < W; ++k)
+      if (bits[k] != o.bits[k]) return false;
+    return true;
+  }
   std::uint64_t hash() const {
     std::uint64_t h = 0x9e3779b97f4a7c15ull;
     for (std::size_t k = 0; k < W; ++k) {  // splitmix64 finaliser per word
@@ -242,9 +287,9 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
         child[ch + 1 + static_cast<std::size_t>(o)] = to;
         f[next + static_cast<std::size_t>(to)] += fg * c.assign_weight[e0 + o];
       }
+      if (keys.size() > max_nodes) return false;
     }
     level_begin.push_back(keys.size());
-    if (keys.size() > max_nodes) return false;
     double total = 0.0;
     for (std::size_t g = next; g < keys.size(); ++g) total += f[g];
     PEDTRACK_ASSERT(total > 0.0);
