@@ -241,6 +241,28 @@ TEST(Jipda, ApproximationIsCountedAndExactOnTrees) {
   EXPECT_EIGEN_NEAR(approx.existence, exact.existence, 1e-9);
 }
 
+TEST(Jipda, NodeBoundSwitchesToTheApproximationMidLevel) {
+  // A dense cluster (7 tracks x 7 measurements, all gated): the tree stops as soon as it holds
+  // more than max_exact_nodes nodes, even inside a level.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.1, 2.0);
+  RowMatrixXd g(7, 7);
+  for (Eigen::Index k = 0; k < g.size(); ++k) g.data()[k] = u(rng);
+  const VectorXd r = VectorXd::Constant(7, 0.7);
+  const auto exact = jipda_association(g, r, options(0.9, 0.95, 1.0));
+  EXPECT_EQ(exact.approximated_clusters, 0);
+  expect_matches(exact, BruteForce(g, r, 0.9, 0.95, 1.0).run(), 1e-10);
+  const auto just_enough = jipda_association(g, r, options(0.9, 0.95, 1.0, exact.hypothesis_nodes));
+  EXPECT_EQ(just_enough.approximated_clusters, 0);
+  EXPECT_EQ(just_enough.hypothesis_nodes, exact.hypothesis_nodes);
+  const auto approx =
+      jipda_association(g, r, options(0.9, 0.95, 1.0, exact.hypothesis_nodes - 1));
+  EXPECT_EQ(approx.approximated_clusters, 1);
+  EXPECT_EQ(approx.hypothesis_nodes, 0u);
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(approx.beta.row(j).sum(), 1.0, 1e-12);
+  EXPECT_TRUE((approx.measurement_unassigned.array() >= 0.0).all());
+}
+
 TEST(Jipda, ExtremeWeightsTakeTheLogPathsAndStayExact) {
   // g / lambda beyond 1e280 (weights formed from logs), r_j = 1e-300 (r_j^+ below 1e-280: beta
   // without dividing by r_j^+), and an ordinary track sharing their measurements.

@@ -98,8 +98,8 @@ struct JipdaConfig {
   double birth_threshold = 0.7;
   /// Exactness bound of the association (pedtrack/jipda.hpp): a cluster whose hypothesis tree
   /// would hold more nodes than this (summed over its levels) is approximated by loopy belief
-  /// propagation instead, and counted in JipdaAssociation::approximated_clusters. 2^18 nodes
-  /// take some tens of milliseconds and tens of MB at most.
+  /// propagation instead, and counted in JipdaAssociation::approximated_clusters. Reaching 2^18
+  /// nodes costs up to about 70 ms (a dense 20 x 20 cluster, measured) and some tens of MB.
   std::size_t max_exact_nodes = std::size_t{1} << 18;
 
   void validate() const {

@@ -14,8 +14,10 @@
 // they prove it converges. The belief of track j is
 //   P(missed) ~ psi_0j,  P(takes i) ~ psi_ij mu_ij,
 // i.e. ClusterFactors X_0j = 1, X_ij = mu_ij; the caller applies the existence formula to it.
-// The result is exact when the cluster's validation graph is a tree, and otherwise a close
-// approximation in sparse scenes (see tests/python/test_jipda.py for measured errors).
+// The result is exact when the cluster's validation graph is a tree, and otherwise approximate:
+// measured largest errors on beta / existence are 0.018 / 0.010 on a sparse scene of 40 tracks
+// gating 2 of 4 nearby measurements (tests/python/test_jipda.py, asserted to 0.03), and up to
+// 0.065 / 0.039 on dense chains where neighbours share 2 of their 3 measurements.
 // Leave-one-out sums use prefix and suffix sums, never a total minus one term, so a dominant
 // term cannot cancel the others.
 
