@@ -12,12 +12,17 @@ from ._core import (
     JipdaConfig,
     KinematicConfig,
     __version__,
+    chi2_cdf,
+    chi2_quantile,
     cv_process_noise,
     cv_transition,
+    gate_threshold,
     kalman_predict,
     kalman_update,
+    linear_assignment,
     position_measurement_matrix,
     position_measurement_noise,
+    validation_matrix,
 )
 
 __all__ = [
@@ -26,10 +31,15 @@ __all__ = [
     "JipdaConfig",
     "KinematicConfig",
     "__version__",
+    "chi2_cdf",
+    "chi2_quantile",
     "cv_process_noise",
     "cv_transition",
+    "gate_threshold",
     "kalman_predict",
     "kalman_update",
+    "linear_assignment",
     "position_measurement_matrix",
     "position_measurement_noise",
+    "validation_matrix",
 ]
