@@ -1,4 +1,5 @@
-# Type stubs of the extension module pedtrack_cpp._core (one section per bind_<area>.cpp).
+"""Type stub of the C++ extension pedtrack_cpp._core (see the bind_<area>.cpp files)."""
+
 from typing import Any
 
 import numpy as np
@@ -6,9 +7,11 @@ import numpy.typing as npt
 
 __version__: str
 
-# ---- bind_config.cpp --------------------------------------------------------------------------
+class IoError(OSError): ...
 
+# ---- bind_config.cpp -------------------------------------------------------------------------
 class KinematicConfig:
+    _fields: tuple[str, ...]
     sigma_q: float
     sigma_r: float
     def __init__(self, **kwargs: float) -> None: ...
@@ -16,6 +19,7 @@ class KinematicConfig:
     def to_dict(self) -> dict[str, Any]: ...
 
 class ExistenceConfig:
+    _fields: tuple[str, ...]
     p_survival: float
     w_init: float
     w_confirm: float
@@ -25,6 +29,7 @@ class ExistenceConfig:
     def to_dict(self) -> dict[str, Any]: ...
 
 class JipdaConfig:
+    _fields: tuple[str, ...]
     p_detect: float
     p_gate: float
     clutter_count: float
@@ -35,13 +40,13 @@ class JipdaConfig:
     def to_dict(self) -> dict[str, Any]: ...
 
 class DetectionConfig:
+    _fields: tuple[str, ...]
     score_threshold: float
     def __init__(self, **kwargs: float) -> None: ...
     def validate(self) -> None: ...
     def to_dict(self) -> dict[str, Any]: ...
 
-# ---- bind_kalman.cpp --------------------------------------------------------------------------
-
+# ---- bind_kalman.cpp -------------------------------------------------------------------------
 def cv_transition(dt: float) -> npt.NDArray[np.float64]: ...
 def cv_process_noise(sigma_q: float, dt: float) -> npt.NDArray[np.float64]: ...
 def position_measurement_matrix() -> npt.NDArray[np.float64]: ...
@@ -59,6 +64,17 @@ def kalman_update(
     measurement_matrix: npt.ArrayLike,
     measurement_noise: npt.ArrayLike,
 ) -> dict[str, Any]: ...
+
+# ---- bind_gating.cpp -------------------------------------------------------------------------
+def chi2_cdf(x: float, dof: int) -> float: ...
+def chi2_quantile(p: float, dof: int) -> float: ...
+def gate_threshold(p_gate: float, measurement_dim: int) -> float: ...
+def validation_matrix(d2: npt.ArrayLike, threshold: float) -> npt.NDArray[np.bool_]: ...
+
+# ---- bind_assignment.cpp ---------------------------------------------------------------------
+def linear_assignment(
+    cost: npt.ArrayLike,
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], float]: ...
 
 # ---- bind_jipda.cpp ---------------------------------------------------------------------------
 

@@ -1,10 +1,15 @@
 #pragma once
 // Umbrella header: includes every public header of pedtrack.
+#include "pedtrack/assignment.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/frame.hpp"
+#include "pedtrack/gating.hpp"
 #include "pedtrack/io/mot.hpp"
 #include "pedtrack/jipda.hpp"
 #include "pedtrack/kalman.hpp"
 #include "pedtrack/motion.hpp"
+#include "pedtrack/pda.hpp"
+#include "pedtrack/tracker.hpp"
 #include "pedtrack/types.hpp"
 #include "pedtrack/version.hpp"
