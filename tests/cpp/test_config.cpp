@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "eigen_matchers.hpp"
 #include "pedtrack/config.hpp"
 
@@ -45,6 +47,6 @@ TEST(Config, MessagesNameFieldAndValue) {
   EXPECT_THROW_MSG(e.validate(), InvalidArgument,
                    "w_delete must be below w_confirm, got w_delete = 0.9 and w_confirm = 0.85");
   DetectionConfig d;
-  d.score_threshold = 0.1 + 1.0;
-  EXPECT_THROW_MSG(d.validate(), InvalidArgument, "score_threshold must be in [0, 1], got 1.1");
+  d.score_threshold = std::numeric_limits<double>::infinity();
+  EXPECT_THROW_MSG(d.validate(), InvalidArgument, "score_threshold must be finite, got inf");
 }

@@ -114,10 +114,152 @@ struct JipdaConfig {
 
 /// Detector output filtering.
 struct DetectionConfig {
-  /// Detections with a confidence score below this are discarded.
+  /// Detections with a confidence score below this are discarded. The paper's value is for
+  /// Mask R-CNN probabilities; other detectors' scores need not lie in [0, 1] (MOT15's ACF
+  /// detections do not), so any finite threshold is accepted.
   double score_threshold = 0.95;
 
-  void validate() const { detail::check_probability_closed("score_threshold", score_threshold); }
+  void validate() const { detail::check_finite("score_threshold", score_threshold); }
+};
+
+/// Which point of the box the kinematic state tracks.
+enum class Anchor {
+  kCentre,  ///< box centre ((x1 + x2) / 2, (y1 + y2) / 2)
+  kFoot,    ///< bottom centre ((x1 + x2) / 2, y2): the ground contact point
+};
+
+/// How the kinematic noise is scaled.
+enum class NoiseScale {
+  kFixed,      ///< sigma_q, sigma_r are in the position unit (the paper: metres)
+  kBoxHeight,  ///< sigma_q, sigma_r are multiples of the track's box height (image plane)
+};
+
+/// How detections become measurements of the kinematic state.
+struct MeasurementConfig {
+  Anchor anchor = Anchor::kCentre;
+  NoiseScale noise_scale = NoiseScale::kFixed;
+  /// Ratio of the horizontal to the vertical measurement noise (1: isotropic, the paper).
+  double noise_x_ratio = 1.0;
+
+  void validate() const { detail::check_positive("noise_x_ratio", noise_x_ratio); }
+};
+
+/// Box size (width, height) smoothing: a random walk filtered beside the kinematic state.
+/// Both standard deviations are relative to the current box height.
+struct SizeConfig {
+  /// Random-walk standard deviation of the size per sqrt(second), relative to the height.
+  double sigma_q = 0.2;
+  /// Measurement noise of a detected size, relative to the height.
+  double sigma_r = 0.05;
+
+  void validate() const {
+    detail::check_positive("size.sigma_q", sigma_q);
+    detail::check_positive("size.sigma_r", sigma_r);
+  }
+};
+
+/// Track initiation shared by both trackers.
+struct BirthConfig {
+  /// Standard deviation of the unknown initial velocity [position unit / s], or relative to the
+  /// box height when MeasurementConfig::noise_scale is kBoxHeight. The initial velocity is zero
+  /// (the paper); this inflated covariance lets it converge when the next measurements arrive.
+  double velocity_sigma = 1.5;
+
+  void validate() const { detail::check_positive("birth.velocity_sigma", velocity_sigma); }
+};
+
+/// Embedding memory of a GNN track.
+enum class EmbeddingMemory {
+  kMovingAverage,  ///< e <- normalise(momentum e + (1 - momentum) e_new)
+  kGallery,        ///< the last gallery_size embeddings; distance = the smallest over them
+};
+
+/// Global nearest neighbour association (the paper's appearance tracker and a kinematic one).
+struct GnnConfig {
+  /// Weight of the appearance cost (cosine distance 1 - e_t . e_d, in [0, 2]) against the
+  /// kinematic cost (d^2 / gate, in [0, 1] inside the gate). 1 = appearance only (the paper's
+  /// position-agnostic tracker); ignored (kinematic only) when no embeddings are given.
+  double appearance_weight = 1.0;
+  /// Forbid pairs outside the kinematic chi-square gate of probability p_gate.
+  bool kinematic_gate = false;
+  double p_gate = 0.99;
+  /// A match is accepted only when its appearance distance is at most this.
+  double max_appearance_distance = 0.3;
+  /// A match is accepted only when its combined cost is at most this.
+  double max_cost = 1.0;
+  /// A tentative track is confirmed after this many hits.
+  int confirm_hits = 3;
+  /// A confirmed track is deleted after this many consecutive misses.
+  int max_misses = 30;
+  /// A tentative track is deleted after this many consecutive misses.
+  int tentative_max_misses = 1;
+  EmbeddingMemory memory = EmbeddingMemory::kMovingAverage;
+  double ema_momentum = 0.9;
+  int gallery_size = 10;
+
+  void validate() const {
+    detail::check_probability_closed("gnn.appearance_weight", appearance_weight);
+    detail::check_probability_open("gnn.p_gate", p_gate);
+    detail::check_non_negative("gnn.max_appearance_distance", max_appearance_distance);
+    detail::check_non_negative("gnn.max_cost", max_cost);
+    PEDTRACK_CHECK(confirm_hits >= 1, "gnn.confirm_hits must be >= 1, got ", confirm_hits);
+    PEDTRACK_CHECK(max_misses >= 1, "gnn.max_misses must be >= 1, got ", max_misses);
+    PEDTRACK_CHECK(tentative_max_misses >= 1, "gnn.tentative_max_misses must be >= 1, got ",
+                   tentative_max_misses);
+    detail::check_probability_open("gnn.ema_momentum", ema_momentum);
+    PEDTRACK_CHECK(gallery_size >= 1, "gnn.gallery_size must be >= 1, got ", gallery_size);
+  }
+};
+
+/// The association method of a Tracker.
+enum class Method { kJipda, kGnn };
+
+/// Everything a Tracker needs. TrackerConfig{} is the paper's kinematic JIPDA on the ground
+/// plane (metres, seconds); TrackerConfig::image_plane() the same method in pixels with noise
+/// scaled by the box height.
+struct TrackerConfig {
+  Method method = Method::kJipda;
+  KinematicConfig kinematic;
+  ExistenceConfig existence;
+  JipdaConfig jipda;
+  DetectionConfig detection;
+  MeasurementConfig measurement;
+  SizeConfig size;
+  BirthConfig birth;
+  GnnConfig gnn;
+  /// Surveillance area V in squared position units (clutter density lambda = clutter_count / V).
+  /// For image-plane tracking this is the image area in pixels^2.
+  double surveillance_area = 1920.0 * 1080.0;
+  /// Time step used when step() gets no time stamp [s].
+  double default_dt = 1.0 / 30.0;
+
+  void validate() const {
+    kinematic.validate();
+    existence.validate();
+    jipda.validate();
+    detection.validate();
+    measurement.validate();
+    size.validate();
+    birth.validate();
+    gnn.validate();
+    detail::check_positive("surveillance_area", surveillance_area);
+    detail::check_positive("default_dt", default_dt);
+  }
+
+  /// Image-plane defaults: the paper's metre values divided by a 1.7 m reference pedestrian
+  /// height, as multiples of each track's box height (sigma_q = 0.836 / 1.7 heights/s^2,
+  /// sigma_r = 0.141 / 1.7 heights), the foot point as the tracked point.
+  static TrackerConfig image_plane() {
+    TrackerConfig c;
+    c.measurement.noise_scale = NoiseScale::kBoxHeight;
+    c.measurement.anchor = Anchor::kFoot;
+    c.kinematic.sigma_q = 0.836 / kReferencePedestrianHeight;
+    c.kinematic.sigma_r = 0.141 / kReferencePedestrianHeight;
+    return c;
+  }
+
+  /// Height of a typical pedestrian [m], used to carry the paper's metre values to box heights.
+  static constexpr double kReferencePedestrianHeight = 1.7;
 };
 
 }  // namespace pedtrack

@@ -1,0 +1,53 @@
+#pragma once
+// The probabilistic-data-association state update of one track (Fortmann, Bar-Shalom and
+// Scheffe 1983; the paper's eqs. jipda_state_update and jipda_cov_update):
+//
+//   nu_ij = z_i - z^_j                              innovation of measurement i
+//   nu_j  = sum_i beta_ij nu_ij                     weighted innovation
+//   x+    = x- + K nu_j
+//   P+    = P- - (1 - beta_0j) K S K^T + P~_j
+//   P~_j  = K [ sum_i beta_ij nu_ij nu_ij^T - nu_j nu_j^T ] K^T   (spread of the innovations)
+//
+// beta_0j = 1 - sum_i beta_ij is the probability that none of the measurements is the track's.
+// P- - (1 - beta_0j) K S K^T = beta_0j P- + (1 - beta_0j)(P- - K S K^T) is a convex combination of
+// positive-definite matrices and P~ is positive semi-definite, so P+ stays positive definite; it is
+// symmetrised after the update.
+
+#include <Eigen/Core>
+
+#include "pedtrack/kalman.hpp"
+#include "pedtrack/types.hpp"
+
+namespace pedtrack {
+
+/// PDA update of a predicted density with weighted measurements.
+/// `measurements` is count x M (row-major); `beta` has one weight per row (the association
+/// probabilities beta_ij, summing to at most 1; the remainder is beta_0j).
+template <int N, int M, typename MeasurementsDerived, typename BetaDerived>
+Gaussian<N> pda_update(const Gaussian<N>& predicted, const Innovation<N, M>& inn,
+                       const Eigen::MatrixBase<MeasurementsDerived>& measurements,
+                       const Eigen::MatrixBase<BetaDerived>& beta) {
+  PEDTRACK_ASSERT(measurements.rows() == beta.size());
+  PEDTRACK_ASSERT(measurements.cols() == M);
+  Vector<M> nu = Vector<M>::Zero();
+  Covariance<M> spread = Covariance<M>::Zero();
+  double associated = 0.0;
+  for (Eigen::Index i = 0; i < measurements.rows(); ++i) {
+    const double b = beta(i);
+    if (b == 0.0) continue;
+    const Vector<M> nu_i = measurements.row(i).transpose() - inn.predicted_measurement;
+    nu.noalias() += b * nu_i;
+    spread.noalias() += b * nu_i * nu_i.transpose();
+    associated += b;
+  }
+  spread.noalias() -= nu * nu.transpose();
+  Gaussian<N> out;
+  out.mean = predicted.mean + inn.gain * nu;
+  Covariance<N> p = predicted.covariance;
+  p.noalias() -= associated * (inn.gain * inn.covariance * inn.gain.transpose());
+  p.noalias() += inn.gain * spread * inn.gain.transpose();
+  out.covariance = 0.5 * (p + p.transpose());
+  return out;
+}
+
+}  // namespace pedtrack

@@ -1,0 +1,130 @@
+// Kalman predict/update against hand-derived closed forms of the CV model, and numerical health
+// over long random runs.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <random>
+
+#include "eigen_matchers.hpp"
+#include "pedtrack/kalman.hpp"
+#include "pedtrack/motion.hpp"
+
+using namespace pedtrack;
+
+namespace {
+
+// Per-axis closed forms. The CV model decouples into two identical [p, v] blocks.
+// Predict over dt with white acceleration q = sigma_q^2 from P = [[a, b], [b, c]]:
+//   a' = a + 2 dt b + dt^2 c + q dt^4 / 4,  b' = b + dt c + q dt^3 / 2,  c' = c + q dt^2
+// Update with a position measurement of variance r, S = a + r:
+//   a+ = a r / S,  b+ = b r / S,  c+ = c - b^2 / S,  p+ = p + a nu / S,  v+ = v + b nu / S
+
+StateGaussian axis_prior(double a, double b, double c) {
+  StateGaussian g;
+  g.mean << 1.0, 2.0, -3.0, 0.5;
+  g.covariance.setZero();
+  for (const int p : {state::kX, state::kY}) {
+    g.covariance(p, p) = a;
+    g.covariance(p, p + 1) = b;
+    g.covariance(p + 1, p) = b;
+    g.covariance(p + 1, p + 1) = c;
+  }
+  return g;
+}
+
+}  // namespace
+
+TEST(Kalman, PredictMatchesClosedForm) {
+  const double a = 2.0, b = 0.3, c = 0.7, dt = 0.4, sigma_q = 0.836;
+  const double q = sigma_q * sigma_q;
+  const auto prior = axis_prior(a, b, c);
+  const auto out = predict<kStateDim>(prior, cv_transition(dt), cv_process_noise(sigma_q, dt));
+  EXPECT_NEAR(out.mean(state::kX), 1.0 + dt * 2.0, 1e-14);
+  EXPECT_NEAR(out.mean(state::kVx), 2.0, 1e-14);
+  EXPECT_NEAR(out.mean(state::kY), -3.0 + dt * 0.5, 1e-14);
+  EXPECT_NEAR(out.mean(state::kVy), 0.5, 1e-14);
+  const auto expected = axis_prior(a + 2 * dt * b + dt * dt * c + q * std::pow(dt, 4) / 4,
+                                   b + dt * c + q * std::pow(dt, 3) / 2, c + q * dt * dt);
+  EXPECT_EIGEN_NEAR(out.covariance, expected.covariance, 1e-13);
+}
+
+TEST(Kalman, UpdateMatchesClosedForm) {
+  const double a = 2.0, b = 0.3, c = 0.7, r = 0.141 * 0.141;
+  const auto prior = axis_prior(a, b, c);
+  const auto h = position_measurement_matrix();
+  const auto rr = position_measurement_noise(0.141);
+  const auto inn = innovate<kStateDim, kMeasurementDim>(prior, h, rr);
+  const Measurement z(1.5, -2.0);
+  const auto out = update<kStateDim, kMeasurementDim>(prior, inn, h, rr, z);
+  const double s = a + r;
+  const double nux = 0.5, nuy = 1.0;
+  EXPECT_NEAR(out.posterior.mean(state::kX), 1.0 + a * nux / s, 1e-13);
+  EXPECT_NEAR(out.posterior.mean(state::kVx), 2.0 + b * nux / s, 1e-13);
+  EXPECT_NEAR(out.posterior.mean(state::kY), -3.0 + a * nuy / s, 1e-13);
+  EXPECT_NEAR(out.posterior.mean(state::kVy), 0.5 + b * nuy / s, 1e-13);
+  const auto expected = axis_prior(a * r / s, b * r / s, c - b * b / s);
+  EXPECT_EIGEN_NEAR(out.posterior.covariance, expected.covariance, 1e-13);
+  // d^2 = (nux^2 + nuy^2) / s, log N = -(2 log 2pi + 2 log s + d^2) / 2
+  const double d2 = (nux * nux + nuy * nuy) / s;
+  EXPECT_NEAR(out.mahalanobis2, d2, 1e-12);
+  EXPECT_NEAR(inn.log_det, 2.0 * std::log(s), 1e-12);
+  EXPECT_NEAR(out.log_likelihood, -0.5 * (2.0 * std::log(2.0 * M_PI) + 2.0 * std::log(s) + d2),
+              1e-12);
+  EXPECT_NEAR(log_likelihood(inn, z), out.log_likelihood, 1e-14);
+  EXPECT_EIGEN_NEAR(out.residual, Measurement(nux, nuy), 1e-15);
+}
+
+TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteOverManySteps) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> dt_dist(0.0, 2.0);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::bernoulli_distribution detected(0.8);
+  const auto h = position_measurement_matrix();
+  const auto r = position_measurement_noise(0.141);
+  StateGaussian g;
+  g.covariance = StateCovariance::Identity() * 100.0;
+  double min_eigen = 1e300;
+  for (int step = 0; step < 100000; ++step) {
+    const double dt = dt_dist(rng);
+    g = predict<kStateDim>(g, cv_transition(dt), cv_process_noise(0.836, dt));
+    if (detected(rng)) {
+      const auto inn = innovate<kStateDim, kMeasurementDim>(g, h, r);
+      const Measurement z = inn.predicted_measurement + Measurement(noise(rng), noise(rng));
+      g = update<kStateDim, kMeasurementDim>(g, inn, h, r, z).posterior;
+    }
+    ASSERT_EQ(g.covariance, g.covariance.transpose()) << "step " << step;
+    if (step % 97 == 0) {
+      Eigen::SelfAdjointEigenSolver<StateCovariance> eig(g.covariance);
+      min_eigen = std::min(min_eigen, eig.eigenvalues().minCoeff());
+      ASSERT_GT(eig.eigenvalues().minCoeff(), 0.0) << "step " << step;
+    }
+  }
+  EXPECT_GT(min_eigen, 0.0);
+}
+
+TEST(Kalman, NonPositiveDefiniteInnovationIsAnError) {
+  StateGaussian g;
+  g.covariance = -StateCovariance::Identity();
+  EXPECT_THROW_MSG((innovate<kStateDim, kMeasurementDim>(g, position_measurement_matrix(),
+                                                         position_measurement_noise(0.1))),
+                   InvalidArgument, "innovation covariance S is not positive definite");
+}
+
+TEST(Motion, MatricesAndErrors) {
+  const auto f = cv_transition(0.5);
+  TransitionMatrix<4> expected;
+  expected << 1, 0.5, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1;
+  EXPECT_EIGEN_NEAR(f, expected, 0.0);
+  const auto q = cv_process_noise(2.0, 1.0);
+  EXPECT_DOUBLE_EQ(q(0, 0), 1.0);  // 4 * 1/4
+  EXPECT_DOUBLE_EQ(q(0, 1), 2.0);  // 4 * 1/2
+  EXPECT_DOUBLE_EQ(q(1, 1), 4.0);
+  EXPECT_DOUBLE_EQ(q(0, 2), 0.0);
+  EXPECT_THROW_MSG(cv_transition(-1.0), InvalidArgument,
+                   "dt must be non-negative and finite, got -1");
+  EXPECT_THROW_MSG(cv_process_noise(0.0, 1.0), InvalidArgument,
+                   "sigma_q must be positive and finite, got 0");
+  EXPECT_THROW_MSG(position_measurement_noise(-0.5), InvalidArgument,
+                   "sigma_r must be positive and finite, got -0.5");
+}

@@ -1,0 +1,102 @@
+// Long-run health of the Tracker: 10^5 frames of a synthetic scene keep every covariance
+// symmetric positive definite and the memory flat; and the C++ API's basic contract.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "eigen_matchers.hpp"
+#include "pedtrack/tracker.hpp"
+
+using namespace pedtrack;
+
+namespace {
+
+long resident_kib() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
+
+// Walkers bouncing inside a 30 m x 30 m area, detected with P_D = 0.9, plus Poisson clutter.
+void run_scene(Method method, int frames) {
+  TrackerConfig config;
+  config.method = method;
+  config.surveillance_area = 900.0;
+  Tracker tracker(config);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  std::uniform_real_distribution<double> uniform(0.0, 30.0);
+  std::bernoulli_distribution detected(0.9);
+  std::poisson_distribution<int> clutter(0.5);
+  constexpr int kWalkers = 6;
+  Eigen::Matrix<double, kWalkers, 4> walkers;  // x, y, vx, vy
+  for (int w = 0; w < kWalkers; ++w)
+    walkers.row(w) << uniform(rng), uniform(rng), noise(rng) * 10, noise(rng) * 10;
+  const double dt = 0.04;
+  long rss_early = 0;
+  std::size_t max_tracks = 0;
+  for (int k = 0; k < frames; ++k) {
+    std::vector<Eigen::RowVector4d> rows;
+    for (int w = 0; w < kWalkers; ++w) {
+      for (int axis = 0; axis < 2; ++axis) {
+        walkers(w, axis) += walkers(w, 2 + axis) * dt;
+        if (walkers(w, axis) < 0.0 || walkers(w, axis) > 30.0) walkers(w, 2 + axis) *= -1.0;
+      }
+      if (detected(rng)) {
+        const double x = walkers(w, 0) + noise(rng), y = walkers(w, 1) + noise(rng);
+        rows.emplace_back(x - 0.25, y - 0.85, x + 0.25, y + 0.85);
+      }
+    }
+    for (int c = clutter(rng); c > 0; --c) {
+      const double x = uniform(rng), y = uniform(rng);
+      rows.emplace_back(x - 0.25, y - 0.85, x + 0.25, y + 0.85);
+    }
+    RowMatrixXd boxes(static_cast<Eigen::Index>(rows.size()), 4);
+    for (std::size_t i = 0; i < rows.size(); ++i) boxes.row(static_cast<Eigen::Index>(i)) = rows[i];
+    const VectorXd scores = VectorXd::Ones(boxes.rows());
+    const RowMatrixXd none(0, 0);
+    tracker.step(FrameView{boxes, scores, none, none, k * dt});
+    max_tracks = std::max(max_tracks, tracker.tracks().size());
+    if (k % 101 == 0) {
+      for (const auto& track : tracker.tracks()) {
+        const auto& p = track.state.covariance;
+        ASSERT_EQ(p, p.transpose()) << "frame " << k << " track " << track.id;
+        Eigen::LLT<StateCovariance> llt(p);
+        ASSERT_EQ(llt.info(), Eigen::Success) << "frame " << k << " track " << track.id << "\n" << p;
+        Eigen::LLT<Covariance<2>> llt_size(track.size.covariance);
+        ASSERT_EQ(llt_size.info(), Eigen::Success) << "frame " << k;
+      }
+    }
+    if (k == frames / 10) rss_early = resident_kib();
+  }
+  const long rss_late = resident_kib();
+  EXPECT_LT(max_tracks, 200u) << "tracks must not pile up";
+  // Flat memory: no growth beyond allocator noise between 10% and 100% of the run.
+  EXPECT_LT(rss_late - rss_early, 4096) << "RSS grew from " << rss_early << " to " << rss_late
+                                        << " KiB";
+}
+
+}  // namespace
+
+TEST(Tracker, JipdaHundredThousandFramesStayHealthy) { run_scene(Method::kJipda, 100000); }
+
+TEST(Tracker, GnnHundredThousandFramesStayHealthy) { run_scene(Method::kGnn, 100000); }
+
+TEST(Tracker, RejectsTimeGoingBackwardsWithoutChangingState) {
+  Tracker tracker;
+  RowMatrixXd boxes(1, 4);
+  boxes << 0, 0, 1, 2;
+  const VectorXd scores = VectorXd::Ones(1);
+  const RowMatrixXd none(0, 0);
+  tracker.step(FrameView{boxes, scores, none, none, 1.0});
+  EXPECT_THROW_MSG(tracker.step(FrameView{boxes, scores, none, none, 0.5}), InvalidArgument,
+                   "timestamp must not decrease, got 0.5 after 1");
+  EXPECT_EQ(tracker.frame(), 1);
+  EXPECT_EQ(tracker.tracks().size(), 1u);
+}
