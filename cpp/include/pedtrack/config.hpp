@@ -211,6 +211,22 @@ struct GnnConfig {
   }
 };
 
+/// Which tracks a sequence run writes to its result file (pedtrack/sequence.hpp).
+struct ReportConfig {
+  /// Write only confirmed tracks.
+  bool only_confirmed = true;
+  /// Write a track in frames where it has missed at most this many consecutive detections
+  /// (0: only frames in which a detection updated it).
+  int max_misses = 0;
+  /// JIPDA: write a track only while its existence probability is at least this.
+  double min_existence = 0.0;
+
+  void validate() const {
+    PEDTRACK_CHECK(max_misses >= 0, "report.max_misses must be >= 0, got ", max_misses);
+    detail::check_probability_closed("report.min_existence", min_existence);
+  }
+};
+
 /// The association method of a Tracker.
 enum class Method { kJipda, kGnn };
 
@@ -227,6 +243,7 @@ struct TrackerConfig {
   SizeConfig size;
   BirthConfig birth;
   GnnConfig gnn;
+  ReportConfig report;
   /// Surveillance area V in squared position units (clutter density lambda = clutter_count / V).
   /// For image-plane tracking this is the image area in pixels^2.
   double surveillance_area = 1920.0 * 1080.0;
@@ -242,6 +259,7 @@ struct TrackerConfig {
     size.validate();
     birth.validate();
     gnn.validate();
+    report.validate();
     detail::check_positive("surveillance_area", surveillance_area);
     detail::check_positive("default_dt", default_dt);
   }

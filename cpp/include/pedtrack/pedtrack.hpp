@@ -10,6 +10,7 @@
 #include "pedtrack/kalman.hpp"
 #include "pedtrack/motion.hpp"
 #include "pedtrack/pda.hpp"
+#include "pedtrack/sequence.hpp"
 #include "pedtrack/tracker.hpp"
 #include "pedtrack/types.hpp"
 #include "pedtrack/version.hpp"
