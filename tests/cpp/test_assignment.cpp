@@ -110,7 +110,8 @@ TEST(Assignment, OptimalAgainstBruteForceForAllSmallSizes) {
   int checked = 0;
   for (int rows = 1; rows <= 7; ++rows) {
     for (int cols = 1; cols <= 7; ++cols) {
-      for (const Kind kind : kinds) {
+      for (int draw = 0; draw < 10; ++draw) {
+        const Kind kind = kinds[draw % 5];
         const RowMatrixXd cost = random_cost(rows, cols, kind, rng);
         const Assignment a = solve_assignment(cost);
         expect_valid(cost, a);
@@ -121,7 +122,7 @@ TEST(Assignment, OptimalAgainstBruteForceForAllSmallSizes) {
       }
     }
   }
-  EXPECT_EQ(checked, 245);
+  EXPECT_EQ(checked, 490);
 }
 
 TEST(Assignment, AllForbiddenAssignsNothing) {
@@ -194,6 +195,11 @@ TEST(Assignment, RejectsNanAndNegativeInfinityNamingTheEntry) {
   cost(0, 1) = -kInf;
   EXPECT_THROW_MSG(solve_assignment(cost), InvalidArgument,
                    "cost[0, 1] is -inf; use +inf to forbid a pair");
+  cost(0, 1) = -1e300;
+  EXPECT_THROW_MSG(solve_assignment(cost), InvalidArgument,
+                   "cost[0, 1] is -1e+300; finite costs must have magnitude at most 1e+290");
+  cost(0, 1) = kMaxAssignmentCost;
+  EXPECT_NO_THROW(solve_assignment(cost));
   // Indices are those of the caller's matrix also when it is transposed internally.
   RowMatrixXd tall = RowMatrixXd::Zero(6, 2);
   tall(4, 1) = std::nan("");

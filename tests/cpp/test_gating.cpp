@@ -185,7 +185,8 @@ TEST(Gating, MahalanobisMatrixMatchesDirectComputation2D) {
     for (int i = 0; i < 7; ++i) {
       const double a = z(i, 0) - innovations[static_cast<std::size_t>(t)].predicted_measurement(0);
       const double b = z(i, 1) - innovations[static_cast<std::size_t>(t)].predicted_measurement(1);
-      const double expected = (s(1, 1) * a * a - (s(0, 1) + s(1, 0)) * a * b + s(0, 0) * b * b) / det;
+      const double expected =
+          (s(1, 1) * a * a - (s(0, 1) + s(1, 0)) * a * b + s(0, 0) * b * b) / det;
       EXPECT_NEAR(d2(t, i), expected, 1e-10 * (1.0 + expected)) << "t = " << t << ", i = " << i;
     }
   }

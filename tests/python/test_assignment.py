@@ -136,6 +136,8 @@ def test_accepts_integer_and_non_contiguous_arrays():
          "cost[1, 2] is nan; use +inf to forbid a pair"),
         (np.array([[0.0, -np.inf], [1.0, 2.0], [3.0, 4.0]]),
          "cost[0, 1] is -inf; use +inf to forbid a pair"),
+        (np.array([[1e300]]),
+         "cost[0, 0] is 1e+300; finite costs must have magnitude at most 1e+290"),
     ],
 )
 def test_bad_input_raises_value_error(cost, message):

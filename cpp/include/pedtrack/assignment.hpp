@@ -14,12 +14,13 @@
 // columns, rows are inserted one at a time in index order. For row i0, Dijkstra's algorithm on
 // the reduced costs  c~_ij = c_ij - u_i - v_j >= 0  (dual feasibility; tight on matched pairs)
 // grows a tree of alternating paths from i0 until it reaches a free column (the sink); then
-//     u_i0 += d_sink,  u_i += d_sink - d_{col(i)} (other tree rows),  v_j -= d_sink - d_j (tree
-//     columns)
+//     u_i0 += d_sink,   u_i += d_sink - d_{col(i)} (other tree rows),
+//     v_j  -= d_sink - d_j (tree columns)
 // keeps the duals feasible and the new matched pairs tight, and the path is augmented. The duals
 // start at u_i = min_j c_ij, v_j = 0, which is feasible for the rectangular dual (v_j <= 0, and
 // v_j = 0 on unmatched columns), so no shifted copy of C is needed. Each insertion costs at most
-// n Dijkstra steps of O(m): O(n^2 m) time, O(m) workspace allocated once per call.
+// n Dijkstra steps of O(m): O(n^2 m) time, O(m) workspace allocated once per call (plus a
+// transposed copy of C when R > C').
 //
 // Forbidden pairs. Every row is matched internally (n <= m), but each cost is the pair
 // (k_ij, c_ij) compared lexicographically, k_ij = 1 and c_ij = 0 for a forbidden pair and
@@ -34,8 +35,8 @@
 // to the lowest column index (indices of the transposed matrix when R > C'). For example a
 // constant square matrix yields the identity matching.
 //
-// Input: NaN and -inf are rejected (InvalidArgument naming the entry). Finite costs must be small
-// enough that sums of 2 min(R, C') + 2 of them do not overflow.
+// Input: NaN, -inf and finite costs of magnitude above kMaxAssignmentCost = 1e290 (whose sums
+// along a path could overflow) are rejected with InvalidArgument naming the entry.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -49,6 +50,9 @@
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
+
+/// Largest accepted magnitude of a finite cost: sums over any augmenting path stay finite.
+inline constexpr double kMaxAssignmentCost = 1e290;
 
 /// The result of solve_assignment.
 struct Assignment {
@@ -65,14 +69,20 @@ struct LexCost {
   long long forbidden = 0;
   double cost = 0.0;
 };
-inline LexCost operator+(LexCost a, LexCost b) { return {a.forbidden + b.forbidden, a.cost + b.cost}; }
-inline LexCost operator-(LexCost a, LexCost b) { return {a.forbidden - b.forbidden, a.cost - b.cost}; }
+inline LexCost operator+(LexCost a, LexCost b) {
+  return {a.forbidden + b.forbidden, a.cost + b.cost};
+}
+inline LexCost operator-(LexCost a, LexCost b) {
+  return {a.forbidden - b.forbidden, a.cost - b.cost};
+}
 inline LexCost& operator+=(LexCost& a, LexCost b) { return a = a + b; }
 inline LexCost& operator-=(LexCost& a, LexCost b) { return a = a - b; }
 inline bool operator<(LexCost a, LexCost b) {
   return a.forbidden != b.forbidden ? a.forbidden < b.forbidden : a.cost < b.cost;
 }
-inline bool operator==(LexCost a, LexCost b) { return a.forbidden == b.forbidden && a.cost == b.cost; }
+inline bool operator==(LexCost a, LexCost b) {
+  return a.forbidden == b.forbidden && a.cost == b.cost;
+}
 
 /// Reads c_ij as a double (no forbidden entries).
 struct PlainCostReader {
@@ -144,8 +154,9 @@ void solve_rows_le_cols(const Eigen::Ref<const RowMatrixXd>& cost, std::vector<i
           dist[ju] = r;
           path[ju] = i;
         }
+        // d < largest() always (finite sums), so the first column initialises best.
         const Value d = dist[ju];
-        if (best < 0 || d < lowest) {
+        if (d < lowest) {
           best = k;
           best_col = j;
           best_free = row4col[ju] < 0;
@@ -195,7 +206,8 @@ void solve_rows_le_cols(const Eigen::Ref<const RowMatrixXd>& cost, std::vector<i
 /// Solves the rectangular assignment problem on `cost` (rows x cols, +inf = forbidden): the
 /// largest matching of allowed pairs, of least total cost among those (see the header comment
 /// for the method and the tie-breaking). Empty matrices give an empty matching.
-/// Throws InvalidArgument naming the entry when a cost is NaN or -inf.
+/// Throws InvalidArgument naming the entry when a cost is NaN, -inf or a finite value of
+/// magnitude above kMaxAssignmentCost.
 inline Assignment solve_assignment(const Eigen::Ref<const RowMatrixXd>& cost) {
   const Eigen::Index rows = cost.rows();
   const Eigen::Index cols = cost.cols();
@@ -209,7 +221,10 @@ inline Assignment solve_assignment(const Eigen::Ref<const RowMatrixXd>& cost) {
         throw InvalidArgument(
             detail::concat("cost[", i, ", ", j, "] is ", x, "; use +inf to forbid a pair"));
       }
-      has_forbidden = has_forbidden || std::isinf(x);
+      const bool forbidden = x == std::numeric_limits<double>::infinity();
+      PEDTRACK_CHECK(forbidden || std::abs(x) <= kMaxAssignmentCost, "cost[", i, ", ", j, "] is ",
+                     x, "; finite costs must have magnitude at most ", kMaxAssignmentCost);
+      has_forbidden = has_forbidden || forbidden;
     }
   }
 

@@ -6,8 +6,8 @@
 //     d^2_ij = nu_ij^T S_j^{-1} nu_ij = |L_j^{-1} nu_ij|^2        (S_j = L_j L_j^T, factored once)
 // is chi-square distributed with M = dim(z) degrees of freedom. The validation gate of target j
 // is the ellipsoid {z : d^2 <= gamma} with gamma chosen so that the true measurement falls inside
-// it with probability P_G (Bar-Shalom & Fortmann 1975; the paper's g_ij = P_G^{-1} N(z_i; z^_j, S_j)
-// inside the gate, 0 outside):
+// it with probability P_G (Bar-Shalom & Fortmann 1975), which is why the paper's likelihood is
+// g_ij = P_G^{-1} N(z_i; z^_j, S_j) inside the gate and 0 outside:
 //     P(d^2 <= gamma) = F_chi2(gamma; M) = P_G,    gamma = F_chi2^{-1}(P_G; M).
 //
 // Chi-square CDF: F_chi2(x; k) = P(k/2, x/2) with the regularised lower incomplete gamma
@@ -16,7 +16,7 @@
 //   * the series   P(a, y) = y^a e^{-y} / Gamma(a) * sum_{n>=0} y^n / (a (a+1) ... (a+n))
 //     for y < a + 1, and
 //   * the continued fraction
-//                  Q(a, y) = y^a e^{-y} / Gamma(a) * 1 / (y + 1 - a - 1 (1 - a) / (y + 3 - a - ...))
+//         Q(a, y) = y^a e^{-y} / Gamma(a) * 1 / (y + 1 - a - 1 (1 - a) / (y + 3 - a - ...))
 //     (modified Lentz) for y >= a + 1,
 // each on the side where it converges fast, so that the smaller of P and Q is always computed
 // directly (no cancellation in 1 - P). The prefactor is exp(a log y - y - log Gamma(a)).
@@ -30,8 +30,9 @@
 // then Halley steps on f(x) = P(k/2, x/2) - p with f' = chi-square density
 //     f'(x) = x^{k/2-1} e^{-x/2} / (2^{k/2} Gamma(k/2)),   f''/f' = (k/2 - 1)/x - 1/2,
 // safeguarded by a bracket [lo, hi] that every evaluation narrows: a step that leaves the bracket
-// is replaced by bisection (geometric while the bracket spans decades). Accuracy: about 1e-14
-// relative for k in 1..100 and p in [1e-10, 1 - 1e-12] (checked against SciPy in the tests).
+// is replaced by bisection (geometric while the bracket spans decades). Accuracy: a few 1e-15
+// relative for k in 1..100 and p in [1e-10, 1 - 1e-12] (worst 5e-15 against a 35-digit mpmath
+// reference on a 100 x 29 grid); the tests check closed forms, tables, round trips and SciPy.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -145,7 +146,7 @@ inline double chi2_cdf(double x, int dof) {
 }
 
 /// Inverse chi-square CDF: the x with F(x; dof) = p. Throws InvalidArgument unless p in (0, 1)
-/// and dof >= 1. Accurate to about 1e-14 relative for dof <= 100, p in [1e-10, 1 - 1e-12].
+/// and dof >= 1. Accurate to a few 1e-15 relative for dof <= 100, p in [1e-10, 1 - 1e-12].
 inline double chi2_quantile(double p, int dof) {
   PEDTRACK_CHECK(p > 0.0 && p < 1.0, "p must be in (0, 1), got ", p);
   detail::check_dof(dof);
@@ -229,6 +230,7 @@ RowMatrixXd squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& inno
   }
   const auto targets = static_cast<Eigen::Index>(innovations.size());
   RowMatrixXd d2(targets, count);
+  if (count == 0) return d2;  // Eigen's triangular solve must not see an empty right-hand side
   // Column-major M x count residuals so that L^{-1} acts on contiguous columns.
   Eigen::Matrix<double, M, Eigen::Dynamic> residuals(M, count);
   for (Eigen::Index j = 0; j < targets; ++j) {

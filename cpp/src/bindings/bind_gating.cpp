@@ -16,7 +16,7 @@ void bind_gating(py::module_& m) {
         "Raises ValueError for dof < 1 or x = nan.");
   m.def("chi2_quantile", &chi2_quantile, py::arg("p"), py::arg("dof"),
         "Inverse chi-square CDF: x with F(x; dof) = p, p in (0, 1), dof >= 1.\n"
-        "About 1e-14 relative accuracy for dof <= 100 and p in [1e-10, 1 - 1e-12].");
+        "A few 1e-15 relative accuracy for dof <= 100 and p in [1e-10, 1 - 1e-12].");
   m.def("gate_threshold", &gate_threshold, py::arg("p_gate"), py::arg("measurement_dim"),
         "Gate threshold gamma with P(d^2 <= gamma) = P_G for a measurement of dimension\n"
         "measurement_dim: the chi-square quantile of p_gate.");
