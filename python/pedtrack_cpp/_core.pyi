@@ -1,115 +1,966 @@
-"""Type stub of the C++ extension pedtrack_cpp._core (see the bind_<area>.cpp files)."""
-
-from typing import Any
-
-import numpy as np
-import numpy.typing as npt
-
-__version__: str
-
-class IoError(OSError): ...
-
-# ---- bind_config.cpp -------------------------------------------------------------------------
+# Type stub of the C++ extension pedtrack_cpp._core, generated from the bindings with
+#   PYTHONPATH=python pybind11-stubgen pedtrack_cpp._core -o /tmp/stubs --numpy-array-use-type-var
+# and checked against the module by tests/python/test_stub.py.
+"""
+pedtrack's C++ engine (Kalman filtering, gating, assignment, JIPDA, GNN).
+"""
+from __future__ import annotations
+import numpy
+import numpy.typing
+import os
+import typing
+__all__: list[str] = ['Anchor', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'SizeConfig', 'Tracker', 'TrackerConfig', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'cv_process_noise', 'cv_transition', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
+class IoError(OSError):
+    pass
 class KinematicConfig:
-    _fields: tuple[str, ...]
-    sigma_q: float
-    sigma_r: float
-    def __init__(self, **kwargs: float) -> None: ...
-    def validate(self) -> None: ...
-    def to_dict(self) -> dict[str, Any]: ...
-
+    """
+    Constant-velocity motion and measurement noise.
+    """
+    _fields: typing.ClassVar[tuple] = ('sigma_q', 'sigma_r')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def sigma_q(self) -> float:
+        """
+        white acceleration std [unit/s^2]
+        """
+    @sigma_q.setter
+    def sigma_q(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma_r(self) -> float:
+        """
+        position measurement noise std [unit]
+        """
+    @sigma_r.setter
+    def sigma_r(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class ExistenceConfig:
-    _fields: tuple[str, ...]
-    p_survival: float
-    w_init: float
-    w_confirm: float
-    w_delete: float
-    def __init__(self, **kwargs: float) -> None: ...
-    def validate(self) -> None: ...
-    def to_dict(self) -> dict[str, Any]: ...
-
+    """
+    Track existence: survival and thresholds.
+    """
+    _fields: typing.ClassVar[tuple] = ('p_survival', 'w_init', 'w_confirm', 'w_delete')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def p_survival(self) -> float:
+        """
+        P_S per step
+        """
+    @p_survival.setter
+    def p_survival(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_confirm(self) -> float:
+        """
+        confirm above this existence
+        """
+    @w_confirm.setter
+    def w_confirm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_delete(self) -> float:
+        """
+        delete below this existence
+        """
+    @w_delete.setter
+    def w_delete(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_init(self) -> float:
+        """
+        existence of a newborn track
+        """
+    @w_init.setter
+    def w_init(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class JipdaConfig:
-    _fields: tuple[str, ...]
-    p_detect: float
-    p_gate: float
-    clutter_count: float
-    birth_threshold: float
-    max_exact_nodes: int
-    def __init__(self, **kwargs: float) -> None: ...
-    def validate(self) -> None: ...
-    def to_dict(self) -> dict[str, Any]: ...
-
+    """
+    JIPDA detection, gating, clutter, birth.
+    """
+    _fields: typing.ClassVar[tuple] = ('p_detect', 'p_gate', 'clutter_count', 'birth_threshold', 'max_exact_nodes')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def birth_threshold(self) -> float:
+        """
+        a measurement starts a track when 1 - sum_j beta_ij exceeds this
+        """
+    @birth_threshold.setter
+    def birth_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def clutter_count(self) -> float:
+        """
+        expected false measurements per frame over the surveillance area
+        """
+    @clutter_count.setter
+    def clutter_count(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_exact_nodes(self) -> int:
+        """
+        clusters whose hypothesis tree exceeds this many nodes are approximated (loopy BP)
+        """
+    @max_exact_nodes.setter
+    def max_exact_nodes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def p_detect(self) -> float:
+        """
+        P_D
+        """
+    @p_detect.setter
+    def p_detect(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def p_gate(self) -> float:
+        """
+        P_G
+        """
+    @p_gate.setter
+    def p_gate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class DetectionConfig:
-    _fields: tuple[str, ...]
-    score_threshold: float
-    def __init__(self, **kwargs: float) -> None: ...
-    def validate(self) -> None: ...
-    def to_dict(self) -> dict[str, Any]: ...
-
-# ---- bind_kalman.cpp -------------------------------------------------------------------------
-def cv_transition(dt: float) -> npt.NDArray[np.float64]: ...
-def cv_process_noise(sigma_q: float, dt: float) -> npt.NDArray[np.float64]: ...
-def position_measurement_matrix() -> npt.NDArray[np.float64]: ...
-def position_measurement_noise(sigma_r: float) -> npt.NDArray[np.float64]: ...
-def kalman_predict(
-    mean: npt.ArrayLike,
-    covariance: npt.ArrayLike,
-    transition: npt.ArrayLike,
-    process_noise: npt.ArrayLike,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-def kalman_update(
-    mean: npt.ArrayLike,
-    covariance: npt.ArrayLike,
-    measurement: npt.ArrayLike,
-    measurement_matrix: npt.ArrayLike,
-    measurement_noise: npt.ArrayLike,
-) -> dict[str, Any]: ...
-
-# ---- bind_gating.cpp -------------------------------------------------------------------------
-def chi2_cdf(x: float, dof: int) -> float: ...
-def chi2_quantile(p: float, dof: int) -> float: ...
-def gate_threshold(p_gate: float, measurement_dim: int) -> float: ...
-def validation_matrix(d2: npt.ArrayLike, threshold: float) -> npt.NDArray[np.bool_]: ...
-
-# ---- bind_assignment.cpp ---------------------------------------------------------------------
-def linear_assignment(
-    cost: npt.ArrayLike,
-) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], float]: ...
-
-# ---- bind_jipda.cpp ---------------------------------------------------------------------------
-
+    """
+    Detector output filtering.
+    """
+    _fields: typing.ClassVar[tuple] = ('score_threshold')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def score_threshold(self) -> float:
+        """
+        detections scoring below this are discarded
+        """
+    @score_threshold.setter
+    def score_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Anchor:
+    """
+    Members:
+    
+      centre
+    
+      foot
+    """
+    __members__: typing.ClassVar[dict[str, Anchor]]
+    centre: typing.ClassVar[Anchor]
+    foot: typing.ClassVar[Anchor]
+    @typing.overload
+    def __eq__(self, other: Anchor) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Anchor) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class NoiseScale:
+    """
+    Members:
+    
+      fixed
+    
+      box_height
+    """
+    __members__: typing.ClassVar[dict[str, NoiseScale]]
+    box_height: typing.ClassVar[NoiseScale]
+    fixed: typing.ClassVar[NoiseScale]
+    @typing.overload
+    def __eq__(self, other: NoiseScale) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: NoiseScale) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Method:
+    """
+    Members:
+    
+      jipda
+    
+      gnn
+    """
+    __members__: typing.ClassVar[dict[str, Method]]
+    gnn: typing.ClassVar[Method]
+    jipda: typing.ClassVar[Method]
+    @typing.overload
+    def __eq__(self, other: Method) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Method) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class EmbeddingMemory:
+    """
+    Members:
+    
+      moving_average
+    
+      gallery
+    """
+    __members__: typing.ClassVar[dict[str, EmbeddingMemory]]
+    gallery: typing.ClassVar[EmbeddingMemory]
+    moving_average: typing.ClassVar[EmbeddingMemory]
+    @typing.overload
+    def __eq__(self, other: EmbeddingMemory) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: EmbeddingMemory) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class MeasurementConfig:
+    """
+    How detections become kinematic measurements.
+    """
+    _fields: typing.ClassVar[tuple] = ('anchor', 'noise_scale', 'noise_x_ratio')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def anchor(self) -> Anchor:
+        """
+        tracked point of the box: centre or foot
+        """
+    @anchor.setter
+    def anchor(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def noise_scale(self) -> NoiseScale:
+        """
+        fixed (position units) or box_height (multiples of the track's box height)
+        """
+    @noise_scale.setter
+    def noise_scale(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def noise_x_ratio(self) -> float:
+        """
+        horizontal / vertical measurement noise ratio
+        """
+    @noise_x_ratio.setter
+    def noise_x_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class SizeConfig:
+    """
+    Box size random-walk filter.
+    """
+    _fields: typing.ClassVar[tuple] = ('sigma_q', 'sigma_r')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def sigma_q(self) -> float:
+        """
+        random walk std per sqrt(s), relative to height
+        """
+    @sigma_q.setter
+    def sigma_q(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma_r(self) -> float:
+        """
+        size measurement noise, relative to height
+        """
+    @sigma_r.setter
+    def sigma_r(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class BirthConfig:
+    """
+    Track initiation.
+    """
+    _fields: typing.ClassVar[tuple] = ('velocity_sigma')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def velocity_sigma(self) -> float:
+        """
+        std of the unknown initial velocity [unit/s, or heights/s]
+        """
+    @velocity_sigma.setter
+    def velocity_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class GnnConfig:
+    """
+    Global nearest neighbour association.
+    """
+    _fields: typing.ClassVar[tuple] = ('appearance_weight', 'kinematic_gate', 'p_gate', 'max_appearance_distance', 'max_cost', 'confirm_hits', 'max_misses', 'tentative_max_misses', 'memory', 'ema_momentum', 'gallery_size')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def appearance_weight(self) -> float:
+        """
+        weight of the cosine distance against the kinematic cost
+        """
+    @appearance_weight.setter
+    def appearance_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def confirm_hits(self) -> int:
+        """
+        hits to confirm a tentative track
+        """
+    @confirm_hits.setter
+    def confirm_hits(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ema_momentum(self) -> float:
+        """
+        moving-average momentum
+        """
+    @ema_momentum.setter
+    def ema_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gallery_size(self) -> int:
+        """
+        embeddings kept per track (gallery)
+        """
+    @gallery_size.setter
+    def gallery_size(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kinematic_gate(self) -> bool:
+        """
+        forbid pairs outside the chi2 gate
+        """
+    @kinematic_gate.setter
+    def kinematic_gate(self, arg0: bool) -> None:
+        ...
+    @property
+    def max_appearance_distance(self) -> float:
+        """
+        largest accepted cosine distance
+        """
+    @max_appearance_distance.setter
+    def max_appearance_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_cost(self) -> float:
+        """
+        largest accepted combined cost
+        """
+    @max_cost.setter
+    def max_cost(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_misses(self) -> int:
+        """
+        misses that delete a confirmed track
+        """
+    @max_misses.setter
+    def max_misses(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def memory(self) -> EmbeddingMemory:
+        """
+        moving_average or gallery
+        """
+    @memory.setter
+    def memory(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def p_gate(self) -> float:
+        """
+        gate probability of the kinematic gate
+        """
+    @p_gate.setter
+    def p_gate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tentative_max_misses(self) -> int:
+        """
+        misses that delete a tentative track
+        """
+    @tentative_max_misses.setter
+    def tentative_max_misses(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class TrackerConfig:
+    """
+    Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA (metres);
+    TrackerConfig.image_plane() the image-plane variant (pixels, noise scaled by box height).
+    """
+    _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'surveillance_area', 'default_dt')
+    reference_pedestrian_height: typing.ClassVar[float] = 1.7
+    @staticmethod
+    def image_plane() -> TrackerConfig:
+        """
+        Image-plane defaults: box-height-scaled noise, foot point.
+        """
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def birth(self) -> BirthConfig:
+        """
+        BirthConfig
+        """
+    @birth.setter
+    def birth(self, arg0: BirthConfig) -> None:
+        ...
+    @property
+    def default_dt(self) -> float:
+        """
+        time step without a timestamp [s]
+        """
+    @default_dt.setter
+    def default_dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def detection(self) -> DetectionConfig:
+        """
+        DetectionConfig
+        """
+    @detection.setter
+    def detection(self, arg0: DetectionConfig) -> None:
+        ...
+    @property
+    def existence(self) -> ExistenceConfig:
+        """
+        ExistenceConfig
+        """
+    @existence.setter
+    def existence(self, arg0: ExistenceConfig) -> None:
+        ...
+    @property
+    def gnn(self) -> GnnConfig:
+        """
+        GnnConfig
+        """
+    @gnn.setter
+    def gnn(self, arg0: GnnConfig) -> None:
+        ...
+    @property
+    def jipda(self) -> JipdaConfig:
+        """
+        JipdaConfig
+        """
+    @jipda.setter
+    def jipda(self, arg0: JipdaConfig) -> None:
+        ...
+    @property
+    def kinematic(self) -> KinematicConfig:
+        """
+        KinematicConfig
+        """
+    @kinematic.setter
+    def kinematic(self, arg0: KinematicConfig) -> None:
+        ...
+    @property
+    def measurement(self) -> MeasurementConfig:
+        """
+        MeasurementConfig
+        """
+    @measurement.setter
+    def measurement(self, arg0: MeasurementConfig) -> None:
+        ...
+    @property
+    def method(self) -> Method:
+        """
+        jipda or gnn
+        """
+    @method.setter
+    def method(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def size(self) -> SizeConfig:
+        """
+        SizeConfig
+        """
+    @size.setter
+    def size(self, arg0: SizeConfig) -> None:
+        ...
+    @property
+    def surveillance_area(self) -> float:
+        """
+        V in squared position units (image area in pixels^2)
+        """
+    @surveillance_area.setter
+    def surveillance_area(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class JipdaResult:
-    """Marginals of one JIPDA association of T tracks, M measurements."""
-
+    """
+    Marginals of one JIPDA association of T tracks, M measurements.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def beta(self) -> npt.NDArray[np.float64]:
-        """(T, M + 1): column 0 = missed (beta_0j), column 1 + i = beta_ij; rows sum to 1."""
+    def approximated_clusters(self) -> int:
+        """
+        clusters solved by loopy belief propagation instead of exactly
+        """
     @property
-    def existence(self) -> npt.NDArray[np.float64]:
-        """(T,): posterior existence r_j^+."""
+    def beta(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        beta (T, M + 1) float64: column 0 = missed (beta_0j), column 1 + i = beta_ij; rows sum to 1.
+        """
     @property
-    def joint(self) -> npt.NDArray[np.float64]:
-        """(T, M): P(H^j, H_i^j | Z)."""
+    def cluster_of_track(self) -> list[int]:
+        """
+        cluster of each track (list of T ints), numbered by lowest track index
+        """
     @property
-    def measurement_unassigned(self) -> npt.NDArray[np.float64]:
-        """(M,): 1 - sum_j P(H^j, H_i^j | Z)."""
+    def cluster_sizes(self) -> list[int]:
+        """
+        tracks per cluster (list of ints)
+        """
     @property
-    def cluster_of_track(self) -> list[int]: ...
+    def existence(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        posterior existence r_j^+ (T,) float64.
+        """
     @property
-    def cluster_sizes(self) -> list[int]: ...
+    def hypothesis_nodes(self) -> int:
+        """
+        nodes of the hypothesis trees of the exactly solved clusters
+        """
     @property
-    def largest_cluster(self) -> int: ...
+    def joint(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        P(H^j, H_i^j | Z) (T, M) float64, row = track j, column = measurement i.
+        """
     @property
-    def approximated_clusters(self) -> int: ...
+    def largest_cluster(self) -> int:
+        """
+        largest cluster size (0 without tracks)
+        """
     @property
-    def hypothesis_nodes(self) -> int: ...
-
-def jipda_association(
-    likelihood: npt.ArrayLike,
-    existence: npt.ArrayLike,
-    p_detect: float,
-    p_gate: float,
-    clutter_density: float,
-    max_exact_nodes: int = ...,
-) -> JipdaResult:
-    """JIPDA association; max_exact_nodes defaults to JipdaConfig().max_exact_nodes."""
+    def measurement_unassigned(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        1 - sum_j P(H^j, H_i^j | Z) (M,) float64: probability that no track took i (birth).
+        """
+class FrameResult:
+    """
+    One frame's tracks (K rows) and events.
+    """
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def approximated_clusters(self) -> int:
+        ...
+    @property
+    def births(self) -> numpy.typing.NDArray[numpy.int64]:
+        ...
+    @property
+    def boxes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (K, 4) float64 x1, y1, x2, y2
+        """
+    @property
+    def cluster_sizes(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def confirmed(self) -> numpy.typing.NDArray[numpy.bool]:
+        ...
+    @property
+    def deaths(self) -> numpy.typing.NDArray[numpy.int64]:
+        ...
+    @property
+    def detection(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        (K,) input row that updated each track, or -1
+        """
+    @property
+    def existence(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (K,) JIPDA existence; NaN for GNN
+        """
+    @property
+    def frame(self) -> int:
+        ...
+    @property
+    def hits(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def hypothesis_nodes(self) -> int:
+        ...
+    @property
+    def ids(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        (K,) int64 track ids
+        """
+    @property
+    def misses(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def timestamp(self) -> float:
+        ...
+    @property
+    def used_detections(self) -> int:
+        ...
+    @property
+    def velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (K, 2) float64 [unit/s]
+        """
+class Tracker:
+    """
+    Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.
+    """
+    def __init__(self, config: TrackerConfig = ...) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Forget all tracks; ids restart at 1.
+        """
+    def step(self, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], embeddings: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, timestamp: typing.SupportsFloat | typing.SupportsIndex | None = None) -> FrameResult:
+        """
+        Process one frame (call it for every frame, also with no detections).
+        
+        boxes: (N, 4) float64 x1, y1, x2, y2 pixels; scores: (N,); embeddings: (N, D) or None;
+        positions: (N, 2) measurement points replacing the box anchor (e.g. ground-plane
+        metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt).
+        Returns a FrameResult. Raises ValueError naming the argument and row on bad input;
+        the tracker is unchanged then.
+        """
+    @property
+    def config(self) -> TrackerConfig:
+        ...
+    @property
+    def frame(self) -> int:
+        """
+        frames stepped since start or reset()
+        """
+    @property
+    def num_tracks(self) -> int:
+        ...
+def chi2_cdf(x: typing.SupportsFloat | typing.SupportsIndex, dof: typing.SupportsInt | typing.SupportsIndex) -> float:
+    """
+    Chi-square CDF F(x; dof) = P(dof/2, x/2) (regularised lower incomplete gamma).
+    Raises ValueError for dof < 1 or x = nan.
+    """
+def chi2_quantile(p: typing.SupportsFloat | typing.SupportsIndex, dof: typing.SupportsInt | typing.SupportsIndex) -> float:
+    """
+    Inverse chi-square CDF: x with F(x; dof) = p, p in (0, 1), dof >= 1.
+    A few 1e-15 relative accuracy for dof <= 100 and p in [1e-10, 1 - 1e-12].
+    """
+def config_for_sequence(config: TrackerConfig, seqinfo: os.PathLike | str | bytes) -> TrackerConfig:
+    """
+    The config with surveillance_area = image area and default_dt = 1 / frameRate read from
+    a seqinfo.ini.
+    """
+def cv_process_noise(sigma_q: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    Q(dt) = sigma_q^2 blockdiag(G G^T, G G^T), G = [dt^2/2, dt]: shape (4, 4).
+    """
+def cv_transition(dt: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    F(dt) of the constant-velocity model, shape (4, 4), state [x, vx, y, vy].
+    """
+def frame_ranges(frame: typing.Any, num_frames: typing.SupportsInt | typing.SupportsIndex | None = None) -> numpy.typing.NDArray[numpy.int64]:
+    """
+    For frames 1..num_frames (default: the last frame), the [begin, end) rows of each frame
+    in the ascending frame column: int64 (num_frames, 2), row f - 1 for frame f, begin == end
+    for a frame without rows.
+    """
+def gate_threshold(p_gate: typing.SupportsFloat | typing.SupportsIndex, measurement_dim: typing.SupportsInt | typing.SupportsIndex) -> float:
+    """
+    Gate threshold gamma with P(d^2 <= gamma) = P_G for a measurement of dimension
+    measurement_dim: the chi-square quantile of p_gate.
+    """
+def jipda_association(likelihood: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], existence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], p_detect: typing.SupportsFloat | typing.SupportsIndex, p_gate: typing.SupportsFloat | typing.SupportsIndex, clutter_density: typing.SupportsFloat | typing.SupportsIndex, max_exact_nodes: typing.SupportsInt | typing.SupportsIndex = 262144) -> JipdaResult:
+    """
+    JIPDA association of T tracks and M measurements (exact per cluster, loopy belief
+    propagation past max_exact_nodes tree nodes; see pedtrack/jipda.hpp).
+    
+    likelihood: (T, M) float64, g_ij = N(z_i; z^_j, S_j) / P_G inside the gate, 0 outside.
+    existence: (T,) float64, predicted existence r_j in [0, 1].
+    p_detect: P_D in (0, 1]; p_gate: P_G in (0, 1); clutter_density: lambda > 0.
+    Returns a JipdaResult. Raises ValueError naming the bad argument.
+    """
+def kalman_predict(mean: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], covariance: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], transition: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], process_noise: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]]:
+    """
+    Kalman prediction x = F x, P = F P F^T + Q. Returns (mean (4,), covariance (4, 4)).
+    """
+def kalman_update(mean: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], covariance: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], measurement: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], measurement_matrix: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], measurement_noise: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> dict:
+    """
+    Kalman update (Joseph form) with one position measurement. Returns a dict with mean (4,),
+    covariance (4, 4), residual (2,), predicted_measurement (2,), innovation_covariance (2, 2),
+    gain (4, 2), mahalanobis2 and log_likelihood (floats).
+    """
+def linear_assignment(cost: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[numpy.typing.NDArray[numpy.int64], numpy.typing.NDArray[numpy.int64], float]:
+    """
+    Rectangular linear assignment minimising the total cost.
+    
+    cost: (rows, cols) float64; +inf forbids a pair, nan and -inf raise ValueError.
+    Finds the largest matching of allowed pairs and, among those, the cheapest (shortest
+    augmenting paths, Crouse 2016). Returns (row_to_col int64 (rows,), col_to_row int64
+    (cols,), total_cost float) with -1 marking an unassigned row or column.
+    """
+def position_measurement_matrix() -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 4]"]:
+    """
+    H = [[1, 0, 0, 0], [0, 0, 1, 0]], shape (2, 4).
+    """
+def position_measurement_noise(sigma_r: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 2]"]:
+    """
+    R = sigma_r^2 I, shape (2, 2).
+    """
+def read_detections(path: os.PathLike | str | bytes) -> dict:
+    """
+    Read a MOTChallenge detection file (frame, id, left, top, width, height, score[, x, y, z]).
+    
+    Returns a dict sorted by frame (stable): frame int64 (N,) >= 1; boxes float64 (N, 4) left,
+    top, width, height in pixels; scores float64 (N,); world float64 (N, 3) for 10-field files
+    (-1 = unknown) or (N, 0) for 7-field files; line int64 (N,) source line numbers.
+    Raises ValueError '<path>:<line>: field <k> (<name>) must be ..., got '<text>'' on
+    malformed input and OSError when the file cannot be opened.
+    """
+def read_ground_truth(path: os.PathLike | str | bytes) -> dict:
+    """
+    Read MOTChallenge ground truth: MOT15 (10 fields: ..., consider, x, y, z) or MOT16/17/20
+    (9 fields: ..., consider, class, visibility). Returns a dict sorted by frame: frame, id
+    int64 (N,); boxes float64 (N, 4) left, top, width, height [px]; consider int64 (N,) 1 to
+    evaluate, 0 to ignore; class int64 (N,) (-1 for MOT15); visibility float64 (N,) in [0, 1]
+    (-1 for MOT15); world float64 (N, 3) for MOT15 (-1 = unknown) or (N, 0); line int64 (N,).
+    """
+def read_results(path: os.PathLike | str | bytes, num_frames: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+    """
+    Read a MOTChallenge tracker result file. Ids must be >= 1 and unique within a frame; when
+    num_frames > 0, frames must lie in [1, num_frames]. Returns a dict sorted by frame: frame
+    and id int64 (N,), boxes float64 (N, 4) left, top, width, height [px], scores float64
+    (N,), line int64 (N,). Raises ValueError / OSError as read_detections.
+    """
+def read_seqinfo(path: os.PathLike | str | bytes) -> dict:
+    """
+    Read the [Sequence] section of a seqinfo.ini. Returns a dict: name, im_dir, im_ext (str),
+    frame_rate (float, frames/s), seq_length, im_width, im_height (int, frames and pixels).
+    Every key is required; ValueError names a missing key or a bad value.
+    """
+def track_sequence(detections: os.PathLike | str | bytes, seqinfo: os.PathLike | str | bytes, config: TrackerConfig, area_from_seqinfo: bool = True) -> dict:
+    """
+    Track a MOTChallenge detection file over the sequence described by seqinfo.ini.
+    
+    Returns a dict: frame (R,) int64, ids (R,) int64, boxes (R, 4) float64 left, top, width,
+    height, scores (R,) and stats (dict). Pass frame, ids, boxes, scores to write_results().
+    With area_from_seqinfo the surveillance area is the image area and the default time
+    step 1 / frameRate.
+    """
+def validation_matrix(d2: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], threshold: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, n]"]:
+    """
+    Validation matrix: d2 (tracks, measurements) float64 squared Mahalanobis distances ->
+    bool array of the same shape, True where d2 <= threshold (nan is outside).
+    """
+def write_results(path: os.PathLike | str | bytes, frame: typing.Any, ids: typing.Any, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+    """
+    Write a MOTChallenge result file (frame, id, left, top, width, height, conf, -1, -1, -1)
+    atomically: a temporary file in the same folder renamed over path, so a failure leaves an
+    earlier file intact. frame, ids: integer (N,) >= 1 with (frame, id) unique; boxes float64
+    (N, 4) left, top, width, height [px]; scores (N,). Rows are written in the given order,
+    numbers in shortest round-trip form. Raises ValueError on invalid input (nothing is
+    written) and OSError when the file cannot be written (e.g. the folder does not exist).
+    """
+__version__: str = '0.1.0'

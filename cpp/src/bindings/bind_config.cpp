@@ -5,6 +5,8 @@
 namespace py = pybind11;
 using namespace pedtrack;
 using pedtrack::bindings::bind_config;
+using pedtrack::bindings::bind_enum;
+using pedtrack::bindings::enum_field;
 using pedtrack::bindings::field;
 
 void bind_config(py::module_& m) {
@@ -33,4 +35,65 @@ void bind_config(py::module_& m) {
   auto dc = bind_config<DetectionConfig>(m, "DetectionConfig", "Detector output filtering.");
   field(dc, "score_threshold", &DetectionConfig::score_threshold,
         "detections scoring below this are discarded");
+
+  bind_enum<Anchor>(m, "Anchor", {{"centre", Anchor::kCentre}, {"foot", Anchor::kFoot}});
+  bind_enum<NoiseScale>(m, "NoiseScale",
+                        {{"fixed", NoiseScale::kFixed}, {"box_height", NoiseScale::kBoxHeight}});
+  bind_enum<Method>(m, "Method", {{"jipda", Method::kJipda}, {"gnn", Method::kGnn}});
+  bind_enum<EmbeddingMemory>(
+      m, "EmbeddingMemory",
+      {{"moving_average", EmbeddingMemory::kMovingAverage}, {"gallery", EmbeddingMemory::kGallery}});
+
+  auto mc = bind_config<MeasurementConfig>(m, "MeasurementConfig",
+                                           "How detections become kinematic measurements.");
+  enum_field(mc, "anchor", &MeasurementConfig::anchor, "Anchor", "tracked point of the box: centre or foot");
+  enum_field(mc, "noise_scale", &MeasurementConfig::noise_scale, "NoiseScale",
+        "fixed (position units) or box_height (multiples of the track's box height)");
+  field(mc, "noise_x_ratio", &MeasurementConfig::noise_x_ratio,
+        "horizontal / vertical measurement noise ratio");
+
+  auto sc = bind_config<SizeConfig>(m, "SizeConfig", "Box size random-walk filter.");
+  field(sc, "sigma_q", &SizeConfig::sigma_q, "random walk std per sqrt(s), relative to height");
+  field(sc, "sigma_r", &SizeConfig::sigma_r, "size measurement noise, relative to height");
+
+  auto bc = bind_config<BirthConfig>(m, "BirthConfig", "Track initiation.");
+  field(bc, "velocity_sigma", &BirthConfig::velocity_sigma,
+        "std of the unknown initial velocity [unit/s, or heights/s]");
+
+  auto gc = bind_config<GnnConfig>(m, "GnnConfig", "Global nearest neighbour association.");
+  field(gc, "appearance_weight", &GnnConfig::appearance_weight,
+        "weight of the cosine distance against the kinematic cost");
+  field(gc, "kinematic_gate", &GnnConfig::kinematic_gate, "forbid pairs outside the chi2 gate");
+  field(gc, "p_gate", &GnnConfig::p_gate, "gate probability of the kinematic gate");
+  field(gc, "max_appearance_distance", &GnnConfig::max_appearance_distance,
+        "largest accepted cosine distance");
+  field(gc, "max_cost", &GnnConfig::max_cost, "largest accepted combined cost");
+  field(gc, "confirm_hits", &GnnConfig::confirm_hits, "hits to confirm a tentative track");
+  field(gc, "max_misses", &GnnConfig::max_misses, "misses that delete a confirmed track");
+  field(gc, "tentative_max_misses", &GnnConfig::tentative_max_misses,
+        "misses that delete a tentative track");
+  enum_field(gc, "memory", &GnnConfig::memory, "EmbeddingMemory", "moving_average or gallery");
+  field(gc, "ema_momentum", &GnnConfig::ema_momentum, "moving-average momentum");
+  field(gc, "gallery_size", &GnnConfig::gallery_size, "embeddings kept per track (gallery)");
+
+  auto tc = bind_config<TrackerConfig>(
+      m, "TrackerConfig",
+      "Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA (metres);\n"
+      "TrackerConfig.image_plane() the image-plane variant (pixels, noise scaled by box height).");
+  enum_field(tc, "method", &TrackerConfig::method, "Method", "jipda or gnn");
+  field(tc, "kinematic", &TrackerConfig::kinematic, "KinematicConfig");
+  field(tc, "existence", &TrackerConfig::existence, "ExistenceConfig");
+  field(tc, "jipda", &TrackerConfig::jipda, "JipdaConfig");
+  field(tc, "detection", &TrackerConfig::detection, "DetectionConfig");
+  field(tc, "measurement", &TrackerConfig::measurement, "MeasurementConfig");
+  field(tc, "size", &TrackerConfig::size, "SizeConfig");
+  field(tc, "birth", &TrackerConfig::birth, "BirthConfig");
+  field(tc, "gnn", &TrackerConfig::gnn, "GnnConfig");
+  field(tc, "surveillance_area", &TrackerConfig::surveillance_area,
+        "V in squared position units (image area in pixels^2)");
+  field(tc, "default_dt", &TrackerConfig::default_dt, "time step without a timestamp [s]");
+  tc.def_static("image_plane", &TrackerConfig::image_plane,
+                "Image-plane defaults: box-height-scaled noise, foot point.");
+  tc.def_readonly_static("reference_pedestrian_height",
+                         &TrackerConfig::kReferencePedestrianHeight);
 }

@@ -1,4 +1,4 @@
-// Bindings of pedtrack/config.hpp's tracker-level structs and pedtrack/tracker.hpp.
+// Bindings of pedtrack/tracker.hpp and pedtrack/frame.hpp (the configs are in bind_config.cpp).
 //
 // step() takes NumPy arrays: boxes (N, 4) float64 (x1, y1, x2, y2) pixels, scores (N,),
 // optional embeddings (N, D), optional positions (N, 2), optional timestamp [s]. float64
@@ -10,63 +10,15 @@
 #include <string>
 
 #include "common.hpp"
-#include "config_binding.hpp"
 #include "pedtrack/tracker.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;
 using pedtrack::bindings::as_matrix;
 using pedtrack::bindings::as_vector;
-using pedtrack::bindings::bind_config;
 using pedtrack::bindings::DoubleArray;
-using pedtrack::bindings::field;
 
 namespace {
-
-/// Names of an enum's members, in binding order (the lower-case names users type).
-template <typename E>
-std::vector<std::pair<std::string, E>>& enum_names() {
-  static std::vector<std::pair<std::string, E>> table;
-  return table;
-}
-
-template <typename E>
-py::enum_<E> bind_enum(py::module_& m, const char* name,
-                       std::initializer_list<std::pair<const char*, E>> values) {
-  py::enum_<E> e(m, name);
-  for (const auto& [key, value] : values) {
-    e.value(key, value);
-    enum_names<E>().emplace_back(key, value);
-  }
-  return e;
-}
-
-/// An enum member from itself or from its name; unknown names list the known ones.
-template <typename E>
-E parse_enum(const py::handle& value, const char* type_name) {
-  if (!py::isinstance<py::str>(value)) return value.cast<E>();
-  const auto text = value.cast<std::string>();
-  std::string known;
-  for (const auto& [key, member] : enum_names<E>()) {
-    if (key == text) return member;
-    known += (known.empty() ? "'" : ", '") + key + "'";
-  }
-  throw InvalidArgument(std::string(type_name) + " must be one of " + known + ", got '" + text +
-                        "'");
-}
-
-/// A read-write enum field that also accepts the member's name as a string.
-template <typename Config, typename E>
-void enum_field(py::class_<Config>& cls, const char* name, E Config::*member,
-                const char* type_name, const char* doc) {
-  field(cls, name, member, doc);  // records the name in _fields
-  cls.def_property(
-      name, [member](const Config& c) { return c.*member; },
-      [member, type_name](Config& c, const py::object& value) {
-        c.*member = parse_enum<E>(value, type_name);
-      },
-      doc);
-}
 
 template <typename T>
 py::array_t<T> to_array(const std::vector<T>& v) {
@@ -87,67 +39,6 @@ RowMatrixXd empty_rows(Eigen::Index cols) { return RowMatrixXd(0, cols); }
 }  // namespace
 
 void bind_tracker(py::module_& m) {
-  bind_enum<Anchor>(m, "Anchor", {{"centre", Anchor::kCentre}, {"foot", Anchor::kFoot}});
-  bind_enum<NoiseScale>(m, "NoiseScale",
-                        {{"fixed", NoiseScale::kFixed}, {"box_height", NoiseScale::kBoxHeight}});
-  bind_enum<Method>(m, "Method", {{"jipda", Method::kJipda}, {"gnn", Method::kGnn}});
-  bind_enum<EmbeddingMemory>(
-      m, "EmbeddingMemory",
-      {{"moving_average", EmbeddingMemory::kMovingAverage}, {"gallery", EmbeddingMemory::kGallery}});
-
-  auto mc = bind_config<MeasurementConfig>(m, "MeasurementConfig",
-                                           "How detections become kinematic measurements.");
-  enum_field(mc, "anchor", &MeasurementConfig::anchor, "Anchor", "tracked point of the box: centre or foot");
-  enum_field(mc, "noise_scale", &MeasurementConfig::noise_scale, "NoiseScale",
-        "fixed (position units) or box_height (multiples of the track's box height)");
-  field(mc, "noise_x_ratio", &MeasurementConfig::noise_x_ratio,
-        "horizontal / vertical measurement noise ratio");
-
-  auto sc = bind_config<SizeConfig>(m, "SizeConfig", "Box size random-walk filter.");
-  field(sc, "sigma_q", &SizeConfig::sigma_q, "random walk std per sqrt(s), relative to height");
-  field(sc, "sigma_r", &SizeConfig::sigma_r, "size measurement noise, relative to height");
-
-  auto bc = bind_config<BirthConfig>(m, "BirthConfig", "Track initiation.");
-  field(bc, "velocity_sigma", &BirthConfig::velocity_sigma,
-        "std of the unknown initial velocity [unit/s, or heights/s]");
-
-  auto gc = bind_config<GnnConfig>(m, "GnnConfig", "Global nearest neighbour association.");
-  field(gc, "appearance_weight", &GnnConfig::appearance_weight,
-        "weight of the cosine distance against the kinematic cost");
-  field(gc, "kinematic_gate", &GnnConfig::kinematic_gate, "forbid pairs outside the chi2 gate");
-  field(gc, "p_gate", &GnnConfig::p_gate, "gate probability of the kinematic gate");
-  field(gc, "max_appearance_distance", &GnnConfig::max_appearance_distance,
-        "largest accepted cosine distance");
-  field(gc, "max_cost", &GnnConfig::max_cost, "largest accepted combined cost");
-  field(gc, "confirm_hits", &GnnConfig::confirm_hits, "hits to confirm a tentative track");
-  field(gc, "max_misses", &GnnConfig::max_misses, "misses that delete a confirmed track");
-  field(gc, "tentative_max_misses", &GnnConfig::tentative_max_misses,
-        "misses that delete a tentative track");
-  enum_field(gc, "memory", &GnnConfig::memory, "EmbeddingMemory", "moving_average or gallery");
-  field(gc, "ema_momentum", &GnnConfig::ema_momentum, "moving-average momentum");
-  field(gc, "gallery_size", &GnnConfig::gallery_size, "embeddings kept per track (gallery)");
-
-  auto tc = bind_config<TrackerConfig>(
-      m, "TrackerConfig",
-      "Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA (metres);\n"
-      "TrackerConfig.image_plane() the image-plane variant (pixels, noise scaled by box height).");
-  enum_field(tc, "method", &TrackerConfig::method, "Method", "jipda or gnn");
-  field(tc, "kinematic", &TrackerConfig::kinematic, "KinematicConfig");
-  field(tc, "existence", &TrackerConfig::existence, "ExistenceConfig");
-  field(tc, "jipda", &TrackerConfig::jipda, "JipdaConfig");
-  field(tc, "detection", &TrackerConfig::detection, "DetectionConfig");
-  field(tc, "measurement", &TrackerConfig::measurement, "MeasurementConfig");
-  field(tc, "size", &TrackerConfig::size, "SizeConfig");
-  field(tc, "birth", &TrackerConfig::birth, "BirthConfig");
-  field(tc, "gnn", &TrackerConfig::gnn, "GnnConfig");
-  field(tc, "surveillance_area", &TrackerConfig::surveillance_area,
-        "V in squared position units (image area in pixels^2)");
-  field(tc, "default_dt", &TrackerConfig::default_dt, "time step without a timestamp [s]");
-  tc.def_static("image_plane", &TrackerConfig::image_plane,
-                "Image-plane defaults: box-height-scaled noise, foot point.");
-  tc.def_readonly_static("reference_pedestrian_height",
-                         &TrackerConfig::kReferencePedestrianHeight);
-
   py::class_<FrameResult>(m, "FrameResult", "One frame's tracks (K rows) and events.")
       .def_readonly("frame", &FrameResult::frame)
       .def_readonly("timestamp", &FrameResult::timestamp)
@@ -179,7 +70,7 @@ void bind_tracker(py::module_& m) {
 
   py::class_<Tracker>(m, "Tracker",
                       "Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.")
-      .def(py::init<const TrackerConfig&>(), py::arg("config") = TrackerConfig{})
+      .def(py::init<const TrackerConfig&>(), py::arg_v("config", TrackerConfig{}, "TrackerConfig()"))
       .def_property_readonly("config", &Tracker::config)
       .def_property_readonly("frame", &Tracker::frame, "frames stepped since start or reset()")
       .def_property_readonly("num_tracks", [](const Tracker& t) { return t.tracks().size(); })

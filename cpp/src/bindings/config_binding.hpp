@@ -4,6 +4,10 @@
 #include <pybind11/pybind11.h>
 
 #include <string>
+#include <utility>
+#include <vector>
+
+#include "pedtrack/errors.hpp"
 
 namespace pedtrack::bindings {
 
@@ -63,6 +67,51 @@ void field(py::class_<Config>& cls, const char* name, T Config::*member, const c
   py::list names(fields);
   names.append(name);
   cls.attr("_fields") = py::tuple(names);
+}
+
+/// Names of an enum's members, in binding order (the lower-case names users type).
+template <typename E>
+std::vector<std::pair<std::string, E>>& enum_names() {
+  static std::vector<std::pair<std::string, E>> table;
+  return table;
+}
+
+template <typename E>
+py::enum_<E> bind_enum(py::module_& m, const char* name,
+                       std::initializer_list<std::pair<const char*, E>> values) {
+  py::enum_<E> e(m, name);
+  for (const auto& [key, value] : values) {
+    e.value(key, value);
+    enum_names<E>().emplace_back(key, value);
+  }
+  return e;
+}
+
+/// An enum member from itself or from its name; unknown names list the known ones.
+template <typename E>
+E parse_enum(const py::handle& value, const char* type_name) {
+  if (!py::isinstance<py::str>(value)) return value.cast<E>();
+  const auto text = value.cast<std::string>();
+  std::string known;
+  for (const auto& [key, member] : enum_names<E>()) {
+    if (key == text) return member;
+    known += (known.empty() ? "'" : ", '") + key + "'";
+  }
+  throw InvalidArgument(std::string(type_name) + " must be one of " + known + ", got '" + text +
+                        "'");
+}
+
+/// A read-write enum field that also accepts the member's name as a string.
+template <typename Config, typename E>
+void enum_field(py::class_<Config>& cls, const char* name, E Config::*member,
+                const char* type_name, const char* doc) {
+  field(cls, name, member, doc);  // records the name in _fields
+  cls.def_property(
+      name, [member](const Config& c) { return c.*member; },
+      [member, type_name](Config& c, const py::object& value) {
+        c.*member = parse_enum<E>(value, type_name);
+      },
+      doc);
 }
 
 }  // namespace pedtrack::bindings
