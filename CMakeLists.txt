@@ -10,15 +10,18 @@ if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
   set(PEDTRACK_MASTER_PROJECT ON)
 endif()
 
+# scikit-build-core sets SKBUILD (to "2", which option() would read as OFF: hence explicit ON).
 set(_pedtrack_default_tests ${PEDTRACK_MASTER_PROJECT})
+set(_pedtrack_default_python OFF)
 if(SKBUILD)
   set(_pedtrack_default_tests OFF)
+  set(_pedtrack_default_python ON)
 endif()
 
 option(PEDTRACK_INSTALL "Generate the install target and CMake package" ${PEDTRACK_MASTER_PROJECT})
 option(PEDTRACK_BUILD_TESTS "Build the GoogleTest suite and consumer tests" ${_pedtrack_default_tests})
 option(PEDTRACK_BUILD_APPS "Build the standalone executables" ${PEDTRACK_MASTER_PROJECT})
-option(PEDTRACK_BUILD_PYTHON "Build the pybind11 module pedtrack_cpp._core" ${SKBUILD})
+option(PEDTRACK_BUILD_PYTHON "Build the pybind11 module pedtrack_cpp._core" ${_pedtrack_default_python})
 option(PEDTRACK_PYTHON_INPLACE "Write _core next to python/pedtrack_cpp (development)" OFF)
 option(PEDTRACK_BUILD_BENCHMARKS "Build the C++ benchmarks (needs libbenchmark-dev)" OFF)
 
