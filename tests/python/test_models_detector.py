@@ -148,6 +148,8 @@ def real_frames():
             read_frame(mini("MOT17-02") / "img1" / "000001.jpg")]
 
 
+@pytest.mark.data
+@pytest.mark.slow
 def test_detection_output_format_on_real_frames(random_detector, real_frames):
     out = detect(random_detector, real_frames, score_threshold=0.0, full_masks=True,
                  device="cpu")
@@ -209,6 +211,7 @@ def test_device_selection():
             resolve_device("cuda")
 
 
+@pytest.mark.data
 def test_detect_rejects_bad_threshold(random_detector, real_frames):
     with pytest.raises(ValueError, match=r"score_threshold must be in \[0, 1\], got 1.5"):
         detect(random_detector, real_frames, score_threshold=1.5)

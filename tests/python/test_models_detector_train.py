@@ -15,7 +15,7 @@ from pedtrack_cpp.models import (CityPersonsDataset, MotBoxDataset, build_detect
 from pedtrack_cpp.models.detector_train import hflip, warmup_cosine  # noqa: E402
 from pedtrack_cpp.models.mot import load_sequence  # noqa: E402
 
-SMALL = dict(min_size=224, max_size=400, rpn_pre_nms_top_n_train=300, rpn_post_nms_top_n_train=150,
+SMALL = dict(min_size=192, max_size=320, rpn_pre_nms_top_n_train=300, rpn_post_nms_top_n_train=150,
              box_batch_size_per_image=64, trainable_backbone_layers=0)
 
 
@@ -59,6 +59,7 @@ def citypersons_root(tmp_path_factory):
     return root
 
 
+@pytest.mark.data
 def test_citypersons_targets(citypersons_root):
     ds = CityPersonsDataset(citypersons_root)
     assert len(ds) == 1
@@ -112,6 +113,8 @@ def one_step_lowers_loss(dataset, with_masks, checkpoint_dir=None):
     return model
 
 
+@pytest.mark.data
+@pytest.mark.slow
 def test_one_step_on_real_mot_frames_boxes_only_and_checkpoint(tmp_path):
     ds = MotBoxDataset(load_sequence(mini("MOT17-05")), frames=[1, 2])
     _, target = ds[0]
@@ -129,6 +132,8 @@ def test_one_step_on_real_mot_frames_boxes_only_and_checkpoint(tmp_path):
                              progress=False, device="cpu") == []
 
 
+@pytest.mark.data
+@pytest.mark.slow
 def test_one_step_on_citypersons_with_masks(citypersons_root):
     one_step_lowers_loss(CityPersonsDataset(citypersons_root), with_masks=True)
 

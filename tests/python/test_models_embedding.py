@@ -8,7 +8,8 @@ torchvision = pytest.importorskip("torchvision")
 
 from torch import nn  # noqa: E402
 
-from pedtrack_cpp.models import EmbeddingNet, build_embedding_net, embedding_from_checkpoint  # noqa: E402
+from pedtrack_cpp.models import (EmbeddingNet, build_embedding_net,  # noqa: E402
+                                 embedding_from_checkpoint)
 from pedtrack_cpp.models.defaults import CROP_SIZE  # noqa: E402
 from pedtrack_cpp.models.weights import hub_cache_path  # noqa: E402
 

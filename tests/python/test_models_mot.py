@@ -43,6 +43,7 @@ def test_errors_name_path_and_line(tmp_path):
         read_gt(tmp_path / "none.txt")
 
 
+@pytest.mark.data
 def test_real_sequences():
     seq = load_sequence(mini("MOT17-05"))
     assert seq.name == "MOT17-05-FRCNN" and seq.image_size() == (480, 640)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 pytest.importorskip("torch")
+pytestmark = pytest.mark.data
 
 from _models_data import adl_rundle_6, data_root  # noqa: E402
 

@@ -92,6 +92,10 @@ def add_subcommands(subparsers: "argparse._SubParsersAction[argparse.ArgumentPar
         "pairs 1, 3, 5 frames apart with different identities: ROC AUC, rank-1, a PNG plot.")
     g = p.add_argument_group("data")
     g.add_argument("--sequence", metavar="SEQ_DIR", action="append", required=True)
+    g.add_argument("--gt", metavar="PATH", help="ground truth overriding SEQ_DIR/gt/gt.txt "
+                   "(one --sequence only)")
+    g.add_argument("--frame-range", type=int, nargs=2, metavar=("FIRST", "LAST"),
+                   help="use only frames FIRST..LAST (inclusive) of every sequence")
     g.add_argument("--gaps", type=int, nargs="+", default=[1, 3, 5])
     g = p.add_argument_group("model")
     g.add_argument("--checkpoint", metavar="PATH",
@@ -207,8 +211,14 @@ def _eval_embedding(args: argparse.Namespace) -> int:
     else:
         torch.manual_seed(args.seed)
         net = build_embedding_net(blocks=args.blocks, mask_mode=_source(args.mask_mode))
-    seqs = [load_sequence(s) for s in args.sequence]
-    result = evaluate_embedding(net, seqs, gaps=args.gaps, device=args.device)
+    if args.gt and len(args.sequence) != 1:
+        raise ValueError("--gt needs exactly one --sequence")
+    seqs = [load_sequence(s, gt_path=args.gt) for s in args.sequence]
+    frames = None
+    if args.frame_range:
+        first, last = args.frame_range
+        frames = [range(first, last + 1)] * len(seqs)
+    result = evaluate_embedding(net, seqs, gaps=args.gaps, device=args.device, frames=frames)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     result.save_json(out / "metrics.json")

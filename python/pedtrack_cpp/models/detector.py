@@ -185,7 +185,7 @@ def resolve_device(device: Union[None, str, torch.device]) -> torch.device:
 
 def frames_to_tensors(frames: Union[np.ndarray, Sequence[np.ndarray]], *, bgr: bool = False
                       ) -> list[torch.Tensor]:
-    """H x W x 3 uint8 frames (RGB, or BGR with ``bgr=True``) -> 3 x H x W float tensors in [0, 1]."""
+    """H x W x 3 uint8 frames (RGB; BGR with ``bgr=True``) -> 3 x H x W float32 in [0, 1]."""
     if isinstance(frames, np.ndarray) and frames.ndim == 3:
         raise ValueError(f"frames must be a batch (B x H x W x 3 array or a sequence of "
                          f"H x W x 3 arrays), got one array of shape {frames.shape}")
@@ -202,7 +202,7 @@ def frames_to_tensors(frames: Union[np.ndarray, Sequence[np.ndarray]], *, bgr: b
 
 
 def default_score_threshold() -> float:
-    """The detection score threshold of the C++ configuration, ``DetectionConfig().score_threshold``."""
+    """The C++ configuration's detection threshold, ``DetectionConfig().score_threshold``."""
     from .. import DetectionConfig
 
     return float(DetectionConfig().score_threshold)

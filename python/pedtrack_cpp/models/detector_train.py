@@ -1,10 +1,10 @@
 """Fine-tuning the two-class Mask R-CNN (paper Sec. II-A: COCO -> CityPersons).
 
 Recipe: SGD with momentum and weight decay, a linear learning-rate warm-up followed by cosine
-decay to zero (stepped per iteration), gradient-norm clipping, random horizontal flips. Batches are drawn from one
-dataset at a time, so a batch of MOTChallenge frames (boxes only, ``MotBoxDataset``) runs with
-the mask branch switched off (no mask loss) while CityPersons batches (``CityPersonsDataset``)
-train all heads. A checkpoint ``last.pt`` is written after every epoch and can be resumed.
+decay to zero (stepped per iteration), gradient-norm clipping, random horizontal flips. Batches
+are drawn from one dataset at a time, so a batch of MOTChallenge frames (boxes only,
+``MotBoxDataset``) runs with the mask branch switched off (no mask loss) while CityPersons
+batches (``CityPersonsDataset``) train all heads. A checkpoint ``last.pt`` is written after every epoch and can be resumed.
 """
 
 from __future__ import annotations
@@ -74,7 +74,7 @@ def hflip(image: torch.Tensor, target: Target) -> tuple[torch.Tensor, Target]:
 
 
 def warmup_cosine(warmup_steps: int, total_steps: int) -> Callable[[int], float]:
-    """Learning-rate factor: linear from 1/(warmup+1) to 1 over ``warmup_steps``, then cosine to 0."""
+    """Learning-rate factor: linear from 1/(w+1) to 1 over w = ``warmup_steps``, cosine to 0."""
 
     def factor(step: int) -> float:
         if step < warmup_steps:

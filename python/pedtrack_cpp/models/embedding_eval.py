@@ -38,7 +38,7 @@ DEFAULT_GAPS = (1, 3, 5)
 
 
 def roc_auc(positive: np.ndarray, negative: np.ndarray) -> float:
-    """ROC AUC of scores: P(pos > neg) + P(pos == neg) / 2 via average ranks; NaN if either is empty."""
+    """ROC AUC P(pos > neg) + P(pos == neg) / 2 via average ranks; NaN if either is empty."""
     pos = np.asarray(positive, dtype=np.float64).ravel()
     neg = np.asarray(negative, dtype=np.float64).ravel()
     if pos.size == 0 or neg.size == 0:
@@ -113,12 +113,17 @@ class EmbeddingEvaluation:
 
 
 def embed_sequence(net: EmbeddingNet, seq: Sequence, *, min_visibility: float = MIN_VISIBILITY,
+                   frames: Optional[SequenceABC[int]] = None,
                    device: Union[None, str, torch.device] = None, batch_size: int = 64
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Embed the kept gt boxes of frames with images -> frames (N,), ids (N,), (N, D) float32."""
+    """Embed the kept gt boxes of ``frames`` (default: all frames with images)
+    -> frames (N,), ids (N,), embeddings (N, D) float32."""
     dev = resolve_device(device)
     gt = seq.gt.subset(seq.gt.pedestrians(min_visibility=min_visibility))
-    keep = np.isin(gt.frames, seq.available_frames())
+    allowed = seq.available_frames()
+    if frames is not None:
+        allowed = np.intersect1d(allowed, np.asarray(frames))
+    keep = np.isin(gt.frames, allowed)
     gt = gt.subset(np.flatnonzero(keep))
     crops = np.zeros((len(gt), CROP_SIZE[0], CROP_SIZE[1], 3), dtype=np.uint8)
     for frame in np.unique(gt.frames):
@@ -144,23 +149,32 @@ def evaluate_embedding(
     min_visibility: float = MIN_VISIBILITY,
     device: Union[None, str, torch.device] = None,
     batch_size: int = 64,
+    frames: Optional[SequenceABC[SequenceABC[int]]] = None,
     progress: bool = False,
 ) -> EmbeddingEvaluation:
-    """Similarity distributions, ROC AUC and rank-1 per frame gap over ``sequences``."""
+    """Similarity distributions, ROC AUC and rank-1 per frame gap over ``sequences``.
+
+    ``frames`` optionally restricts each sequence to the given frame numbers (e.g. held-out
+    frames of a training sequence).
+    """
+    if frames is not None and len(frames) != len(sequences):
+        raise ValueError(f"frames must list frames for each of the {len(sequences)} sequences, "
+                         f"got {len(frames)} lists")
     pos: dict[int, list[np.ndarray]] = {g: [] for g in gaps}
     neg: dict[int, list[np.ndarray]] = {g: [] for g in gaps}
     hits: dict[int, int] = {g: 0 for g in gaps}
     queries: dict[int, int] = {g: 0 for g in gaps}
     boxes = 0
     tqdm = _deps.tqdm().tqdm
-    for seq in tqdm(sequences, desc="embedding", disable=not progress, leave=False):
-        frames, ids, emb = embed_sequence(net, seq, min_visibility=min_visibility,
-                                          device=device, batch_size=batch_size)
-        boxes += len(frames)
+    for k, seq in enumerate(tqdm(sequences, desc="embedding", disable=not progress, leave=False)):
+        box_frames, ids, emb = embed_sequence(
+            net, seq, min_visibility=min_visibility, device=device, batch_size=batch_size,
+            frames=None if frames is None else frames[k])
+        boxes += len(box_frames)
         for g in gaps:
-            for f in np.unique(frames):
-                a = np.flatnonzero(frames == f)
-                b = np.flatnonzero(frames == f + g)
+            for f in np.unique(box_frames):
+                a = np.flatnonzero(box_frames == f)
+                b = np.flatnonzero(box_frames == f + g)
                 if a.size == 0 or b.size == 0:
                     continue
                 sim = (1.0 + emb[a] @ emb[b].T) / 2.0

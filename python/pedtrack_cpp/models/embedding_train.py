@@ -143,12 +143,6 @@ def train_embedding(
     net.to(dev, memory_format=torch.channels_last)
     torch.manual_seed(seed)
     val = [] if val_sampler is None else val_sampler.epoch(0, limit=val_triplets)
-    banks = {"train": CropBank(train_sampler.sequences, train_sampler.all_boxes(),
-                               progress=progress)}
-    if val:
-        banks["val"] = CropBank(val_sampler.sequences, [b for t in val for b in
-                                                         (t.reference, t.positive, t.negative)],
-                                progress=progress)
     optimizer = torch.optim.Adam(net.parameters(), lr=lr, weight_decay=weight_decay)
     ckpt_dir = Path(checkpoint_dir) if checkpoint_dir is not None else None
     start, best, since_best = 0, float("inf"), 0
@@ -157,8 +151,17 @@ def train_embedding(
         state = torch.load(ckpt_dir / "last.pt", map_location=dev, weights_only=True)
         net.load_state_dict(state["model"])
         optimizer.load_state_dict(state["optimizer"])
-        start, best, since_best = int(state["epoch"]), float(state["best"]), int(state["since_best"])
+        start, best = int(state["epoch"]), float(state["best"])
+        since_best = int(state["since_best"])
         history = [dict(h) for h in state.get("history", [])]
+    if start >= epochs or (val and since_best >= patience):
+        return history
+    banks = {"train": CropBank(train_sampler.sequences, train_sampler.all_boxes(),
+                               progress=progress)}
+    if val:
+        banks["val"] = CropBank(val_sampler.sequences, [b for t in val for b in
+                                                         (t.reference, t.positive, t.negative)],
+                                progress=progress)
     tqdm = _deps.tqdm().tqdm
     for epoch in range(start, epochs):
         if val and since_best >= patience:
@@ -167,8 +170,8 @@ def train_embedding(
         triplets = train_sampler.epoch(epoch, limit=triplets_per_epoch)
         net.train()
         total = 0.0
-        bar = tqdm(range(0, len(triplets), batch_size), desc=f"embedding epoch {epoch + 1}/{epochs}",
-                   disable=not progress, leave=False)
+        bar = tqdm(range(0, len(triplets), batch_size),
+                   desc=f"embedding epoch {epoch + 1}/{epochs}", disable=not progress, leave=False)
         for i in bar:
             batch = triplets[i:i + batch_size]
             loss = triplet_loss(net, banks["train"], batch, dev, alpha=alpha, margin=margin)

@@ -49,7 +49,8 @@ def angular_loss(
         raise ValueError(f"alpha must be in (0, pi/2) radians, got {alpha}")
     if not margin >= 0.0:
         raise ValueError(f"margin must be non-negative, got {margin}")
-    if reference.ndim != 2 or reference.shape != positive.shape or reference.shape != negative.shape:
+    shape = reference.shape
+    if reference.ndim != 2 or positive.shape != shape or negative.shape != shape:
         raise ValueError(f"reference, positive and negative must all be B x D, got "
                          f"{tuple(reference.shape)}, {tuple(positive.shape)}, "
                          f"{tuple(negative.shape)}")

@@ -140,8 +140,11 @@ class Sequence:
         return np.asarray(sorted(frames), dtype=np.int64)
 
 
-def load_sequence(root: Union[str, os.PathLike], *, gt_path: Optional[Union[str, os.PathLike]] = None,
-                  image_dir: Optional[Union[str, os.PathLike]] = None) -> Sequence:
+PathLike = Union[str, os.PathLike]
+
+
+def load_sequence(root: PathLike, *, gt_path: Optional[PathLike] = None,
+                  image_dir: Optional[PathLike] = None) -> Sequence:
     """A sequence in the MOTChallenge layout ``root/{gt/gt.txt, img1/, seqinfo.ini}``.
 
     ``gt_path`` and ``image_dir`` override the two locations (e.g. MOT17-09's gt, which has the
