@@ -11,7 +11,7 @@ torch = pytest.importorskip("torch")
 from _models_data import mini  # noqa: E402
 
 from pedtrack_cpp.models import (CropBank, EmbeddingNet, TripletSampler,  # noqa: E402
-                                 embedding_from_checkpoint, evaluate_embedding, roc_auc,
+                                 embed_boxes, embedding_from_checkpoint, read_frame, evaluate_embedding, roc_auc,
                                  train_embedding, validation_loss)
 from pedtrack_cpp.models import cli  # noqa: E402
 from pedtrack_cpp.models.crops import crop_and_resize  # noqa: E402
@@ -94,6 +94,30 @@ def test_identical_crops_have_similarity_one():
     with torch.no_grad():
         e = net(torch.cat([x, x]))
     assert float((1 + e[0] @ e[1]) / 2) == pytest.approx(1.0)
+
+
+@pytest.mark.data
+def test_embed_boxes_of_a_real_frame():
+    seq = load_sequence(mini("MOT17-05"))
+    frame = read_frame(seq.frame_path(1))
+    xywh = seq.gt.boxes[seq.gt.frames == 1][:5]
+    xyxy = np.concatenate([xywh[:, :2], xywh[:, :2] + xywh[:, 2:]], axis=1)
+    torch.manual_seed(0)
+    net = EmbeddingNet(blocks=1)
+    masks = np.random.default_rng(0).random((5, 28, 28)).astype(np.float32)
+    e = embed_boxes(net, frame, xyxy, masks, batch_size=2, device="cpu")
+    assert e.shape == (5, 64) and e.dtype == np.float32
+    np.testing.assert_allclose(np.linalg.norm(e, axis=1), 1.0, rtol=1e-5)
+    crops = np.stack([crop_and_resize(frame, b) for b in xywh])
+    with torch.no_grad():
+        direct = net(torch.from_numpy(crops).permute(0, 3, 1, 2).float() / 255,
+                     torch.from_numpy(masks)).numpy()
+    np.testing.assert_allclose(e, direct, rtol=1e-4, atol=1e-5)
+    np.testing.assert_allclose(embed_boxes(net, frame[:, :, ::-1].copy(), xyxy, masks, bgr=True),
+                               e, rtol=1e-5, atol=1e-6)
+    assert embed_boxes(net, frame, np.zeros((0, 4))).shape == (0, 64)
+    with pytest.raises(ValueError, match="one mask per box"):
+        embed_boxes(net, frame, xyxy, masks[:2])
 
 
 def test_crop_and_resize_geometry():

@@ -9,7 +9,8 @@ Detector (paper Sec. II-A): ``build_detector`` (two-class Mask R-CNN ResNet-50 F
 ``finetune_detector`` on ``CityPersonsDataset`` and ``MotBoxDataset``.
 
 Correspondence embedding (Sec. II-B, II-C): ``EmbeddingNet`` / ``build_embedding_net``,
-``angular_loss``, ``TripletSampler``, ``train_embedding``, ``evaluate_embedding``.
+``embed_boxes`` (detections -> embeddings), ``angular_loss``, ``TripletSampler``,
+``train_embedding``, ``evaluate_embedding``.
 Defaults (crop size, loss and optimiser settings) are in ``pedtrack_cpp.models.defaults``.
 """
 
@@ -22,7 +23,8 @@ if TYPE_CHECKING:  # the lazy exports below, for type checkers
                            default_score_threshold, detect)
     from .detector_data import CityPersonsDataset, MotBoxDataset
     from .detector_train import detector_loss, finetune_detector
-    from .embedding import EmbeddingNet, build_embedding_net, embedding_from_checkpoint
+    from .embedding import (EmbeddingNet, build_embedding_net, embed_boxes,
+                            embedding_from_checkpoint)
     from .embedding_eval import EmbeddingEvaluation, evaluate_embedding, roc_auc
     from .embedding_train import CropBank, train_embedding, validation_loss
     from .losses import angular_loss
@@ -47,6 +49,7 @@ _EXPORTS = {
     "EmbeddingNet": "embedding",
     "build_embedding_net": "embedding",
     "embedding_from_checkpoint": "embedding",
+    "embed_boxes": "embedding",
     "EmbeddingEvaluation": "embedding_eval",
     "evaluate_embedding": "embedding_eval",
     "roc_auc": "embedding_eval",

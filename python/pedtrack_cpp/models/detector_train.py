@@ -4,7 +4,8 @@ Recipe: SGD with momentum and weight decay, a linear learning-rate warm-up follo
 decay to zero (stepped per iteration), gradient-norm clipping, random horizontal flips. Batches
 are drawn from one dataset at a time, so a batch of MOTChallenge frames (boxes only,
 ``MotBoxDataset``) runs with the mask branch switched off (no mask loss) while CityPersons
-batches (``CityPersonsDataset``) train all heads. A checkpoint ``last.pt`` is written after every epoch and can be resumed.
+batches (``CityPersonsDataset``) train all heads. A checkpoint ``last.pt`` is written after
+every epoch and can be resumed.
 """
 
 from __future__ import annotations

@@ -30,6 +30,7 @@ import os
 from collections import OrderedDict
 from typing import Optional, Union
 
+import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -174,6 +175,54 @@ def load_trunk(net: EmbeddingNet, resnet18_state: dict[str, torch.Tensor]) -> No
     net.trunk.load_state_dict({k: resnet18_state[k] for k in wanted}, strict=True)
 
 
+def embed_boxes(
+    net: EmbeddingNet,
+    frame: np.ndarray,
+    boxes_xyxy: np.ndarray,
+    masks: Optional[np.ndarray] = None,
+    *,
+    bgr: bool = False,
+    device: Union[None, str, torch.device] = None,
+    batch_size: int = 64,
+) -> np.ndarray:
+    """Correspondence embeddings of N boxes of one frame, e.g. a detector's output.
+
+    Args:
+        net: the embedding model (put in eval mode and moved to ``device``).
+        frame: H x W x 3 uint8, RGB (BGR with ``bgr=True``).
+        boxes_xyxy: (N, 4) (x1, y1, x2, y2) pixels, as ``Detections.boxes``.
+        masks: None, or (N, h, w) masks over each box in [0, 1], as ``Detections.masks``
+            (28 x 28 RoI masks: they cover the box, as the 224 x 96 crop does).
+
+    Returns:
+        (N, D) float32 unit vectors; each box is cropped and resized to 224 x 96 first.
+    """
+    from .crops import crop_and_resize
+    from .detector import resolve_device
+
+    frame = np.asarray(frame)
+    if frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8:
+        raise ValueError(f"frame must be an H x W x 3 uint8 array, got shape {frame.shape} and "
+                         f"dtype {frame.dtype}")
+    if bgr:
+        frame = np.ascontiguousarray(frame[:, :, ::-1])
+    boxes = np.asarray(boxes_xyxy, dtype=np.float64).reshape(-1, 4)
+    if masks is not None and len(masks) != len(boxes):
+        raise ValueError(f"masks must have one mask per box ({len(boxes)}), got {len(masks)}")
+    dev = resolve_device(device)
+    net.eval().to(dev)
+    crops = np.stack([crop_and_resize(frame, np.array([x1, y1, x2 - x1, y2 - y1]))
+                      for x1, y1, x2, y2 in boxes]) if len(boxes) else None
+    out = [np.zeros((0, net.embedding_dim), np.float32)]
+    with torch.inference_mode():
+        for i in range(0, len(boxes), batch_size):
+            x = crops_to_tensor(crops[i:i + batch_size], device=dev)
+            m = None if masks is None else torch.as_tensor(
+                np.asarray(masks[i:i + batch_size], dtype=np.float32), device=dev)
+            out.append(net(x, m).float().cpu().numpy())
+    return np.concatenate(out)
+
+
 def crops_to_tensor(crops, *, device: Union[None, str, torch.device] = None) -> torch.Tensor:
     """(B, H, W, 3) uint8 RGB crops (NumPy or torch) -> (B, 3, H, W) float32 in [0, 1]."""
     t = torch.as_tensor(crops)
@@ -183,4 +232,4 @@ def crops_to_tensor(crops, *, device: Union[None, str, torch.device] = None) -> 
 
 
 __all__ = ["CROP_SIZE", "EmbeddingNet", "build_embedding_net", "crops_to_tensor",
-           "embedding_from_checkpoint", "load_trunk"]
+           "embed_boxes", "embedding_from_checkpoint", "load_trunk"]
