@@ -54,7 +54,7 @@ def add_subcommands(subparsers: "argparse._SubParsersAction[argparse.ArgumentPar
     g.add_argument("--max-steps", type=int, default=None)
     g.add_argument("--no-flip", action="store_true", help="no random horizontal flips")
     _common_training(p)
-    p.set_defaults(func=_finetune_detector)
+    p.set_defaults(func=_finetune_detector, run=run)
 
     p = subparsers.add_parser(
         "train-embedding", help="train the correspondence embedding",
@@ -84,7 +84,7 @@ def add_subcommands(subparsers: "argparse._SubParsersAction[argparse.ArgumentPar
     g.add_argument("--triplets-per-epoch", type=int, default=None)
     g.add_argument("--val-triplets", type=int, default=None)
     _common_training(p)
-    p.set_defaults(func=_train_embedding)
+    p.set_defaults(func=_train_embedding, run=run)
 
     p = subparsers.add_parser(
         "eval-embedding", help="similarity distributions of the embedding (paper Fig. 3)",
@@ -106,7 +106,7 @@ def add_subcommands(subparsers: "argparse._SubParsersAction[argparse.ArgumentPar
                    help="writes DIR/similarity.png and DIR/metrics.json")
     g.add_argument("--device", default=None)
     g.add_argument("--seed", type=int, default=0, help="initialisation without --checkpoint")
-    p.set_defaults(func=_eval_embedding)
+    p.set_defaults(func=_eval_embedding, run=run)
 
 
 def _model_args(g: Any) -> None:
