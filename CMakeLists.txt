@@ -53,13 +53,26 @@ endif()
 
 # ---- Executables ------------------------------------------------------------------------------
 if(PEDTRACK_BUILD_APPS OR SKBUILD)
-  file(GLOB _pedtrack_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/apps/*.cpp)
-  foreach(_app_src IN LISTS _pedtrack_apps)
-    get_filename_component(_app ${_app_src} NAME_WE)
-    add_executable(${_app} ${_app_src})
-    target_link_libraries(${_app} PRIVATE pedtrack::pedtrack pedtrack_warnings)
-    list(APPEND PEDTRACK_APP_TARGETS ${_app})
-  endforeach()
+  # The executables parse their command lines with CLI11 (Debian/Ubuntu: libcli11-dev); without
+  # it they are skipped, and the library and the Python module still build.
+  find_package(CLI11 2.0 CONFIG QUIET)
+  if(NOT TARGET CLI11::CLI11)
+    message(STATUS
+      "pedtrack: CLI11 not found, skipping the executables (pedtrack-mot). Install it with\n"
+      "  sudo apt-get install libcli11-dev\n"
+      "or point CMake at it with -DCLI11_DIR=<prefix>/share/cmake/CLI11.")
+  else()
+    file(GLOB _pedtrack_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/apps/*.cpp)
+    foreach(_app_src IN LISTS _pedtrack_apps)
+      # cpp/src/apps/pedtrack_mot.cpp -> target pedtrack_mot, executable pedtrack-mot
+      get_filename_component(_app ${_app_src} NAME_WE)
+      string(REPLACE "_" "-" _app_output ${_app})
+      add_executable(${_app} ${_app_src})
+      set_target_properties(${_app} PROPERTIES OUTPUT_NAME ${_app_output})
+      target_link_libraries(${_app} PRIVATE pedtrack::pedtrack pedtrack_warnings CLI11::CLI11)
+      list(APPEND PEDTRACK_APP_TARGETS ${_app})
+    endforeach()
+  endif()
 endif()
 
 # ---- Python module ----------------------------------------------------------------------------

@@ -11,5 +11,9 @@ cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPEDTRACK_BUILD_TEST
   -DPEDTRACK_BUILD_APPS=ON
 cmake --build "$BUILD"
 (cd "$BUILD" && ctest --output-on-failure --no-tests=error)
+# tests/python/test_executable.py runs this build's pedtrack-mot (built when CLI11 is installed).
+if [ -x "$BUILD/pedtrack-mot" ]; then
+  export PEDTRACK_MOT_EXE="$PWD/$BUILD/pedtrack-mot"
+fi
 # Run pytest from outside the source tree's python/ folder so the installed package is tested.
 "$VENV_PY" -m pytest -p no:cacheprovider tests/python "$@"

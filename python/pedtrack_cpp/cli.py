@@ -7,8 +7,13 @@ The built-in registrars are listed in ``_REGISTRARS``; the optional modules in
 ``OPTIONAL_REGISTRAR_MODULES`` (the Torch models' commands) are imported only when the parser is
 built, and skipped silently when they do not exist.
 
+Commands: ``eval`` (TrackEval metrics of result files), ``track`` (MOTChallenge sequences through
+the C++ sequence runner, the same run as the ``pedtrack-mot`` executable) and ``demo`` (a
+synthetic scene tracked by JIPDA and GNN, evaluated and drawn; see ``pedtrack_cpp.demo``).
+
 Exit codes: 0 on success, 2 for a usage error or bad input (a ``ValueError`` or ``OSError`` from
-the engine, e.g. a malformed file), printed as one line on stderr.
+the engine, e.g. a malformed file, or a missing optional dependency), printed as one line on
+stderr.
 """
 
 from __future__ import annotations
@@ -17,9 +22,10 @@ import argparse
 import importlib
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any, NoReturn
 
-__all__ = ["OPTIONAL_REGISTRAR_MODULES", "build_parser", "main"]
+__all__ = ["OPTIONAL_REGISTRAR_MODULES", "apply_override", "build_parser", "main"]
 
 Registrar = Callable[[Any], None]
 
@@ -90,7 +96,202 @@ def _add_eval(subparsers: Any) -> None:
     parser.set_defaults(run=_run_eval)
 
 
-_REGISTRARS: tuple[Registrar, ...] = (_add_eval,)
+# ---- pedtrack track -----------------------------------------------------------------------
+
+
+def _config_keys(config: Any, prefix: str = "") -> list[str]:
+    """Every settable key of a config object: "method", "jipda.p_detect", ..."""
+    keys = []
+    for name in type(config)._fields:
+        value = getattr(config, name)
+        if hasattr(type(value), "_fields"):
+            keys.extend(_config_keys(value, f"{prefix}{name}."))
+        else:
+            keys.append(prefix + name)
+    return keys
+
+
+_TRUE, _FALSE = ("true", "1", "yes", "on"), ("false", "0", "no", "off")
+
+
+def apply_override(config: Any, item: str) -> None:
+    """Set one ``KEY=VALUE`` on a TrackerConfig in place: ``jipda.p_detect=0.8``,
+    ``method=gnn``, ``report.only_confirmed=false``. The text is converted to the field's type
+    (float, int, bool, or an enum member's name); ranges are checked by the C++ ``validate()``.
+    Raises ``ValueError`` for an unknown key or a value of the wrong type."""
+    key, sep, text = item.partition("=")
+    key, text = key.strip(), text.strip()
+    if not sep or not key:
+        raise ValueError(f"--set expects KEY=VALUE, got '{item}'")
+    parts = key.split(".")
+    target = config
+    for depth, part in enumerate(parts):
+        if part not in type(target)._fields:
+            raise ValueError(
+                f"unknown configuration key '{key}'; known keys: {', '.join(_config_keys(config))}"
+            )
+        if depth < len(parts) - 1:
+            target = getattr(target, part)
+    current = getattr(target, parts[-1])
+    value: Any
+    if hasattr(type(current), "_fields"):
+        raise ValueError(f"'{key}' is a group of settings; set one of its fields, e.g. "
+                         f"{key}.{type(current)._fields[0]}=...")  # fmt: skip
+    if isinstance(current, bool):
+        if text.lower() not in _TRUE + _FALSE:
+            raise ValueError(f"{key} must be true or false, got '{text}'")
+        value = text.lower() in _TRUE
+    elif isinstance(current, int) and not hasattr(type(current), "__members__"):
+        try:
+            value = int(text)
+        except ValueError:
+            raise ValueError(f"{key} must be an integer, got '{text}'") from None
+    elif isinstance(current, float):
+        try:
+            value = float(text)
+        except ValueError:
+            raise ValueError(f"{key} must be a number, got '{text}'") from None
+    else:  # an enum: the C++ side accepts a member's name and lists the names otherwise
+        value = text
+    try:
+        setattr(target, parts[-1], value)
+    except TypeError:  # e.g. a negative value for an unsigned field
+        raise ValueError(f"{key} cannot take '{text}' (out of the field's range)") from None
+
+
+def _tracking_config(args: argparse.Namespace, seqinfo: Any = None) -> Any:
+    """The preset, then (with a seqinfo.ini) its image area and frame interval, then the
+    command line's settings, in the same order as pedtrack-mot; validated."""
+    from ._core import TrackerConfig, config_for_sequence
+
+    config = TrackerConfig() if args.preset == "paper" else TrackerConfig.image_plane()
+    if seqinfo is not None:
+        config = config_for_sequence(config, seqinfo)
+    items = [f"method={args.tracker}"] if args.tracker is not None else []
+    if args.score_threshold is not None:
+        items.append(f"detection.score_threshold={args.score_threshold!r}")
+    for item in [*items, *args.set]:
+        apply_override(config, item)
+    config.validate()
+    return config
+
+
+def _sequence_dirs(root: Path) -> list[Path]:
+    from .mot import find_sequences
+
+    if (root / "seqinfo.ini").is_file():
+        return [root]
+    names = find_sequences(root)
+    if not names:
+        raise ValueError(f"'{root}' is neither a sequence folder (no seqinfo.ini) nor a split "
+                         "folder with sequences")  # fmt: skip
+    return [root / name for name in names]
+
+
+def _progress(items: list[Path]) -> Any:
+    try:
+        from tqdm import tqdm
+    except ImportError:  # tqdm is in the eval extra; without it there is no bar
+        return items
+    return tqdm(items, desc="pedtrack track", unit="seq", disable=None, leave=False)
+
+
+def _run_track(args: argparse.Namespace) -> int:
+    from ._core import track_sequence
+    from .mot import write_sequence_results
+
+    _tracking_config(args)  # reject bad settings before any sequence is tracked
+    sequences = _sequence_dirs(Path(args.input).resolve())
+    out = Path(args.out)
+    bar = _progress(sequences)
+    for seq_dir in bar:
+        det, seqinfo = seq_dir / "det" / args.det, seq_dir / "seqinfo.ini"
+        for path in (seqinfo, det):
+            if not path.is_file():
+                raise FileNotFoundError(f"sequence '{seq_dir.name}': '{path}' does not exist")
+        config = _tracking_config(args, seqinfo)
+        result = track_sequence(det, seqinfo, config, area_from_seqinfo=False)
+        path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
+                                      result["boxes"], result["scores"])  # fmt: skip
+        stats = result["stats"]
+        message = (f"wrote {path}: {len(result['frame'])} rows, {stats['frames']} frames, "
+                   f"{stats['used_detections']} of {stats['detections']} detections used, "
+                   f"{stats['births']} tracks born")  # fmt: skip
+        (bar.write if hasattr(bar, "write") else print)(message)
+    return 0
+
+
+def _add_track(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "track",
+        help="track MOTChallenge sequences (one sequence folder or a split folder)",
+        description="Track every sequence of a split folder (or one sequence folder) from its "
+        "detections <seq>/det/<DET> and <seq>/seqinfo.ini, and write MOTChallenge results "
+        "<OUT>/<seq>.txt. The configuration is the preset, then seqinfo.ini's image area "
+        "(surveillance_area) and frame interval (default_dt), then --tracker, "
+        "--score-threshold and each --set in order; the same run as the pedtrack-mot "
+        "executable, which writes identical files.",
+    )
+    inputs = parser.add_argument_group("inputs and outputs")
+    inputs.add_argument("input", metavar="SEQ_DIR_OR_SPLIT_DIR",
+                        help="a sequence folder (with seqinfo.ini) or a split folder of them")
+    inputs.add_argument("--det", default="det.txt", metavar="FILE_NAME",
+                        help="detection file name in <seq>/det/ (default: %(default)s)")
+    inputs.add_argument("--out", default="results", metavar="DIR",
+                        help="results folder, created if needed (default: %(default)s)")
+    tracker = parser.add_argument_group("tracker")
+    tracker.add_argument("--tracker", choices=("jipda", "gnn"),
+                         help="association method (default: the preset's, jipda)")
+    tracker.add_argument("--preset", choices=("image", "paper"), default="image",
+                         help="image: TrackerConfig.image_plane() (pixels, noise scaled by box "
+                         "height; default); paper: TrackerConfig() (the paper's metre values)")
+    tracker.add_argument("--score-threshold", type=float, metavar="X",
+                         help="discard detections scoring below X (detection.score_threshold)")
+    tracker.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                         help="set any configuration field, e.g. jipda.p_detect=0.8 or "
+                         "report.max_misses=2 (repeatable)")
+    parser.set_defaults(run=_run_track)
+
+
+# ---- pedtrack demo ------------------------------------------------------------------------
+
+
+def _run_demo(args: argparse.Namespace) -> int:
+    from .demo import TRACKERS, format_metrics, run_demo
+    from .synthetic import SceneConfig
+
+    if args.frames < 1:
+        raise ValueError(f"--frames must be >= 1, got {args.frames}")
+    out = Path(args.out)
+    metrics = run_demo(out, scene_config=SceneConfig(frames=args.frames, seed=args.seed))
+    sys.stdout.write(format_metrics({TRACKERS[k][1]: v for k, v in metrics.items()}))
+    print(f"wrote {out / 'demo.png'}, {out / 'metrics.json'} and results in {out / 'results'}")
+    return 0
+
+
+def _add_demo(subparsers: Any) -> None:
+    from .synthetic import SceneConfig
+
+    defaults = SceneConfig()
+    parser = subparsers.add_parser(
+        "demo",
+        help="track a synthetic scene with JIPDA and GNN, evaluate and plot (no data needed)",
+        description="Build a synthetic scene (pedtrack_cpp.synthetic: walkers in a 1920 x 1080 "
+        "image, missed detections, clutter), track it with JIPDA and with kinematic GNN "
+        "(image-plane preset), evaluate both with TrackEval, print the metrics and write "
+        "<OUT>/demo.png (ground truth against each tracker's tracks), <OUT>/metrics.json, the "
+        "scene in MOTChallenge layout (<OUT>/data) and the results (<OUT>/results/<tracker>).",
+    )
+    parser.add_argument("--out", default="pedtrack-demo", metavar="DIR",
+                        help="output folder, created if needed (default: %(default)s)")
+    parser.add_argument("--frames", type=int, default=defaults.frames, metavar="N",
+                        help="scene length in frames (default: %(default)s)")
+    parser.add_argument("--seed", type=int, default=defaults.seed, metavar="S",
+                        help="random seed of the scene (default: %(default)s)")
+    parser.set_defaults(run=_run_demo)
+
+
+_REGISTRARS: tuple[Registrar, ...] = (_add_eval, _add_track, _add_demo)
 
 
 def _optional_registrars() -> list[Registrar]:
@@ -138,8 +339,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.run(args))
-    except (ValueError, OSError) as err:
-        print(f"pedtrack {args.command}: error: {err}", file=sys.stderr)
+    except (ValueError, OSError, ImportError) as err:
+        message = " ".join(str(err).split())  # one line, whatever the source
+        print(f"pedtrack {args.command}: error: {message}", file=sys.stderr)
         return 2
 
 

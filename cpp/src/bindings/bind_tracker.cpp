@@ -127,6 +127,14 @@ void bind_tracker(py::module_& m) {
   field(gc, "ema_momentum", &GnnConfig::ema_momentum, "moving-average momentum");
   field(gc, "gallery_size", &GnnConfig::gallery_size, "embeddings kept per track (gallery)");
 
+  auto rc = bind_config<ReportConfig>(m, "ReportConfig",
+                                      "Which tracks a sequence run writes (pedtrack/sequence.hpp).");
+  field(rc, "only_confirmed", &ReportConfig::only_confirmed, "write only confirmed tracks");
+  field(rc, "max_misses", &ReportConfig::max_misses,
+        "write a track while it has missed at most this many consecutive detections");
+  field(rc, "min_existence", &ReportConfig::min_existence,
+        "JIPDA: write a track while its existence probability is at least this");
+
   auto tc = bind_config<TrackerConfig>(
       m, "TrackerConfig",
       "Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA (metres);\n"
@@ -140,6 +148,7 @@ void bind_tracker(py::module_& m) {
   field(tc, "size", &TrackerConfig::size, "SizeConfig");
   field(tc, "birth", &TrackerConfig::birth, "BirthConfig");
   field(tc, "gnn", &TrackerConfig::gnn, "GnnConfig");
+  field(tc, "report", &TrackerConfig::report, "ReportConfig");
   field(tc, "surveillance_area", &TrackerConfig::surveillance_area,
         "V in squared position units (image area in pixels^2)");
   field(tc, "default_dt", &TrackerConfig::default_dt, "time step without a timestamp [s]");

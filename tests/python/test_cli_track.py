@@ -1,0 +1,205 @@
+"""``pedtrack track``: one sequence or a split folder through pedtrack_cpp.track_sequence."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pedtrack_cpp as pt
+from pedtrack_cpp import cli
+from pedtrack_cpp.demo import write_scene
+from pedtrack_cpp.synthetic import SceneConfig, make_scene
+
+DATA = os.environ.get("PEDTRACK_DATA")
+needs_data = pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
+TRAIN = Path(DATA or ".") / "MOT15/train"
+
+
+def one_line(text: str) -> str:
+    lines = text.splitlines()
+    assert len(lines) == 1, text
+    return lines[0]
+
+
+def copy_sequence(name: str, split: Path, rename: str | None = None) -> Path:
+    """seqinfo.ini and det/det.txt of a MOT15 train sequence, copied into a tmp split folder."""
+    seq = split / (rename or name)
+    (seq / "det").mkdir(parents=True)
+    shutil.copy(TRAIN / name / "seqinfo.ini", seq / "seqinfo.ini")
+    shutil.copy(TRAIN / name / "det" / "det.txt", seq / "det" / "det.txt")
+    return seq
+
+
+@pytest.fixture
+def synthetic_split(tmp_path: Path) -> Path:
+    split = tmp_path / "split"
+    write_scene(make_scene(SceneConfig(frames=30, walkers=4, seed=3)), split, "walk")
+    return split
+
+
+def test_track_a_synthetic_sequence_without_data(
+    synthetic_split: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "results"
+    assert cli.main(["track", str(synthetic_split / "walk"), "--out", str(out),
+                     "--score-threshold", "0.9"]) == 0  # fmt: skip
+    captured = capsys.readouterr()
+    assert captured.err == ""
+    assert one_line(captured.out).startswith(f"wrote {out / 'walk.txt'}: ")
+    table = pt.read_results(out / "walk.txt", 30)
+    assert len(table["frame"]) > 0
+    # the same run as the binding, called directly
+    seqinfo = synthetic_split / "walk" / "seqinfo.ini"
+    config = pt.config_for_sequence(pt.TrackerConfig.image_plane(), seqinfo)
+    config.detection.score_threshold = 0.9
+    direct = pt.track_sequence(synthetic_split / "walk" / "det" / "det.txt", seqinfo, config)
+    np.testing.assert_array_equal(table["id"], direct["ids"])  # read_results names it "id"
+    np.testing.assert_array_equal(table["boxes"], direct["boxes"])
+
+
+@pytest.mark.data
+@needs_data
+def test_track_one_sequence(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "results"
+    assert cli.main(["track", str(TRAIN / "TUD-Campus"), "--tracker", "gnn",
+                     "--out", str(out)]) == 0  # fmt: skip
+    assert one_line(capsys.readouterr().out).startswith(f"wrote {out / 'TUD-Campus.txt'}: ")
+    assert sorted(p.name for p in out.iterdir()) == ["TUD-Campus.txt"]
+    table = pt.read_results(out / "TUD-Campus.txt", 71)
+    assert len(table["frame"]) > 100
+    assert np.all(table["scores"] == 1.0)  # GNN writes confidence 1
+
+
+@pytest.mark.data
+@needs_data
+def test_track_a_split_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    split = tmp_path / "train"
+    for name in ("TUD-Campus", "KITTI-17"):
+        copy_sequence(name, split)
+    (split / "not-a-sequence").mkdir()
+    out = tmp_path / "results"
+    assert cli.main(["track", str(split), "--out", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split(":")[0] for line in lines] == [
+        f"wrote {out / 'KITTI-17.txt'}", f"wrote {out / 'TUD-Campus.txt'}"
+    ]
+    # each file is what tracking that sequence alone writes
+    for name in ("TUD-Campus", "KITTI-17"):
+        alone = tmp_path / f"alone-{name}"
+        assert cli.main(["track", str(TRAIN / name), "--out", str(alone)]) == 0
+        assert (out / f"{name}.txt").read_bytes() == (alone / f"{name}.txt").read_bytes()
+    capsys.readouterr()
+
+
+@pytest.mark.data
+@needs_data
+def test_a_malformed_row_exits_2_and_keeps_earlier_files(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    split = tmp_path / "train"
+    copy_sequence("TUD-Campus", split, "A-good")
+    bad = copy_sequence("KITTI-17", split, "B-bad") / "det" / "det.txt"
+    lines = bad.read_text().splitlines()
+    fields = lines[4].split(",")
+    fields[6] = "sure"
+    lines[4] = ",".join(fields)
+    bad.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "B-bad.txt").write_text("an earlier result\n")
+    assert cli.main(["track", str(split), "--out", str(out)]) == 2
+    captured = capsys.readouterr()
+    assert one_line(captured.err) == (
+        f"pedtrack track: error: {bad}:5: field 7 (score) must be a finite number, got 'sure'"
+    )
+    assert (out / "A-good.txt").stat().st_size > 1000  # written before the failure, intact
+    assert (out / "B-bad.txt").read_text() == "an earlier result\n"  # not replaced
+    assert sorted(p.name for p in out.iterdir()) == ["A-good.txt", "B-bad.txt"]  # no temp files
+
+
+@pytest.mark.data
+@needs_data
+def test_set_overrides_change_the_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    seq = str(TRAIN / "TUD-Campus")
+    assert cli.main(["track", seq, "--out", str(tmp_path / "default")]) == 0
+    assert cli.main(["track", seq, "--out", str(tmp_path / "longer"),
+                     "--set", "report.max_misses=3"]) == 0  # fmt: skip
+    capsys.readouterr()
+    default = pt.read_results(tmp_path / "default" / "TUD-Campus.txt")
+    longer = pt.read_results(tmp_path / "longer" / "TUD-Campus.txt")
+    assert len(longer["frame"]) > len(default["frame"])
+
+
+def test_apply_override_converts_to_the_field_type() -> None:
+    config = pt.TrackerConfig.image_plane()
+    for item in ("jipda.p_detect=0.8", "method=gnn", "report.only_confirmed=false",
+                 "gnn.max_misses=7", "measurement.anchor=centre", "surveillance_area=1e5",
+                 "jipda.max_exact_nodes=64"):  # fmt: skip
+        cli.apply_override(config, item)
+    assert config.jipda.p_detect == 0.8
+    assert config.method == pt.Method.gnn
+    assert config.report.only_confirmed is False
+    assert config.gnn.max_misses == 7
+    assert config.measurement.anchor == pt.Anchor.centre
+    assert config.surveillance_area == 1e5
+    assert config.jipda.max_exact_nodes == 64
+    config.validate()
+
+
+@pytest.mark.parametrize(
+    ("item", "message"),
+    [
+        ("jipda.p_detect", "--set expects KEY=VALUE, got 'jipda.p_detect'"),
+        ("jipda.p_dtect=0.8", "unknown configuration key 'jipda.p_dtect'; known keys: method, "),
+        ("jipda=0.8", "'jipda' is a group of settings"),
+        ("jipda.p_detect=high", "jipda.p_detect must be a number, got 'high'"),
+        ("gnn.max_misses=2.5", "gnn.max_misses must be an integer, got '2.5'"),
+        ("report.only_confirmed=maybe", "report.only_confirmed must be true or false"),
+        ("measurement.anchor=head", "Anchor must be one of 'centre', 'foot', got 'head'"),
+    ],
+)
+def test_apply_override_rejects_bad_items(item: str, message: str) -> None:
+    with pytest.raises(ValueError) as err:
+        cli.apply_override(pt.TrackerConfig(), item)
+    assert str(err.value).startswith(message)
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--set", "jipda.p_detect=1.5"], "pedtrack track: error: p_detect must be in (0, 1]"),
+        (["--set", "nope=1"], "pedtrack track: error: unknown configuration key 'nope'"),
+        (["--tracker", "sort"], "pedtrack track: error: argument --tracker: invalid choice"),
+        (["--score-threshold", "nan"], "pedtrack track: error: score_threshold must be finite"),
+    ],
+)
+def test_bad_settings_exit_2_before_anything_is_written(
+    synthetic_split: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+    extra: list[str], message: str,
+) -> None:  # fmt: skip
+    out = tmp_path / "results"
+    assert cli.main(["track", str(synthetic_split), "--out", str(out), *extra]) == 2
+    assert one_line(capsys.readouterr().err).startswith(message)
+    assert not out.exists()
+
+
+def test_a_folder_without_sequences_is_an_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert cli.main(["track", str(tmp_path)]) == 2
+    assert "is neither a sequence folder" in one_line(capsys.readouterr().err)
+    assert cli.main(["track", str(tmp_path / "missing")]) == 2
+    assert "is not a directory" in one_line(capsys.readouterr().err)
+
+
+def test_a_missing_detection_file_is_named(
+    synthetic_split: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert cli.main(["track", str(synthetic_split), "--det", "frcnn.txt"]) == 2
+    assert one_line(capsys.readouterr().err).startswith(
+        f"pedtrack track: error: sequence 'walk': '{synthetic_split / 'walk/det/frcnn.txt'}'"
+    )

@@ -1,0 +1,266 @@
+"""The pedtrack-mot executable (cpp/src/apps/pedtrack_mot.cpp), checked against the Python side:
+the same run writes the same bytes as ``pedtrack track``, and the defaults and names it shows
+are those of the bound C++ structs.
+
+The executable is $PEDTRACK_MOT_EXE (scripts/test.sh exports its build) or ``pedtrack-mot`` on
+PATH (the wheel installs it next to the ``pedtrack`` script)."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import pedtrack_cpp as pt
+from pedtrack_cpp import cli
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    tomllib = None
+
+DATA = os.environ.get("PEDTRACK_DATA")
+
+
+def _find_exe() -> str | None:
+    env = os.environ.get("PEDTRACK_MOT_EXE")
+    if env and Path(env).is_file():
+        return env
+    return shutil.which("pedtrack-mot")
+
+
+EXE = _find_exe()
+pytestmark = pytest.mark.skipif(
+    EXE is None,
+    reason="pedtrack-mot not found: set PEDTRACK_MOT_EXE (scripts/test.sh does) or put it on "
+    "PATH (needs CLI11 at build time: libcli11-dev)",
+)
+
+
+def run(*args: Any) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([EXE, *map(str, args)], capture_output=True, text=True, check=False)
+
+
+def one_line(text: str) -> str:
+    lines = text.splitlines()
+    assert len(lines) == 1, text
+    return lines[0]
+
+
+def leaves(config: Any, prefix: str = "") -> dict[str, Any]:
+    """{"jipda.p_detect": 0.99, ...} for every field of a bound config, walked via _fields."""
+    out: dict[str, Any] = {}
+    for name in type(config)._fields:
+        value = getattr(config, name)
+        if hasattr(type(value), "_fields"):
+            out.update(leaves(value, f"{prefix}{name}."))
+        else:
+            out[prefix + name] = value
+    return out
+
+
+def as_text(value: Any) -> str:
+    """How a field's value is written on the command line."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if hasattr(type(value), "__members__"):
+        return value.name
+    return str(value)
+
+
+def same_value(text: str, value: Any) -> bool:
+    if isinstance(value, bool) or hasattr(type(value), "__members__"):
+        return text == as_text(value)
+    if isinstance(value, int):
+        return int(text) == value
+    return float(text) == value  # exact: the executable prints shortest round-trip text
+
+
+# ---- same bytes as Python ---------------------------------------------------------------------
+
+
+@pytest.mark.data
+@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
+@pytest.mark.parametrize("tracker", ["jipda", "gnn"])
+@pytest.mark.parametrize("sequence", ["TUD-Campus", "KITTI-17"])
+def test_the_executable_writes_the_bytes_pedtrack_track_writes(
+    tmp_path: Path, tracker: str, sequence: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    seq_dir = Path(DATA or ".") / "MOT15/train" / sequence
+    exe_out = tmp_path / "exe" / f"{sequence}.txt"
+    done = run(seq_dir, "--tracker", tracker, "-o", exe_out)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(f"wrote {exe_out}: ")
+    assert cli.main(["track", str(seq_dir), "--tracker", tracker,
+                     "--out", str(tmp_path / "py")]) == 0  # fmt: skip
+    capsys.readouterr()
+    expected = (tmp_path / "py" / f"{sequence}.txt").read_bytes()
+    assert len(expected) > 1000
+    assert exe_out.read_bytes() == expected
+    # a detection file with its seqinfo.ini two folders up is the same input
+    by_file = tmp_path / "by_file.txt"
+    assert run(seq_dir / "det" / "det.txt", "--tracker", tracker, "-o", by_file).returncode == 0
+    assert by_file.read_bytes() == expected
+
+
+@pytest.mark.data
+@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
+def test_options_and_set_overrides_agree(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    seq_dir = Path(DATA or ".") / "MOT15/train/TUD-Campus"
+    exe_out = tmp_path / "exe.txt"
+    done = run(seq_dir, "--preset", "paper", "--score-threshold", "30", "--report.max-misses",
+               "2", "--jipda.p-detect", "0.8", "--measurement.anchor", "foot", "-o", exe_out)
+    assert done.returncode == 0, done.stderr
+    argv = ["track", str(seq_dir), "--preset", "paper", "--score-threshold", "30", "--set",
+            "report.max_misses=2", "--set", "jipda.p_detect=0.8", "--set",
+            "measurement.anchor=foot", "--out", str(tmp_path / "py")]  # fmt: skip
+    assert cli.main(argv) == 0
+    capsys.readouterr()
+    assert exe_out.read_bytes() == (tmp_path / "py" / "TUD-Campus.txt").read_bytes()
+    default = tmp_path / "default.txt"
+    assert run(seq_dir, "-o", default).returncode == 0
+    assert default.read_bytes() != exe_out.read_bytes()
+
+
+# ---- help, version, configuration ------------------------------------------------------------
+
+
+def test_help_shows_every_field_with_the_default_of_the_cpp_struct() -> None:
+    done = run("--help")
+    assert done.returncode == 0 and done.stderr == ""
+    shown = dict(re.findall(r"(?:^\s+|,)--([a-z_.-]+) \S+?=(\S+)", done.stdout, re.MULTILINE))
+    expected = leaves(pt.TrackerConfig.image_plane())
+    assert len(expected) > 30
+    for key, value in expected.items():
+        flag = key.replace("_", "-")
+        assert flag in shown, f"--{flag} ({key}) is not in --help"
+        assert same_value(shown[flag], value), (key, shown[flag], value)
+    # the image preset differs from the paper's values where it should
+    paper = pt.TrackerConfig()
+    assert not same_value(shown["kinematic.sigma-q"], paper.kinematic.sigma_q)
+    assert shown["measurement.anchor"] == "foot" and paper.measurement.anchor.name == "centre"
+
+
+def test_version_is_the_package_version() -> None:
+    done = run("--version")
+    assert done.returncode == 0
+    assert done.stdout.strip() == f"pedtrack-mot {pt.__version__}"
+
+
+@pytest.mark.skipif(tomllib is None, reason="tomllib needs Python 3.11")
+@pytest.mark.parametrize(("preset", "config"), [("image", pt.TrackerConfig.image_plane()),
+                                                ("paper", pt.TrackerConfig())])  # fmt: skip
+def test_print_config_is_toml_of_the_preset(preset: str, config: Any) -> None:
+    done = run("--preset", preset, "--print-config")
+    assert done.returncode == 0, done.stderr
+    printed = tomllib.loads(done.stdout)
+    flat = {k: v for k, v in printed.items() if not isinstance(v, dict)}
+    for section, values in printed.items():
+        if isinstance(values, dict):
+            flat.update({f"{section}.{k}": v for k, v in values.items()})
+    expected = leaves(config)
+    assert set(flat) == set(expected)
+    for key, value in expected.items():
+        assert same_value(as_text(flat[key]), value), (key, flat[key], value)
+
+
+def test_config_file_round_trip(tmp_path: Path) -> None:
+    done = run("--preset", "paper", "--tracker", "gnn", "--jipda.p-detect", "0.8",
+               "--gnn.memory", "gallery", "--report.only-confirmed", "false", "--print-config")
+    assert done.returncode == 0, done.stderr
+    assert 'method = "gnn"' in done.stdout and "p_detect = 0.8" in done.stdout
+    saved = tmp_path / "pedtrack.toml"
+    saved.write_text(done.stdout)
+    again = run("--config", saved, "--print-config")
+    assert again.returncode == 0, again.stderr
+    assert again.stdout == done.stdout
+    # the command line overrides the file
+    override = run("--config", saved, "--jipda.p-detect", "0.7", "--print-config")
+    assert override.stdout == done.stdout.replace("p_detect = 0.8", "p_detect = 0.7")
+
+
+def test_config_file_ini_with_dotted_keys(tmp_path: Path) -> None:
+    ini = tmp_path / "pedtrack.ini"
+    ini.write_text("; INI with dotted keys and a section\ntracker = gnn\nscore_threshold = 3\n"
+                   "jipda.p-detect = 0.5\n[existence]\nw_init = 0.6\n")  # fmt: skip
+    done = run("--config", ini, "--print-config")
+    assert done.returncode == 0, done.stderr
+    for line in ('method = "gnn"', "score_threshold = 3", "p_detect = 0.5", "w_init = 0.6"):
+        assert line in done.stdout.splitlines()
+
+
+# ---- errors -----------------------------------------------------------------------------------
+
+
+@pytest.mark.data
+@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
+def test_a_malformed_detection_row_exits_2_naming_file_and_line(tmp_path: Path) -> None:
+    source = Path(DATA or ".") / "MOT15/train/TUD-Campus"
+    seq = tmp_path / "TUD-Campus"
+    (seq / "det").mkdir(parents=True)
+    shutil.copy(source / "seqinfo.ini", seq / "seqinfo.ini")
+    lines = (source / "det" / "det.txt").read_text().splitlines()
+    (seq / "det" / "det.txt").write_text("\n".join(lines) + "\n")
+    out = tmp_path / "out.txt"
+    assert run(seq, "-o", out).returncode == 0
+    before = out.read_bytes()
+    fields = lines[9].split(",")
+    fields[4] = "wide"
+    lines[9] = ",".join(fields)
+    det = seq / "det" / "det.txt"
+    det.write_text("\n".join(lines) + "\n")
+    done = run(seq, "-o", out)
+    assert done.returncode == 2 and done.stdout == ""
+    assert one_line(done.stderr) == (
+        f"pedtrack-mot: error: {det}:10: field 5 (width) must be a finite number >= 0, got 'wide'"
+    )
+    assert out.read_bytes() == before  # the earlier result is intact
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--bogus"], "The following argument was not expected: --bogus"),
+        (["--tracker", "sort", "x"], "--tracker: must be one of jipda, gnn, got 'sort'"),
+        (["--jipda.p-detect", "1.5", "--print-config"], "p_detect must be in (0, 1], got 1.5"),
+        (["--jipda.p-detect", "high", "--print-config"], "--jipda.p-detect"),
+        (["--jipda.max-exact-nodes", "-1", "--print-config"], "must be >= 0, got '-1'"),
+        ([], "INPUT is required"),
+        (["no/such/sequence", "-o", "x.txt"], "input 'no/such/sequence' does not exist"),
+    ],
+)
+def test_usage_and_input_errors_exit_2_with_one_line(args: list[str], message: str) -> None:
+    done = run(*args)
+    assert done.returncode == 2
+    line = one_line(done.stderr)
+    assert line.startswith("pedtrack-mot: error: ") and message in line, line
+
+
+def test_unknown_config_keys_are_errors(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[jipda]\np_detcet = 0.8\n")
+    done = run("--config", bad, "--print-config")
+    assert done.returncode == 2
+    assert "jipda.p-detcet" in one_line(done.stderr)
+
+
+def test_a_missing_seqinfo_is_named(tmp_path: Path) -> None:
+    det = tmp_path / "det.txt"
+    det.write_text("1,-1,10,10,20,40,1\n")
+    done = run(det, "-o", tmp_path / "out.txt")
+    assert done.returncode == 2
+    assert "no seqinfo.ini at" in one_line(done.stderr) and "--seqinfo" in done.stderr
+    seqinfo = tmp_path / "seqinfo.ini"
+    seqinfo.write_text("[Sequence]\nname=S\nimDir=img1\nframeRate=10\nseqLength=2\n"
+                       "imWidth=640\nimHeight=480\nimExt=.jpg\n")  # fmt: skip
+    done = run(det, "--seqinfo", seqinfo, "-o", tmp_path / "out.txt")
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "out.txt").is_file()
