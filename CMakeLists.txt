@@ -11,14 +11,17 @@ if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
 endif()
 
 set(_pedtrack_default_tests ${PEDTRACK_MASTER_PROJECT})
+# scikit-build-core sets SKBUILD to 2, which option() does not read as true: use ON/OFF.
+set(_pedtrack_skbuild OFF)
 if(SKBUILD)
   set(_pedtrack_default_tests OFF)
+  set(_pedtrack_skbuild ON)
 endif()
 
 option(PEDTRACK_INSTALL "Generate the install target and CMake package" ${PEDTRACK_MASTER_PROJECT})
 option(PEDTRACK_BUILD_TESTS "Build the GoogleTest suite and consumer tests" ${_pedtrack_default_tests})
 option(PEDTRACK_BUILD_APPS "Build the standalone executables" ${PEDTRACK_MASTER_PROJECT})
-option(PEDTRACK_BUILD_PYTHON "Build the pybind11 module pedtrack_cpp._core" ${SKBUILD})
+option(PEDTRACK_BUILD_PYTHON "Build the pybind11 module pedtrack_cpp._core" ${_pedtrack_skbuild})
 option(PEDTRACK_PYTHON_INPLACE "Write _core next to python/pedtrack_cpp (development)" OFF)
 option(PEDTRACK_BUILD_BENCHMARKS "Build the C++ benchmarks (needs libbenchmark-dev)" OFF)
 

@@ -19,6 +19,7 @@ The synthetic detector's scores carry no information (walkers and clutter alike 
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import json
 import os
 from collections.abc import Mapping
@@ -129,6 +130,11 @@ def run_demo(
     ... as percentages, IDSW, FP, FN ... as counts). Needs the ``eval`` extra (TrackEval,
     matplotlib).
     """
+    missing = [m for m in ("trackeval", "matplotlib")[: 2 if draw else 1]
+               if importlib.util.find_spec(m) is None]  # fmt: skip
+    if missing:  # say so before anything is written
+        raise ImportError(f"the demo needs {' and '.join(missing)}: pip install "
+                          "'pedtrack-cpp[eval]'")  # fmt: skip
     from .evaluation import COMBINED, evaluate
 
     root = Path(out_dir)

@@ -61,3 +61,17 @@ def test_jipda_tracks_the_default_scene(tmp_path: Path) -> None:
     metrics = run_demo(tmp_path, draw=False)
     assert metrics["jipda"]["MOTA"] > 50.0
     assert metrics["gnn"]["MOTA"] > 0.0
+
+
+def test_a_missing_extra_is_reported_before_anything_is_written(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "trackeval" else real(name, *a))  # fmt: skip
+    assert cli.main(["demo", "--out", str(tmp_path / "demo")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "pedtrack demo: error: the demo needs trackeval: pip install 'pedtrack-cpp[eval]'"
+    assert not (tmp_path / "demo").exists()

@@ -152,7 +152,8 @@ const std::vector<Field>& fields() {
       {"jipda.p_gate", "", "P_G: gate probability", nested<&C::jipda, &JipdaConfig::p_gate>()},
       {"jipda.clutter_count", "", "expected false detections per frame over the image",
        nested<&C::jipda, &JipdaConfig::clutter_count>()},
-      {"jipda.birth_threshold", "", "a detection starts a track when 1 - sum_j beta_ij exceeds this",
+      {"jipda.birth_threshold", "",
+       "a detection starts a track when 1 - sum_j beta_ij exceeds this",
        nested<&C::jipda, &JipdaConfig::birth_threshold>()},
       {"jipda.max_exact_nodes", "",
        "clusters whose hypothesis tree exceeds this many nodes are approximated (loopy BP)",
@@ -263,7 +264,8 @@ std::string type_label() {
     return "UINT";
   } else if constexpr (std::is_enum_v<T>) {
     std::string names;
-    for (const auto& value : EnumNames<T>::kValues) names += (names.empty() ? "" : "|") + std::string(value.first);
+    for (const auto& value : EnumNames<T>::kValues)
+      names += (names.empty() ? "" : "|") + std::string(value.first);
     return names;
   } else {
     return "INT";
