@@ -222,6 +222,9 @@ def _run_track(args: argparse.Namespace) -> int:
 
 
 def _add_track(subparsers: Any) -> None:
+    from ._core import TrackerConfig
+
+    image = TrackerConfig.image_plane()  # the defaults shown are read from the C++ structs
     parser = subparsers.add_parser(
         "track",
         help="track MOTChallenge sequences (one sequence folder or a split folder)",
@@ -241,12 +244,14 @@ def _add_track(subparsers: Any) -> None:
                         help="results folder, created if needed (default: %(default)s)")
     tracker = parser.add_argument_group("tracker")
     tracker.add_argument("--tracker", choices=("jipda", "gnn"),
-                         help="association method (default: the preset's, jipda)")
+                         help="association method (default: the preset's; image: "
+                         f"{image.method.name})")
     tracker.add_argument("--preset", choices=("image", "paper"), default="image",
                          help="image: TrackerConfig.image_plane() (pixels, noise scaled by box "
                          "height; default); paper: TrackerConfig() (the paper's metre values)")
     tracker.add_argument("--score-threshold", type=float, metavar="X",
-                         help="discard detections scoring below X (detection.score_threshold)")
+                         help="discard detections scoring below X (detection.score_threshold; "
+                         f"default: the preset's; image: {image.detection.score_threshold!r})")
     tracker.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                          help="set any configuration field, e.g. jipda.p_detect=0.8 or "
                          "report.max_misses=2 (repeatable)")
