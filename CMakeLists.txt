@@ -10,18 +10,18 @@ if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
   set(PEDTRACK_MASTER_PROJECT ON)
 endif()
 
-# scikit-build-core sets SKBUILD (to "2", which option() would read as OFF: hence explicit ON).
 set(_pedtrack_default_tests ${PEDTRACK_MASTER_PROJECT})
-set(_pedtrack_default_python OFF)
+# scikit-build-core sets SKBUILD to 2, which option() does not read as true: use ON/OFF.
+set(_pedtrack_skbuild OFF)
 if(SKBUILD)
   set(_pedtrack_default_tests OFF)
-  set(_pedtrack_default_python ON)
+  set(_pedtrack_skbuild ON)
 endif()
 
 option(PEDTRACK_INSTALL "Generate the install target and CMake package" ${PEDTRACK_MASTER_PROJECT})
 option(PEDTRACK_BUILD_TESTS "Build the GoogleTest suite and consumer tests" ${_pedtrack_default_tests})
 option(PEDTRACK_BUILD_APPS "Build the standalone executables" ${PEDTRACK_MASTER_PROJECT})
-option(PEDTRACK_BUILD_PYTHON "Build the pybind11 module pedtrack_cpp._core" ${_pedtrack_default_python})
+option(PEDTRACK_BUILD_PYTHON "Build the pybind11 module pedtrack_cpp._core" ${_pedtrack_skbuild})
 option(PEDTRACK_PYTHON_INPLACE "Write _core next to python/pedtrack_cpp (development)" OFF)
 option(PEDTRACK_BUILD_BENCHMARKS "Build the C++ benchmarks (needs libbenchmark-dev)" OFF)
 
@@ -56,13 +56,26 @@ endif()
 
 # ---- Executables ------------------------------------------------------------------------------
 if(PEDTRACK_BUILD_APPS OR SKBUILD)
-  file(GLOB _pedtrack_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/apps/*.cpp)
-  foreach(_app_src IN LISTS _pedtrack_apps)
-    get_filename_component(_app ${_app_src} NAME_WE)
-    add_executable(${_app} ${_app_src})
-    target_link_libraries(${_app} PRIVATE pedtrack::pedtrack pedtrack_warnings)
-    list(APPEND PEDTRACK_APP_TARGETS ${_app})
-  endforeach()
+  # The executables parse their command lines with CLI11 (Debian/Ubuntu: libcli11-dev); without
+  # it they are skipped, and the library and the Python module still build.
+  find_package(CLI11 2.0 CONFIG QUIET)
+  if(NOT TARGET CLI11::CLI11)
+    message(STATUS
+      "pedtrack: CLI11 not found, skipping the executables (pedtrack-mot). Install it with\n"
+      "  sudo apt-get install libcli11-dev\n"
+      "or point CMake at it with -DCLI11_DIR=<prefix>/share/cmake/CLI11.")
+  else()
+    file(GLOB _pedtrack_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/apps/*.cpp)
+    foreach(_app_src IN LISTS _pedtrack_apps)
+      # cpp/src/apps/pedtrack_mot.cpp -> target pedtrack_mot, executable pedtrack-mot
+      get_filename_component(_app ${_app_src} NAME_WE)
+      string(REPLACE "_" "-" _app_output ${_app})
+      add_executable(${_app} ${_app_src})
+      set_target_properties(${_app} PROPERTIES OUTPUT_NAME ${_app_output})
+      target_link_libraries(${_app} PRIVATE pedtrack::pedtrack pedtrack_warnings CLI11::CLI11)
+      list(APPEND PEDTRACK_APP_TARGETS ${_app})
+    endforeach()
+  endif()
 endif()
 
 # ---- Python module ----------------------------------------------------------------------------

@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'SizeConfig', 'Tracker', 'TrackerConfig', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'cv_process_noise', 'cv_transition', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
+__all__: list[str] = ['Anchor', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SizeConfig', 'Tracker', 'TrackerConfig', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'cv_process_noise', 'cv_transition', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
 class IoError(OSError):
     pass
 class KinematicConfig:
@@ -576,12 +576,55 @@ class GnnConfig:
     @tentative_max_misses.setter
     def tentative_max_misses(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+class ReportConfig:
+    """
+    Which tracks a sequence run writes (pedtrack/sequence.hpp).
+    """
+    _fields: typing.ClassVar[tuple] = ('only_confirmed', 'max_misses', 'min_existence')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def max_misses(self) -> int:
+        """
+        write a track while it has missed at most this many consecutive detections
+        """
+    @max_misses.setter
+    def max_misses(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_existence(self) -> float:
+        """
+        JIPDA: write a track while its existence probability is at least this
+        """
+    @min_existence.setter
+    def min_existence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def only_confirmed(self) -> bool:
+        """
+        write only confirmed tracks
+        """
+    @only_confirmed.setter
+    def only_confirmed(self, arg0: bool) -> None:
+        ...
 class TrackerConfig:
     """
     Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA (metres);
     TrackerConfig.image_plane() the image-plane variant (pixels, noise scaled by box height).
     """
-    _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'surveillance_area', 'default_dt')
+    _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'report', 'surveillance_area', 'default_dt')
     reference_pedestrian_height: typing.ClassVar[float] = 1.7
     @staticmethod
     def image_plane() -> TrackerConfig:
@@ -673,6 +716,14 @@ class TrackerConfig:
         """
     @method.setter
     def method(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def report(self) -> ReportConfig:
+        """
+        ReportConfig
+        """
+    @report.setter
+    def report(self, arg0: ReportConfig) -> None:
         ...
     @property
     def size(self) -> SizeConfig:
