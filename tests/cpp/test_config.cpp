@@ -50,3 +50,24 @@ TEST(Config, MessagesNameFieldAndValue) {
   d.score_threshold = std::numeric_limits<double>::infinity();
   EXPECT_THROW_MSG(d.validate(), InvalidArgument, "score_threshold must be finite, got inf");
 }
+
+TEST(Config, ImagePlanePresetsAreValidAndShareTheMotionModel) {
+  const TrackerConfig image = TrackerConfig::image_plane();
+  const TrackerConfig acf = TrackerConfig::image_plane_acf();
+  EXPECT_NO_THROW(image.validate());
+  EXPECT_NO_THROW(acf.validate());
+  for (const TrackerConfig* c : {&image, &acf}) {
+    EXPECT_EQ(c->measurement.noise_scale, NoiseScale::kBoxHeight);
+    EXPECT_EQ(c->measurement.anchor, Anchor::kFoot);
+  }
+  // Only detector-dependent fields differ: the motion, measurement and size models are shared.
+  EXPECT_EQ(acf.kinematic.sigma_q, image.kinematic.sigma_q);
+  EXPECT_EQ(acf.kinematic.sigma_r, image.kinematic.sigma_r);
+  EXPECT_EQ(acf.measurement.noise_x_ratio, image.measurement.noise_x_ratio);
+  EXPECT_EQ(acf.size.sigma_q, image.size.sigma_q);
+  EXPECT_EQ(acf.birth.velocity_sigma, image.birth.velocity_sigma);
+  EXPECT_EQ(acf.report.min_existence, image.report.min_existence);
+  // Faster R-CNN scores are probabilities; ACF scores are not (the threshold is above 1).
+  EXPECT_LT(image.detection.score_threshold, 1.0);
+  EXPECT_GT(acf.detection.score_threshold, 1.0);
+}

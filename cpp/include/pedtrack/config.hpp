@@ -232,7 +232,7 @@ enum class Method { kJipda, kGnn };
 
 /// Everything a Tracker needs. TrackerConfig{} is the paper's kinematic JIPDA on the ground
 /// plane (metres, seconds); TrackerConfig::image_plane() the same method in pixels with noise
-/// scaled by the box height.
+/// scaled by the box height, tuned on MOT15 (image_plane_acf() for MOT15's ACF detections).
 struct TrackerConfig {
   Method method = Method::kJipda;
   KinematicConfig kinematic;
@@ -264,15 +264,54 @@ struct TrackerConfig {
     detail::check_positive("default_dt", default_dt);
   }
 
-  /// Image-plane defaults: the paper's metre values divided by a 1.7 m reference pedestrian
-  /// height, as multiples of each track's box height (sigma_q = 0.836 / 1.7 heights/s^2,
-  /// sigma_r = 0.141 / 1.7 heights), the foot point as the tracked point.
+  /// Image-plane preset for probability-scored detectors (tuned on MOT15 train det/frcnn.txt,
+  /// Faster R-CNN scores in [0.5, 1]): noise as multiples of each track's box height, the foot
+  /// point as the tracked point. Every value below was chosen by benchmarks/tune_mot15.py
+  /// (coordinate descent on IDF1 + MOTA over all 11 MOT15 train sequences, from the untuned
+  /// start = the paper's metre values divided by kReferencePedestrianHeight); its
+  /// leave-one-sequence-out held-out numbers are in benchmarks/results/tune_mot15.md. Fields not
+  /// set here keep the paper's values (the tuning kept them too).
   static TrackerConfig image_plane() {
     TrackerConfig c;
     c.measurement.noise_scale = NoiseScale::kBoxHeight;
-    c.measurement.anchor = Anchor::kFoot;
-    c.kinematic.sigma_q = 0.836 / kReferencePedestrianHeight;
-    c.kinematic.sigma_r = 0.141 / kReferencePedestrianHeight;
+    c.measurement.anchor = Anchor::kFoot;  // tuned: foot beat centre
+    c.measurement.noise_x_ratio = 0.5;  // tuned (start 1): boxes jitter less sideways
+    c.kinematic.sigma_q = 1.3;  // tuned (start 0.836 / 1.7 heights/s^2)
+    c.kinematic.sigma_r = 0.141 / kReferencePedestrianHeight;  // tuned (start 0.141 / 1.7 heights)
+    c.detection.score_threshold = 0.9;  // tuned (Faster R-CNN probabilities)
+    c.jipda.p_detect = 0.7;  // tuned (start 0.99): public detections miss a lot
+    c.jipda.clutter_count = 4.0;  // tuned (start 15)
+    c.jipda.birth_threshold = 0.7;  // tuned (start 0.7)
+    c.existence.w_init = 0.5;  // tuned (start 0.65)
+    c.existence.w_confirm = 0.85;  // tuned (start 0.85)
+    c.existence.w_delete = 0.03;  // tuned (start 0.003)
+    c.birth.velocity_sigma = 1.5;  // tuned (start 1.5 heights/s)
+    c.size.sigma_q = 0.1;  // tuned (start 0.2)
+    c.report.min_existence = 0.8;  // tuned (start 0): write only likely tracks
+    c.report.max_misses = 1;  // tuned (start 0): coast this many frames
+    // Kinematic GNN (method = kGnn) on the same preset, tuned after the JIPDA fields above.
+    c.gnn.p_gate = 0.99999;  // tuned (start 0.99)
+    c.gnn.confirm_hits = 2;  // tuned (start 3)
+    c.gnn.max_misses = 10;  // tuned (start 30)
+    c.gnn.tentative_max_misses = 1;  // tuned (start 1)
+    return c;
+  }
+
+  /// Image-plane preset for the MOT15 public ACF detections (det/det.txt), whose scores are not
+  /// probabilities (about -1 .. 140): image_plane() with the detector-dependent fields re-tuned
+  /// by benchmarks/tune_mot15.py on the 8 MOT15 train sequences that have det.txt.
+  static TrackerConfig image_plane_acf() {
+    TrackerConfig c = image_plane();
+    c.detection.score_threshold = 30.0;  // tuned on ACF scores
+    c.jipda.p_detect = 0.5;
+    c.jipda.clutter_count = 1.0;
+    c.jipda.birth_threshold = 0.97;
+    c.existence.w_init = 0.5;
+    c.existence.w_confirm = 0.95;
+    c.gnn.p_gate = 0.99999;
+    c.gnn.confirm_hits = 2;
+    c.gnn.max_misses = 10;
+    c.gnn.tentative_max_misses = 1;
     return c;
   }
 

@@ -127,6 +127,14 @@ void bind_tracker(py::module_& m) {
   field(gc, "ema_momentum", &GnnConfig::ema_momentum, "moving-average momentum");
   field(gc, "gallery_size", &GnnConfig::gallery_size, "embeddings kept per track (gallery)");
 
+  auto rc = bind_config<ReportConfig>(m, "ReportConfig",
+                                      "Which tracks a sequence run writes (track_sequence).");
+  field(rc, "only_confirmed", &ReportConfig::only_confirmed, "write only confirmed tracks");
+  field(rc, "max_misses", &ReportConfig::max_misses,
+        "write a track while it has missed at most this many consecutive detections");
+  field(rc, "min_existence", &ReportConfig::min_existence,
+        "JIPDA: write a track only while its existence is at least this");
+
   auto tc = bind_config<TrackerConfig>(
       m, "TrackerConfig",
       "Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA (metres);\n"
@@ -140,11 +148,16 @@ void bind_tracker(py::module_& m) {
   field(tc, "size", &TrackerConfig::size, "SizeConfig");
   field(tc, "birth", &TrackerConfig::birth, "BirthConfig");
   field(tc, "gnn", &TrackerConfig::gnn, "GnnConfig");
+  field(tc, "report", &TrackerConfig::report, "ReportConfig");
   field(tc, "surveillance_area", &TrackerConfig::surveillance_area,
         "V in squared position units (image area in pixels^2)");
   field(tc, "default_dt", &TrackerConfig::default_dt, "time step without a timestamp [s]");
   tc.def_static("image_plane", &TrackerConfig::image_plane,
-                "Image-plane defaults: box-height-scaled noise, foot point.");
+                "Image-plane preset tuned on MOT15 det/frcnn.txt (probability scores):\n"
+                "box-height-scaled noise, foot point (see config.hpp).");
+  tc.def_static("image_plane_acf", &TrackerConfig::image_plane_acf,
+                "image_plane() with the detector-dependent fields tuned on MOT15's ACF\n"
+                "detections det/det.txt (scores are not probabilities).");
   tc.def_readonly_static("reference_pedestrian_height",
                          &TrackerConfig::kReferencePedestrianHeight);
 
