@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SizeConfig', 'Tracker', 'TrackerConfig', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'cv_process_noise', 'cv_transition', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
+__all__: list[str] = ['Anchor', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SizeConfig', 'Tracker', 'TrackerConfig', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'cv_process_noise', 'cv_transition', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
 class IoError(OSError):
     pass
 class KinematicConfig:
@@ -629,7 +629,14 @@ class TrackerConfig:
     @staticmethod
     def image_plane() -> TrackerConfig:
         """
-        Image-plane defaults: box-height-scaled noise, foot point.
+        Image-plane preset tuned on MOT15 det/frcnn.txt (probability scores):
+        box-height-scaled noise, foot point (see config.hpp).
+        """
+    @staticmethod
+    def image_plane_acf() -> TrackerConfig:
+        """
+        image_plane() with the detector-dependent fields tuned on MOT15's ACF
+        detections det/det.txt (scores are not probabilities).
         """
     def __init__(self, **kwargs) -> None:
         """
@@ -959,6 +966,10 @@ def position_measurement_matrix() -> typing.Annotated[numpy.typing.NDArray[numpy
 def position_measurement_noise(sigma_r: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 2]"]:
     """
     R = sigma_r^2 I, shape (2, 2).
+    """
+def preset_config(name: str) -> TrackerConfig:
+    """
+    A named preset: 'image', 'image-acf' or 'paper' (see config.hpp).
     """
 def read_detections(path: os.PathLike | str | bytes) -> dict:
     """

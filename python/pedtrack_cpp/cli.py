@@ -162,9 +162,9 @@ def apply_override(config: Any, item: str) -> None:
 def _tracking_config(args: argparse.Namespace, seqinfo: Any = None) -> Any:
     """The preset, then (with a seqinfo.ini) its image area and frame interval, then the
     command line's settings, in the same order as pedtrack-mot; validated."""
-    from ._core import TrackerConfig, config_for_sequence
+    from ._core import config_for_sequence, preset_config
 
-    config = TrackerConfig() if args.preset == "paper" else TrackerConfig.image_plane()
+    config = preset_config(args.preset)
     if seqinfo is not None:
         config = config_for_sequence(config, seqinfo)
     items = [f"method={args.tracker}"] if args.tracker is not None else []
@@ -246,9 +246,10 @@ def _add_track(subparsers: Any) -> None:
     tracker.add_argument("--tracker", choices=("jipda", "gnn"),
                          help="association method (default: the preset's; image: "
                          f"{image.method.name})")
-    tracker.add_argument("--preset", choices=("image", "paper"), default="image",
+    tracker.add_argument("--preset", choices=("image", "image-acf", "paper"), default="image",
                          help="image: TrackerConfig.image_plane() (pixels, noise scaled by box "
-                         "height; default); paper: TrackerConfig() (the paper's metre values)")
+                         "height; default); image-acf: TrackerConfig.image_plane_acf() (MOT15's ACF det.txt); "
+                         "paper: TrackerConfig() (the paper's metre values)")
     tracker.add_argument("--score-threshold", type=float, metavar="X",
                          help="discard detections scoring below X (detection.score_threshold; "
                          f"default: the preset's; image: {image.detection.score_threshold!r})")

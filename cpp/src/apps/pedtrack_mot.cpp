@@ -424,9 +424,11 @@ int run(int argc, char** argv) {
                  "result file to write (replaced atomically; its folder is created)")
       ->type_name("FILE")
       ->group("Input and output");
-  app.add_option("--preset", in.preset, "starting configuration: image or paper")
-      ->check(CLI::IsMember({"image", "paper"}).description(""))
-      ->type_name("image|paper")
+  app.add_option("--preset", in.preset,
+                 "starting configuration: image (probability scores), image-acf (MOT15 ACF "
+                 "det.txt) or paper (metres)")
+      ->check(CLI::IsMember({"image", "image-acf", "paper"}).description(""))
+      ->type_name("image|image-acf|paper")
       ->default_str(in.preset)
       ->group("Tracker");
   app.set_config("--config", "", "read options from a TOML or INI file ([jipda] p_detect = 0.8)")
@@ -457,7 +459,7 @@ int run(int argc, char** argv) {
   }
 
   try {
-    TrackerConfig config = in.preset == "paper" ? TrackerConfig{} : image;
+    TrackerConfig config = preset_config(in.preset);
     std::optional<io::SequenceInfo> info;
     fs::path det, seqinfo;
     if (!in.input.empty()) {

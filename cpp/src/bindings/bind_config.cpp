@@ -102,7 +102,13 @@ void bind_config(py::module_& m) {
         "V in squared position units (image area in pixels^2)");
   field(tc, "default_dt", &TrackerConfig::default_dt, "time step without a timestamp [s]");
   tc.def_static("image_plane", &TrackerConfig::image_plane,
-                "Image-plane defaults: box-height-scaled noise, foot point.");
+                "Image-plane preset tuned on MOT15 det/frcnn.txt (probability scores):\n"
+                "box-height-scaled noise, foot point (see config.hpp).");
+  tc.def_static("image_plane_acf", &TrackerConfig::image_plane_acf,
+                "image_plane() with the detector-dependent fields tuned on MOT15's ACF\n"
+                "detections det/det.txt (scores are not probabilities).");
+  m.def("preset_config", &preset_config, py::arg("name"),
+        "A named preset: 'image', 'image-acf' or 'paper' (see config.hpp).");
   tc.def_readonly_static("reference_pedestrian_height",
                          &TrackerConfig::kReferencePedestrianHeight);
 }
