@@ -7,6 +7,14 @@ metres on the ground plane); N x k arrays are row-major. The Torch models live i
 """
 
 from ._core import (
+    AppearanceConfig,
+    appearance_kappa_from_mean,
+    appearance_log_density,
+    appearance_log_ratio,
+    camera_motion_matrix,
+    camera_motion_state,
+    fit_appearance_kappa,
+    ReportConfig,
     Anchor,
     BirthConfig,
     chi2_cdf,
@@ -48,6 +56,14 @@ from ._core import (
 )
 
 __all__ = [
+    "AppearanceConfig",
+    "appearance_kappa_from_mean",
+    "appearance_log_density",
+    "appearance_log_ratio",
+    "camera_motion_matrix",
+    "camera_motion_state",
+    "fit_appearance_kappa",
+    "ReportConfig",
     "Anchor",
     "BirthConfig",
     "chi2_cdf",

@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'SizeConfig', 'Tracker', 'TrackerConfig', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'cv_process_noise', 'cv_transition', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
 class IoError(OSError):
     pass
 class KinematicConfig:
@@ -576,12 +576,100 @@ class GnnConfig:
     @tentative_max_misses.setter
     def tentative_max_misses(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+class AppearanceConfig:
+    """
+    Appearance inside JIPDA: g_ij *= p(s_ij | kappa_same) / p(s_ij | kappa_other) with
+    p(s | k) = k exp(k s) / (2 sinh k) on [-1, 1]; kappa_same = kappa_other is off.
+    """
+    _fields: typing.ClassVar[tuple] = ('kappa_same', 'kappa_other', 'memory_momentum')
+    max_kappa: typing.ClassVar[float] = 200.0
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def kappa_same(self) -> float:
+        """
+        concentration of the similarity to the track's own target's detections
+        """
+    @kappa_same.setter
+    def kappa_same(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kappa_other(self) -> float:
+        """
+        concentration of the similarity to clutter and other targets' detections
+        """
+    @kappa_other.setter
+    def kappa_other(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def memory_momentum(self) -> float:
+        """
+        m of e <- normalise(e + (1 - m) sum_i beta_ij (e_i - e))
+        """
+    @memory_momentum.setter
+    def memory_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ReportConfig:
+    """
+    Which tracks a sequence run writes to its result file.
+    """
+    _fields: typing.ClassVar[tuple] = ('only_confirmed', 'max_misses', 'min_existence')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def only_confirmed(self) -> bool:
+        """
+        write only confirmed tracks
+        """
+    @only_confirmed.setter
+    def only_confirmed(self, arg0: bool) -> None:
+        ...
+    @property
+    def max_misses(self) -> int:
+        """
+        write a track while it has missed at most this many consecutive detections
+        """
+    @max_misses.setter
+    def max_misses(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_existence(self) -> float:
+        """
+        JIPDA: write a track only while its existence is at least this
+        """
+    @min_existence.setter
+    def min_existence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class TrackerConfig:
     """
     Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA (metres);
     TrackerConfig.image_plane() the image-plane variant (pixels, noise scaled by box height).
     """
-    _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'surveillance_area', 'default_dt')
+    _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'report', 'appearance', 'surveillance_area', 'default_dt')
     reference_pedestrian_height: typing.ClassVar[float] = 1.7
     @staticmethod
     def image_plane() -> TrackerConfig:
@@ -602,6 +690,14 @@ class TrackerConfig:
         """
         Raise ValueError naming the field and the value if any field is out of range.
         """
+    @property
+    def appearance(self) -> AppearanceConfig:
+        """
+        AppearanceConfig (JIPDA with embeddings)
+        """
+    @appearance.setter
+    def appearance(self, arg0: AppearanceConfig) -> None:
+        ...
     @property
     def birth(self) -> BirthConfig:
         """
@@ -673,6 +769,14 @@ class TrackerConfig:
         """
     @method.setter
     def method(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def report(self) -> ReportConfig:
+        """
+        ReportConfig (sequence runs)
+        """
+    @report.setter
+    def report(self, arg0: ReportConfig) -> None:
         ...
     @property
     def size(self) -> SizeConfig:
@@ -813,6 +917,14 @@ class Tracker:
     """
     def __init__(self, config: TrackerConfig = ...) -> None:
         ...
+    def apply_camera_motion(self, affine: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Map every track from the previous frame's image coordinates to the current frame's;
+        call it before step() of the current frame. affine: (2, 3) [A | t] with p' = A p + t
+        (OpenCV's convention) or (3, 3) with last row (0, 0, 1). Positions p' = A p + t,
+        velocities A v, covariances T P T^T, box sizes scaled by sqrt|det A|. Raises
+        ValueError (tracker unchanged) unless affine is finite with an invertible A.
+        """
     def reset(self) -> None:
         """
         Forget all tracks; ids restart at 1.
@@ -838,6 +950,28 @@ class Tracker:
     @property
     def num_tracks(self) -> int:
         ...
+def appearance_kappa_from_mean(mean_similarity: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    The kappa whose mean similarity coth(k) - 1/k equals the argument (in (-1, 1)).
+    """
+def appearance_log_density(s: numpy.typing.ArrayLike, kappa: numpy.typing.ArrayLike) -> typing.Any:
+    """
+    log p(s | kappa) = kappa s - log(2 sinh(kappa) / kappa), elementwise.
+    """
+def appearance_log_ratio(s: numpy.typing.ArrayLike, kappa_same: numpy.typing.ArrayLike, kappa_other: numpy.typing.ArrayLike) -> typing.Any:
+    """
+    log rho(s) = log p(s | kappa_same) - log p(s | kappa_other), elementwise.
+    """
+def camera_motion_matrix(affine: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    T (4, 4): the map of A on the interleaved state [x, vx, y, vy].
+    """
+def camera_motion_state(mean: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], covariance: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], affine: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]]:
+    """
+    A kinematic state [x, vx, y, vy] carried by the camera motion p' = A p + t: returns
+    (T mean + (t_x, 0, t_y, 0), T covariance T^T) with T the map of A on positions and
+    velocities. affine: (2, 3) [A | t] or (3, 3) with last row (0, 0, 1).
+    """
 def chi2_cdf(x: typing.SupportsFloat | typing.SupportsIndex, dof: typing.SupportsInt | typing.SupportsIndex) -> float:
     """
     Chi-square CDF F(x; dof) = P(dof/2, x/2) (regularised lower incomplete gamma).
@@ -860,6 +994,13 @@ def cv_process_noise(sigma_q: typing.SupportsFloat | typing.SupportsIndex, dt: t
 def cv_transition(dt: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
     """
     F(dt) of the constant-velocity model, shape (4, 4), state [x, vx, y, vy].
+    """
+def fit_appearance_kappa(similarities: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+    """
+    Maximum-likelihood kappa of p(s | k) = k exp(k s) / (2 sinh k) from cosine similarities
+    s (n,) in [-1, 1]: the root of coth(k) - 1/k = mean(s). Fit kappa_same on pairs of one
+    identity and kappa_other on pairs of different identities. Raises ValueError on values
+    outside [-1, 1], an empty array, or all values equal to 1 (or -1).
     """
 def frame_ranges(frame: typing.Any, num_frames: typing.SupportsInt | typing.SupportsIndex | None = None) -> numpy.typing.NDArray[numpy.int64]:
     """

@@ -211,6 +211,39 @@ struct GnnConfig {
   }
 };
 
+/// Appearance inside JIPDA (pedtrack/appearance.hpp): each gated likelihood g_ij is multiplied
+/// by rho(s_ij) = p(s_ij | kappa_same) / p(s_ij | kappa_other), s_ij the cosine similarity of
+/// detection i's embedding and track j's appearance memory, p(s | k) = k e^{k s} / (2 sinh k) on
+/// [-1, 1]. kappa_same = kappa_other (the default 0 = 0) makes rho = 1: the paper's kinematic
+/// JIPDA. Fit both from similarity samples with fit_appearance_kappa().
+struct AppearanceConfig {
+  /// Concentration of s for a detection of the track's own target.
+  double kappa_same = 0.0;
+  /// Concentration of s for clutter or another target's detection.
+  double kappa_other = 0.0;
+  /// m of the memory update e <- normalise(e + (1 - m) sum_i beta_ij (e_i - e)).
+  double memory_momentum = 0.9;
+
+  /// |kappa| bound: keeps |log rho| below 2 kMaxKappa + log kMaxKappa (about 405), so the
+  /// likelihood g_ij rho_ij stays a finite, normal double.
+  static constexpr double kMaxKappa = 200.0;
+
+  void validate() const {
+    PEDTRACK_CHECK(std::isfinite(kappa_same) && std::abs(kappa_same) <= kMaxKappa,
+                   "appearance.kappa_same must be in [-", kMaxKappa, ", ", kMaxKappa,
+                   "], got ", kappa_same);
+    PEDTRACK_CHECK(std::isfinite(kappa_other) && std::abs(kappa_other) <= kMaxKappa,
+                   "appearance.kappa_other must be in [-", kMaxKappa, ", ", kMaxKappa,
+                   "], got ", kappa_other);
+    PEDTRACK_CHECK(kappa_same >= kappa_other,
+                   "appearance.kappa_same must be >= appearance.kappa_other (a detection of the "
+                   "track's own target is at least as similar), got kappa_same = ",
+                   kappa_same, " and kappa_other = ", kappa_other);
+    PEDTRACK_CHECK(memory_momentum >= 0.0 && memory_momentum < 1.0,
+                   "appearance.memory_momentum must be in [0, 1), got ", memory_momentum);
+  }
+};
+
 /// Which tracks a sequence run writes to its result file (pedtrack/sequence.hpp).
 struct ReportConfig {
   /// Write only confirmed tracks.
@@ -244,6 +277,8 @@ struct TrackerConfig {
   BirthConfig birth;
   GnnConfig gnn;
   ReportConfig report;
+  /// JIPDA only: appearance likelihood ratio of embeddings given to step() (off by default).
+  AppearanceConfig appearance;
   /// Surveillance area V in squared position units (clutter density lambda = clutter_count / V).
   /// For image-plane tracking this is the image area in pixels^2.
   double surveillance_area = 1920.0 * 1080.0;
@@ -260,6 +295,7 @@ struct TrackerConfig {
     birth.validate();
     gnn.validate();
     report.validate();
+    appearance.validate();
     detail::check_positive("surveillance_area", surveillance_area);
     detail::check_positive("default_dt", default_dt);
   }

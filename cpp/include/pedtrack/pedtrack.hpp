@@ -1,6 +1,8 @@
 #pragma once
 // Umbrella header: includes every public header of pedtrack.
+#include "pedtrack/appearance.hpp"
 #include "pedtrack/assignment.hpp"
+#include "pedtrack/camera_motion.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"

@@ -16,6 +16,17 @@
 //      probability that measurement i came from track j, and one minus the sum over j is the
 //      probability that it came from clutter or a new target.
 //   8. confirm when r_j > w_confirm (sticky); delete when r_j < w_delete
+// With embeddings (JIPDA, pedtrack/appearance.hpp): step 4 multiplies g_ij by the appearance
+// likelihood ratio rho(s_ij) = p(s_ij | kappa_same) / p(s_ij | kappa_other) of the cosine
+// similarity s_ij of detection i's embedding and track j's memory e_j (in logs: log g_ij +
+// log rho(s_ij), exponentiated once); after step 5 the memory takes the beta-weighted update
+// e_j <- normalise((1 - (1 - m) B_j) e_j + (1 - m) sum_i beta_ij e_i), B_j = sum_i beta_ij; a
+// newborn track's memory is its detection's embedding. kappa_same = kappa_other (the default)
+// leaves every likelihood, and so the output, exactly as without embeddings.
+//
+// Moving camera (pedtrack/camera_motion.hpp): apply_camera_motion([A | t]) before step() maps
+// every track from the previous frame's image coordinates to the current one's: p' = A p + t,
+// v' = A v, P' = T P T^T, box size scaled by sqrt|det A|.
 //
 // Per frame (GNN, the paper's appearance tracker, generalised):
 //   cost_ij = w (1 - e_j . e_i) + (1 - w) d^2_ij / gamma, forbidden (+inf) outside the accepted
@@ -37,7 +48,9 @@
 #include <optional>
 #include <vector>
 
+#include "pedtrack/appearance.hpp"
 #include "pedtrack/assignment.hpp"
+#include "pedtrack/camera_motion.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/frame.hpp"
 #include "pedtrack/gating.hpp"
@@ -60,7 +73,7 @@ struct Track {
   int misses = 0;
   bool confirmed = false;
   std::int64_t detection = -1;
-  Eigen::RowVectorXd embedding;  ///< moving average (unit norm), GNN
+  Eigen::RowVectorXd embedding;  ///< moving average (unit norm), GNN; JIPDA appearance memory
   RowMatrixXd gallery;           ///< gallery_size x D ring buffer, GNN
   int gallery_count = 0;
   int gallery_head = 0;
@@ -86,6 +99,19 @@ class Tracker {
     frame_ = 0;
     last_timestamp_.reset();
     embedding_dim_ = 0;
+  }
+
+  /// Maps every track from the previous frame's image coordinates to the current frame's (call
+  /// it before the step() of the current frame): p' = A p + t, v' = A v, P' = T P T^T, box size
+  /// scaled by sqrt|det A| (pedtrack/camera_motion.hpp). Throws InvalidArgument, leaving the
+  /// tracker unchanged, unless `affine` is finite with an invertible A.
+  void apply_camera_motion(const Affine& affine) {
+    validate_camera_motion(affine);
+    for (auto& track : tracks_) {
+      track.state = transform_state(track.state, affine);
+      track.size = transform_size(track.size, affine);
+      track.last_box = transform_box(track.last_box, affine);
+    }
   }
 
   /// Processes one frame (call it for every frame, also with no detections).
@@ -216,13 +242,27 @@ class Tracker {
     likelihood_.setZero(t_count, n);
     existence_.resize(t_count);
     const double log_p_gate = std::log(config_.jipda.p_gate);
+    const bool use_appearance = f.embeddings.cols() > 0;
+    const AppearanceConfig& ac = config_.appearance;
+    if (use_appearance) {
+      unit_embeddings_.resize(n, f.embeddings.cols());
+      for (Eigen::Index i = 0; i < n; ++i)
+        unit_embeddings_.row(i) = f.embeddings.row(kept_[i]).normalized();
+    }
     for (Eigen::Index j = 0; j < t_count; ++j) {
       existence_(j) = tracks_[j].existence;
+      const bool has_memory = use_appearance && tracks_[j].embedding.size() > 0;
       for (Eigen::Index i = 0; i < n; ++i) {
         const double d2 = mahalanobis_squared(innovations_[j], Measurement(z_.row(i).transpose()));
-        if (d2 <= gate_)
-          likelihood_(j, i) =
-              std::exp(log_likelihood_from_distance(innovations_[j], d2) - log_p_gate);
+        if (d2 <= gate_) {
+          double log_g = log_likelihood_from_distance(innovations_[j], d2) - log_p_gate;
+          if (has_memory) {
+            const double s =
+                std::clamp(tracks_[j].embedding.dot(unit_embeddings_.row(i)), -1.0, 1.0);
+            log_g += appearance::detail::log_ratio_unchecked(s, ac.kappa_same, ac.kappa_other);
+          }
+          likelihood_(j, i) = std::exp(log_g);
+        }
       }
     }
     JipdaAssociationOptions options;
@@ -242,6 +282,9 @@ class Tracker {
                                                            beta.transpose());
       track.size = pda_update<2, 2>(track.size, size_innovations_[j], sizes_, beta.transpose());
       track.existence = assoc.existence(j);
+      if (use_appearance)
+        appearance::update_memory(track.embedding, unit_embeddings_, beta.transpose(),
+                                  ac.memory_momentum);
       Eigen::Index best = -1;
       double best_beta = assoc.beta(j, 0);
       for (Eigen::Index i = 0; i < n; ++i) {
@@ -263,6 +306,7 @@ class Tracker {
     for (Eigen::Index i = 0; i < n; ++i) {
       if (assoc.measurement_unassigned(i) > config_.jipda.birth_threshold) {
         tracks_.push_back(new_track(i, f));
+        if (use_appearance) tracks_.back().embedding = unit_embeddings_.row(i);
         result.births.push_back(tracks_.back().id);
         if (tracks_.back().existence > config_.existence.w_confirm) tracks_.back().confirmed = true;
       }
@@ -417,6 +461,7 @@ class Tracker {
   RowMatrixXd likelihood_;
   VectorXd existence_;
   RowMatrixXd cost_;
+  RowMatrixXd unit_embeddings_;  ///< JIPDA: the kept detections' embeddings, unit norm
   std::vector<Innovation<kStateDim, kMeasurementDim>> innovations_;
   std::vector<Innovation<2, 2>> size_innovations_;
 };

@@ -76,6 +76,14 @@ void bind_config(py::module_& m) {
   field(gc, "ema_momentum", &GnnConfig::ema_momentum, "moving-average momentum");
   field(gc, "gallery_size", &GnnConfig::gallery_size, "embeddings kept per track (gallery)");
 
+  auto rc = bind_config<ReportConfig>(m, "ReportConfig",
+                                      "Which tracks a sequence run writes to its result file.");
+  field(rc, "only_confirmed", &ReportConfig::only_confirmed, "write only confirmed tracks");
+  field(rc, "max_misses", &ReportConfig::max_misses,
+        "write a track while it has missed at most this many consecutive detections");
+  field(rc, "min_existence", &ReportConfig::min_existence,
+        "JIPDA: write a track only while its existence is at least this");
+
   auto tc = bind_config<TrackerConfig>(
       m, "TrackerConfig",
       "Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA (metres);\n"
@@ -89,6 +97,8 @@ void bind_config(py::module_& m) {
   field(tc, "size", &TrackerConfig::size, "SizeConfig");
   field(tc, "birth", &TrackerConfig::birth, "BirthConfig");
   field(tc, "gnn", &TrackerConfig::gnn, "GnnConfig");
+  field(tc, "report", &TrackerConfig::report, "ReportConfig (sequence runs)");
+  field(tc, "appearance", &TrackerConfig::appearance, "AppearanceConfig (JIPDA with embeddings)");
   field(tc, "surveillance_area", &TrackerConfig::surveillance_area,
         "V in squared position units (image area in pixels^2)");
   field(tc, "default_dt", &TrackerConfig::default_dt, "time step without a timestamp [s]");

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "affine_arg.hpp"
 #include "common.hpp"
 #include "pedtrack/tracker.hpp"
 
@@ -75,6 +76,17 @@ void bind_tracker(py::module_& m) {
       .def_property_readonly("frame", &Tracker::frame, "frames stepped since start or reset()")
       .def_property_readonly("num_tracks", [](const Tracker& t) { return t.tracks().size(); })
       .def("reset", &Tracker::reset, "Forget all tracks; ids restart at 1.")
+      .def(
+          "apply_camera_motion",
+          [](Tracker& t, const DoubleArray& affine) {
+            t.apply_camera_motion(pedtrack::bindings::as_affine(affine));
+          },
+          py::arg("affine"),
+          "Map every track from the previous frame's image coordinates to the current frame's;\n"
+          "call it before step() of the current frame. affine: (2, 3) [A | t] with p' = A p + t\n"
+          "(OpenCV's convention) or (3, 3) with last row (0, 0, 1). Positions p' = A p + t,\n"
+          "velocities A v, covariances T P T^T, box sizes scaled by sqrt|det A|. Raises\n"
+          "ValueError (tracker unchanged) unless affine is finite with an invertible A.")
       .def(
           "step",
           [](Tracker& t, const DoubleArray& boxes, const DoubleArray& scores,

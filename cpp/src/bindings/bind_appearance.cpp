@@ -1,0 +1,45 @@
+// Bindings of pedtrack/appearance.hpp and AppearanceConfig (bound here, before bind_config.cpp
+// adds it to TrackerConfig, so signatures name the Python type).
+#include "common.hpp"
+#include "config_binding.hpp"
+#include "pedtrack/appearance.hpp"
+
+namespace py = pybind11;
+using namespace pedtrack;
+using pedtrack::bindings::as_vector;
+using pedtrack::bindings::DoubleArray;
+using pedtrack::bindings::field;
+
+void bind_appearance(py::module_& m) {
+  auto ac = pedtrack::bindings::bind_config<AppearanceConfig>(
+      m, "AppearanceConfig",
+      "Appearance inside JIPDA: g_ij *= p(s_ij | kappa_same) / p(s_ij | kappa_other) with\n"
+      "p(s | k) = k exp(k s) / (2 sinh k) on [-1, 1]; kappa_same = kappa_other is off.");
+  field(ac, "kappa_same", &AppearanceConfig::kappa_same,
+        "concentration of the similarity to the track's own target's detections");
+  field(ac, "kappa_other", &AppearanceConfig::kappa_other,
+        "concentration of the similarity to clutter and other targets' detections");
+  field(ac, "memory_momentum", &AppearanceConfig::memory_momentum,
+        "m of e <- normalise(e + (1 - m) sum_i beta_ij (e_i - e))");
+  ac.def_readonly_static("max_kappa", &AppearanceConfig::kMaxKappa);
+
+  m.def(
+      "fit_appearance_kappa",
+      [](const DoubleArray& similarities) {
+        bindings::check_shape(similarities, "similarities", {-1}, "(n,)");
+        return appearance::fit_kappa(as_vector(similarities));
+      },
+      py::arg("similarities"),
+      "Maximum-likelihood kappa of p(s | k) = k exp(k s) / (2 sinh k) from cosine similarities\n"
+      "s (n,) in [-1, 1]: the root of coth(k) - 1/k = mean(s). Fit kappa_same on pairs of one\n"
+      "identity and kappa_other on pairs of different identities. Raises ValueError on values\n"
+      "outside [-1, 1], an empty array, or all values equal to 1 (or -1).");
+  m.def("appearance_log_density", py::vectorize(&appearance::log_density), py::arg("s"),
+        py::arg("kappa"), "log p(s | kappa) = kappa s - log(2 sinh(kappa) / kappa), elementwise.");
+  m.def("appearance_log_ratio", py::vectorize(&appearance::log_likelihood_ratio), py::arg("s"),
+        py::arg("kappa_same"), py::arg("kappa_other"),
+        "log rho(s) = log p(s | kappa_same) - log p(s | kappa_other), elementwise.");
+  m.def("appearance_kappa_from_mean", &appearance::kappa_from_mean_similarity,
+        py::arg("mean_similarity"),
+        "The kappa whose mean similarity coth(k) - 1/k equals the argument (in (-1, 1)).");
+}

@@ -1,0 +1,452 @@
+"""Camera motion compensation (CMC): estimate the image motion between consecutive frames and
+carry the tracks along with it (``Tracker.apply_camera_motion``) before each ``step()``.
+
+The paper notes that kinematic JIPDA "is not appropriate for moving camera with unknown
+motion"; this module makes the motion known. The motion of the static background between the
+previous frame and the current one is modelled as a 4-degree-of-freedom similarity
+``p' = A p + t`` (rotation, uniform zoom, translation; OpenCV's *partial affine*), returned as the
+2 x 3 float64 matrix ``[A | t]`` in full-resolution pixels, the convention of
+``cv2.warpAffine`` and of ``Tracker.apply_camera_motion``.
+
+Methods (``method=``):
+
+``"orb"``  ORB key points (Rublee et al., ICCV 2011) matched by Hamming distance with Lowe's
+           ratio test, then a RANSAC similarity (``cv2.estimateAffinePartial2D``). Robust to
+           large motion; the default.
+``"flow"`` Shi-Tomasi corners tracked by pyramidal Lucas-Kanade optical flow, then the same
+           RANSAC similarity. Fast, for small inter-frame motion.
+``"ecc"``  Direct alignment of the intensities by the enhanced correlation coefficient
+           (Evangelidis and Psarakis, PAMI 2008; ``cv2.findTransformECC``) with a full affine
+           model, coarse to fine. Precise, slowest; needs moderate motion.
+
+People move, the background does not: pass ``mask`` / ``current_mask`` (uint8 or bool, (H, W),
+nonzero where pixels may be used) to exclude them; ``background_mask`` builds one from
+detection boxes. Images larger than ``max_size`` on their longer side are downscaled before
+estimation (the result is converted back to full resolution).
+
+Failure mode: when too few features or matches support a motion (fewer than ``min_inliers``
+RANSAC inliers; ECC not converging), or the estimate is implausible (zoom outside [0.5, 2]),
+the result is the identity with ``ok = False`` -- the tracker then runs as with a static camera
+for that frame, which is the best guess without evidence.
+
+OpenCV (``cv2``) is imported lazily: it ships in the ``models`` extra
+(``pip install pedtrack[models]``, or ``pip install opencv-python-headless``).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ._core import Method, Tracker, TrackerConfig, config_for_sequence, frame_ranges
+from ._core import read_detections, read_seqinfo
+
+__all__ = [
+    "METHODS",
+    "CameraMotion",
+    "background_mask",
+    "estimate_camera_motion",
+    "track_sequence_with_images",
+]
+
+#: The estimation methods of ``estimate_camera_motion``.
+METHODS = ("orb", "ecc", "flow")
+
+# Plausible per-frame zoom: sqrt|det A| outside this is treated as a failed estimate.
+_MIN_SCALE, _MAX_SCALE = 0.5, 2.0
+
+
+def _cv2() -> Any:
+    try:
+        import cv2
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "pedtrack_cpp.camera needs OpenCV: install the 'models' extra "
+            "(pip install 'pedtrack[models]') or opencv-python-headless"
+        ) from exc
+    return cv2
+
+
+class CameraMotion(NamedTuple):
+    """The estimated camera motion from the previous frame to the current one."""
+
+    #: (2, 3) float64 ``[A | t]``: a background point at ``p`` (pixels, previous frame) is at
+    #: ``A p + t`` in the current frame. The identity when ``ok`` is False.
+    affine: np.ndarray
+    #: False when the estimate failed (too few features or inliers, no convergence, implausible
+    #: zoom); ``affine`` is then the identity.
+    ok: bool
+    #: RANSAC inliers supporting the estimate (orb, flow); 0 for ecc.
+    inliers: int
+    #: orb, flow: inlier fraction of the matches; ecc: the final correlation coefficient.
+    quality: float
+
+
+def _identity() -> np.ndarray:
+    return np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+
+def _failed() -> CameraMotion:
+    return CameraMotion(_identity(), False, 0, 0.0)
+
+
+def background_mask(
+    shape: tuple[int, ...], boxes: Any, *, margin: float = 0.1
+) -> np.ndarray:
+    """A uint8 (H, W) mask, 255 on the background and 0 inside the boxes.
+
+    ``shape``: the image shape (H, W[, C]); ``boxes``: (N, 4) float (x1, y1, x2, y2) pixels,
+    each enlarged by ``margin`` times its width and height on every side before masking.
+    """
+    if len(shape) < 2:
+        raise ValueError(f"shape must be (H, W) or (H, W, C), got {tuple(shape)}")
+    h, w = int(shape[0]), int(shape[1])
+    b = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    if not np.isfinite(b).all():
+        raise ValueError("boxes must be finite")
+    mask = np.full((h, w), 255, np.uint8)
+    size = b[:, 2:] - b[:, :2]
+    lo = np.floor(b[:, :2] - margin * size).astype(np.int64)
+    hi = np.ceil(b[:, 2:] + margin * size).astype(np.int64)
+    lo = np.clip(lo, 0, [w, h])
+    hi = np.clip(hi, 0, [w, h])
+    for (x1, y1), (x2, y2) in zip(lo, hi):
+        mask[y1:y2, x1:x2] = 0
+    return mask
+
+
+def _grey(image: Any, name: str, cv2: Any) -> np.ndarray:
+    a = np.asarray(image)
+    if a.dtype != np.uint8:
+        raise ValueError(f"{name} must be a uint8 image, got dtype {a.dtype}")
+    if a.ndim == 3 and a.shape[2] == 3:
+        return cv2.cvtColor(a, cv2.COLOR_BGR2GRAY)
+    if a.ndim == 3 and a.shape[2] == 1:
+        return a[:, :, 0]
+    if a.ndim != 2:
+        raise ValueError(f"{name} must have shape (H, W) or (H, W, 3), got {a.shape}")
+    return a
+
+
+def _mask(mask: Any, shape: tuple[int, int], name: str) -> np.ndarray | None:
+    if mask is None:
+        return None
+    m = np.asarray(mask)
+    if m.shape != shape:
+        raise ValueError(f"{name} must have the image shape {shape}, got {m.shape}")
+    return np.where(m != 0, 255, 0).astype(np.uint8)
+
+
+def _resize(image: np.ndarray, scale: float, cv2: Any, nearest: bool = False) -> np.ndarray:
+    if scale == 1.0:
+        return image
+    h, w = image.shape[:2]
+    size = (max(1, round(w * scale)), max(1, round(h * scale)))
+    return cv2.resize(image, size, interpolation=cv2.INTER_NEAREST if nearest else cv2.INTER_AREA)
+
+
+def _ransac_similarity(
+    src: np.ndarray, dst: np.ndarray, threshold: float, min_inliers: int, cv2: Any
+) -> tuple[np.ndarray | None, int, float]:
+    if len(src) < max(min_inliers, 2):
+        return None, 0, 0.0
+    affine, inliers = cv2.estimateAffinePartial2D(
+        src.reshape(-1, 1, 2).astype(np.float32),
+        dst.reshape(-1, 1, 2).astype(np.float32),
+        method=cv2.RANSAC,
+        ransacReprojThreshold=threshold,
+        maxIters=2000,
+        confidence=0.999,
+        refineIters=10,
+    )
+    if affine is None or inliers is None:
+        return None, 0, 0.0
+    count = int(inliers.sum())
+    if count < min_inliers:
+        return None, count, count / len(src)
+    return affine.astype(np.float64), count, count / len(src)
+
+
+def _orb(prev, cur, mask, cur_mask, threshold, min_inliers, cv2):
+    orb = cv2.ORB_create(nfeatures=3000, fastThreshold=10)
+    kp1, d1 = orb.detectAndCompute(prev, mask)
+    kp2, d2 = orb.detectAndCompute(cur, cur_mask)
+    if d1 is None or d2 is None or len(kp1) < 2 or len(kp2) < 2:
+        return None, 0, 0.0
+    matcher = cv2.BFMatcher(cv2.NORM_HAMMING)
+    pairs = matcher.knnMatch(d1, d2, k=2)
+    good = [p[0] for p in pairs if len(p) == 2 and p[0].distance < 0.75 * p[1].distance]
+    if not good:
+        return None, 0, 0.0
+    src = np.array([kp1[m.queryIdx].pt for m in good])
+    dst = np.array([kp2[m.trainIdx].pt for m in good])
+    return _ransac_similarity(src, dst, threshold, min_inliers, cv2)
+
+
+def _flow(prev, cur, mask, cur_mask, threshold, min_inliers, cv2):
+    pts = cv2.goodFeaturesToTrack(prev, maxCorners=1500, qualityLevel=0.01, minDistance=7,
+                                  mask=mask, blockSize=7)
+    if pts is None:
+        return None, 0, 0.0
+    nxt, status, _ = cv2.calcOpticalFlowPyrLK(
+        prev, cur, pts, None, winSize=(21, 21), maxLevel=4,
+        criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 30, 0.01),
+    )
+    keep = status.reshape(-1) == 1
+    src, dst = pts.reshape(-1, 2)[keep], nxt.reshape(-1, 2)[keep]
+    if cur_mask is not None and len(dst):
+        h, w = cur_mask.shape
+        xy = np.round(dst).astype(np.int64)
+        inside = (xy[:, 0] >= 0) & (xy[:, 0] < w) & (xy[:, 1] >= 0) & (xy[:, 1] < h)
+        ok = np.zeros(len(dst), bool)
+        ok[inside] = cur_mask[xy[inside, 1], xy[inside, 0]] != 0
+        src, dst = src[ok], dst[ok]
+    return _ransac_similarity(src, dst, threshold, min_inliers, cv2)
+
+
+def _ecc(prev, cur, cur_mask, cv2):
+    # Coarse to fine: ECC converges only from a nearby start.
+    levels = [(prev, cur, cur_mask)]
+    while min(levels[-1][0].shape) > 160 and len(levels) < 4:
+        p, c, m = levels[-1]
+        levels.append((cv2.pyrDown(p), cv2.pyrDown(c),
+                       None if m is None else _resize(m, 0.5, cv2, nearest=True)))
+    warp = np.eye(2, 3, dtype=np.float32)
+    rho = 0.0
+    criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 100, 1e-6)
+    for index in range(len(levels) - 1, -1, -1):
+        p, c, m = levels[index]
+        if index < len(levels) - 1:
+            prev_shape = levels[index + 1][0].shape
+            warp[0, 2] *= p.shape[1] / prev_shape[1]
+            warp[1, 2] *= p.shape[0] / prev_shape[0]
+        try:
+            rho, warp = cv2.findTransformECC(p, c, warp, cv2.MOTION_AFFINE, criteria, m, 5)
+        except cv2.error:
+            return None, 0.0
+    return warp.astype(np.float64), float(rho)
+
+
+def estimate_camera_motion(
+    previous: Any,
+    current: Any,
+    *,
+    mask: Any = None,
+    current_mask: Any = None,
+    method: str = "orb",
+    max_size: int = 960,
+    min_inliers: int = 15,
+    ransac_threshold: float = 3.0,
+) -> CameraMotion:
+    """Estimate the background motion from ``previous`` to ``current``.
+
+    Parameters
+    ----------
+    previous, current:
+        uint8 images of the same shape, (H, W) grey or (H, W, 3) BGR (``cv2.imread``).
+    mask, current_mask:
+        optional (H, W) uint8 / bool masks of the previous and the current image, nonzero where
+        pixels may be used (e.g. ``background_mask(image.shape, detection_boxes)``). ``ecc``
+        uses only ``current_mask`` (OpenCV's ECC masks the input image).
+    method:
+        ``"orb"`` (default), ``"flow"`` or ``"ecc"`` (see the module docstring).
+    max_size:
+        images whose longer side exceeds this are downscaled to it before estimation.
+    min_inliers:
+        fewest RANSAC inliers accepted (orb, flow).
+    ransac_threshold:
+        RANSAC reprojection threshold in full-resolution pixels (orb, flow).
+
+    Returns
+    -------
+    CameraMotion(affine, ok, inliers, quality): ``affine`` (2, 3) float64 ``[A | t]`` with
+    ``p' = A p + t`` from previous-frame to current-frame pixels (full resolution); the identity
+    with ``ok = False`` when the estimate failed. Raises ``ValueError`` on bad arguments.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
+    if not (isinstance(max_size, (int, np.integer)) and max_size >= 32):
+        raise ValueError(f"max_size must be an integer >= 32, got {max_size!r}")
+    if not (isinstance(min_inliers, (int, np.integer)) and min_inliers >= 3):
+        raise ValueError(f"min_inliers must be an integer >= 3, got {min_inliers!r}")
+    if not (np.isfinite(ransac_threshold) and ransac_threshold > 0):
+        raise ValueError(f"ransac_threshold must be positive, got {ransac_threshold!r}")
+    cv2 = _cv2()
+    prev = _grey(previous, "previous", cv2)
+    cur = _grey(current, "current", cv2)
+    if prev.shape != cur.shape:
+        raise ValueError(
+            f"previous and current must have the same shape, got {prev.shape} and {cur.shape}"
+        )
+    m_prev = _mask(mask, prev.shape, "mask")
+    m_cur = _mask(current_mask, prev.shape, "current_mask")
+    scale = min(1.0, max_size / max(prev.shape))
+    prev_s, cur_s = _resize(prev, scale, cv2), _resize(cur, scale, cv2)
+    m_prev_s = None if m_prev is None else _resize(m_prev, scale, cv2, nearest=True)
+    m_cur_s = None if m_cur is None else _resize(m_cur, scale, cv2, nearest=True)
+    # Actual per-axis scale after rounding the size, so the conversion back is exact.
+    sx = prev_s.shape[1] / prev.shape[1]
+    sy = prev_s.shape[0] / prev.shape[0]
+    inliers, quality = 0, 0.0
+    if method == "ecc":
+        affine, quality = _ecc(prev_s, cur_s, m_cur_s, cv2)
+    else:
+        estimator = _orb if method == "orb" else _flow
+        affine, inliers, quality = estimator(
+            prev_s, cur_s, m_prev_s, m_cur_s, ransac_threshold * scale, min_inliers, cv2
+        )
+    if affine is None:
+        return CameraMotion(_identity(), False, inliers, quality)
+    # Back to full resolution: p_s = D p with D = diag(sx, sy); p' = D^-1 (A_s D p + t_s).
+    d = np.array([sx, sy])
+    full = np.empty((2, 3))
+    full[:, :2] = affine[:, :2] * d[np.newaxis, :] / d[:, np.newaxis]
+    full[:, 2] = affine[:, 2] / d
+    zoom = np.sqrt(abs(np.linalg.det(full[:, :2])))
+    if not (np.isfinite(full).all() and _MIN_SCALE <= zoom <= _MAX_SCALE):
+        return CameraMotion(_identity(), False, inliers, quality)
+    return CameraMotion(full, True, inliers, quality)
+
+
+def _number(value: float) -> str:
+    """Shortest round-trip text of a double, as the C++ messages print it (1 not 1.0)."""
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def _frame_path(seq_dir: Path, info: dict, frame: int) -> Path:
+    return seq_dir / info["im_dir"] / f"{frame:06d}{info['im_ext']}"
+
+
+def _read_grey(path: Path, cv2: Any) -> np.ndarray:
+    image = cv2.imread(os.fspath(path), cv2.IMREAD_GRAYSCALE)
+    if image is None:
+        raise FileNotFoundError(f"cannot read frame image '{path}'")
+    return image
+
+
+def track_sequence_with_images(
+    seq_dir: str | os.PathLike[str],
+    det_path: str | os.PathLike[str],
+    config: TrackerConfig,
+    cmc: bool = True,
+    *,
+    method: str = "orb",
+    max_size: int = 960,
+    mask_margin: float = 0.1,
+    area_from_seqinfo: bool = True,
+    max_frames: int | None = None,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Track a MOTChallenge sequence like ``pedtrack_cpp.track_sequence``, optionally with camera
+    motion compensation estimated from the frames.
+
+    ``seq_dir``: the sequence folder (``seqinfo.ini``, frames in ``<imDir>/<frame:06d><imExt>``);
+    ``det_path``: a MOTChallenge detection file; ``config``: the TrackerConfig (its ``report``
+    chooses the written tracks, as in ``track_sequence``). With ``cmc``, the motion from frame
+    k - 1 to frame k is estimated by ``estimate_camera_motion(method=method, max_size=max_size)``
+    with the detections at or above the score threshold masked out (boxes enlarged by
+    ``mask_margin``), and applied with ``Tracker.apply_camera_motion`` before ``step()`` of frame
+    k. Without ``cmc`` no image is read and the result equals ``track_sequence``'s exactly.
+    ``max_frames`` stops after that many frames (default: seqLength).
+
+    Returns ``track_sequence``'s dict (frame, ids, boxes (R, 4) left, top, width, height,
+    scores, stats); with ``cmc`` also ``camera_motion``: ``{"affines": (F, 2, 3) float64,
+    "ok": (F,) bool}``, row k the motion applied before frame k + 1 (row 0: the identity).
+    """
+    seq_dir = Path(seq_dir)
+    det_path = Path(det_path)
+    seqinfo = seq_dir / "seqinfo.ini"
+    info = read_seqinfo(seqinfo)
+    table = read_detections(det_path)
+    c = config_for_sequence(config, seqinfo) if area_from_seqinfo else config
+    num_frames = int(info["seq_length"])
+    frame_rate = float(info["frame_rate"])
+    frames = np.asarray(table["frame"])
+    ltwh = np.asarray(table["boxes"], dtype=np.float64)
+    scores = np.asarray(table["scores"], dtype=np.float64)
+    lines = np.asarray(table["line"])
+    # The checks of the C++ runner (pedtrack/sequence.hpp), with the same messages.
+    bad = ~((ltwh[:, 2] > 0.0) & (ltwh[:, 3] > 0.0))
+    if bad.any():
+        r = int(np.argmax(bad))
+        raise ValueError(
+            f"{det_path}:{lines[r]}: box width and height must be > 0 to be tracked, got "
+            f"{_number(ltwh[r, 2])} x {_number(ltwh[r, 3])}"
+        )
+    if len(frames) and frames[-1] > num_frames:
+        raise ValueError(
+            f"{det_path}:{lines[-1]}: frame {frames[-1]} is beyond the sequence length {num_frames}"
+        )
+    xyxy = np.hstack([ltwh[:, :2], ltwh[:, :2] + ltwh[:, 2:]])
+    ranges = frame_ranges(frames, num_frames)
+    if max_frames is not None:
+        if not (isinstance(max_frames, (int, np.integer)) and max_frames >= 0):
+            raise ValueError(f"max_frames must be a non-negative integer, got {max_frames!r}")
+        ranges = ranges[:max_frames]
+    cv2 = _cv2() if cmc else None
+    tracker = Tracker(c)
+    report = c.report
+    jipda = c.method == Method.jipda
+    threshold = c.detection.score_threshold
+    out_frame: list[np.ndarray] = []
+    out_ids: list[np.ndarray] = []
+    out_boxes: list[np.ndarray] = []
+    out_scores: list[np.ndarray] = []
+    stats = {"frames": 0, "detections": int(len(frames)), "used_detections": 0, "births": 0,
+             "largest_cluster": 0, "approximated_clusters": 0}
+    affines = np.tile(_identity(), (len(ranges), 1, 1))
+    oks = np.ones(len(ranges), bool)
+    previous = previous_mask = None
+    iterator: Any = range(len(ranges))
+    if progress:
+        from tqdm import tqdm
+
+        iterator = tqdm(iterator, desc=seq_dir.name, unit="frame")
+    for k in iterator:
+        begin, end = ranges[k]
+        boxes = xyxy[begin:end]
+        frame_scores = scores[begin:end]
+        if cmc:
+            image = _read_grey(_frame_path(seq_dir, info, k + 1), cv2)
+            image_mask = background_mask(
+                image.shape, boxes[frame_scores >= threshold], margin=mask_margin
+            )
+            if previous is not None:
+                motion = estimate_camera_motion(
+                    previous, image, mask=previous_mask, current_mask=image_mask,
+                    method=method, max_size=max_size,
+                )
+                affines[k], oks[k] = motion.affine, motion.ok
+                tracker.apply_camera_motion(motion.affine)
+            previous, previous_mask = image, image_mask
+        res = tracker.step(boxes, frame_scores, timestamp=k / frame_rate)
+        stats["used_detections"] += res.used_detections
+        stats["births"] += len(res.births)
+        if len(res.cluster_sizes):
+            stats["largest_cluster"] = max(stats["largest_cluster"], int(res.cluster_sizes.max()))
+        stats["approximated_clusters"] += res.approximated_clusters
+        keep = res.misses <= report.max_misses
+        if report.only_confirmed:
+            keep &= res.confirmed
+        if jipda:
+            keep &= ~(res.existence < report.min_existence)
+        b = res.boxes[keep]
+        out_frame.append(np.full(int(keep.sum()), k + 1, np.int64))
+        out_ids.append(res.ids[keep].astype(np.int64))
+        out_boxes.append(np.hstack([b[:, :2], b[:, 2:] - b[:, :2]]))
+        out_scores.append(res.existence[keep] if jipda else np.ones(int(keep.sum())))
+    stats["frames"] = len(ranges)
+    result: dict[str, Any] = {
+        "frame": np.concatenate(out_frame) if out_frame else np.zeros(0, np.int64),
+        "ids": np.concatenate(out_ids) if out_ids else np.zeros(0, np.int64),
+        "boxes": np.vstack(out_boxes) if out_boxes else np.zeros((0, 4)),
+        "scores": np.concatenate(out_scores) if out_scores else np.zeros(0),
+        "stats": stats,
+    }
+    if cmc:
+        result["camera_motion"] = {"affines": affines, "ok": oks}
+    return result
