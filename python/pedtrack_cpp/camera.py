@@ -334,7 +334,7 @@ def track_sequence_with_images(
     config: TrackerConfig,
     cmc: bool = True,
     *,
-    method: str = "orb",
+    method: str = "flow",
     max_size: int = 960,
     mask_margin: float = 0.1,
     area_from_seqinfo: bool = True,
@@ -348,6 +348,7 @@ def track_sequence_with_images(
     ``det_path``: a MOTChallenge detection file; ``config``: the TrackerConfig (its ``report``
     chooses the written tracks, as in ``track_sequence``). With ``cmc``, the motion from frame
     k - 1 to frame k is estimated by ``estimate_camera_motion(method=method, max_size=max_size)``
+    (default ``"flow"``: on consecutive frames faster and more precise than ORB)
     with the detections at or above the score threshold masked out (boxes enlarged by
     ``mask_margin``), and applied with ``Tracker.apply_camera_motion`` before ``step()`` of frame
     k. Without ``cmc`` no image is read and the result equals ``track_sequence``'s exactly.
