@@ -8,7 +8,13 @@ metres on the ground plane); N x k arrays are row-major. The Torch models live i
 
 from ._core import (
     Anchor,
+    appearance_kappa_from_mean,
+    appearance_log_density,
+    appearance_log_ratio,
+    AppearanceConfig,
     BirthConfig,
+    camera_motion_matrix,
+    camera_motion_state,
     chi2_cdf,
     chi2_quantile,
     config_for_sequence,
@@ -17,6 +23,7 @@ from ._core import (
     DetectionConfig,
     EmbeddingMemory,
     ExistenceConfig,
+    fit_appearance_kappa,
     frame_ranges,
     FrameResult,
     gate_threshold,
@@ -51,7 +58,13 @@ from ._core import (
 
 __all__ = [
     "Anchor",
+    "appearance_kappa_from_mean",
+    "appearance_log_density",
+    "appearance_log_ratio",
+    "AppearanceConfig",
     "BirthConfig",
+    "camera_motion_matrix",
+    "camera_motion_state",
     "chi2_cdf",
     "chi2_quantile",
     "config_for_sequence",
@@ -60,6 +73,7 @@ __all__ = [
     "DetectionConfig",
     "EmbeddingMemory",
     "ExistenceConfig",
+    "fit_appearance_kappa",
     "frame_ranges",
     "FrameResult",
     "gate_threshold",
