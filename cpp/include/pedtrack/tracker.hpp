@@ -351,6 +351,11 @@ class Tracker {
     const double w = has_embeddings ? g.appearance_weight : 0.0;
     const bool need_kinematics = w < 1.0 || g.kinematic_gate;
     constexpr double kForbidden = std::numeric_limits<double>::infinity();
+    if (has_embeddings) {  // normalised once per frame, not once per pair
+      unit_embeddings_.resize(n, f.embeddings.cols());
+      for (Eigen::Index i = 0; i < n; ++i)
+        unit_embeddings_.row(i) = f.embeddings.row(kept_[i]).normalized();
+    }
     cost_.resize(t_count, n);
     for (Eigen::Index j = 0; j < t_count; ++j) {
       for (Eigen::Index i = 0; i < n; ++i) {
@@ -364,8 +369,7 @@ class Tracker {
           cost += (1.0 - w) * d2 / gnn_gate_;
         }
         if (has_embeddings && w > 0.0) {
-          const Eigen::RowVectorXd e = f.embeddings.row(kept_[i]).normalized();
-          const double a = appearance_distance(tracks_[j], e);
+          const double a = appearance_distance(tracks_[j], unit_embeddings_.row(i));
           if (!(a <= g.max_appearance_distance)) allowed = false;
           cost += w * a;
         }
