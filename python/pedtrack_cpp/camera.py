@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
@@ -328,6 +328,13 @@ def _read_grey(path: Path, cv2: Any) -> np.ndarray:
     return image
 
 
+def _read_colour(path: Path, cv2: Any) -> np.ndarray:
+    image = cv2.imread(os.fspath(path), cv2.IMREAD_COLOR)
+    if image is None:
+        raise FileNotFoundError(f"cannot read frame image '{path}'")
+    return image
+
+
 def track_sequence_with_images(
     seq_dir: str | os.PathLike[str],
     det_path: str | os.PathLike[str],
@@ -340,6 +347,7 @@ def track_sequence_with_images(
     area_from_seqinfo: bool = True,
     max_frames: int | None = None,
     progress: bool = False,
+    embedder: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
 ) -> dict[str, Any]:
     """Track a MOTChallenge sequence like ``pedtrack_cpp.track_sequence``, optionally with camera
     motion compensation estimated from the frames.
@@ -352,7 +360,11 @@ def track_sequence_with_images(
     with the detections at or above the score threshold masked out (boxes enlarged by
     ``mask_margin``), and applied with ``Tracker.apply_camera_motion`` before ``step()`` of frame
     k. Without ``cmc`` no image is read and the result equals ``track_sequence``'s exactly.
-    ``max_frames`` stops after that many frames (default: seqLength).
+    ``max_frames`` stops after that many frames (default: seqLength). ``embedder``, when given,
+    is called once per frame as ``embedder(frame_bgr (H, W, 3) uint8, boxes (N, 4) x1, y1, x2,
+    y2)`` and returns (N, D) appearance embeddings of all the frame's detections, passed to
+    ``Tracker.step`` (GNN appearance association, or appearance inside JIPDA): e.g. the
+    correspondence embedding, ``lambda f, b: embed_boxes(net, f, b, bgr=True)``.
 
     Returns ``track_sequence``'s dict (frame, ids, boxes (R, 4) left, top, width, height,
     scores, stats); with ``cmc`` also ``camera_motion``: ``{"affines": (F, 2, 3) float64,
@@ -388,7 +400,7 @@ def track_sequence_with_images(
         if not (isinstance(max_frames, (int, np.integer)) and max_frames >= 0):
             raise ValueError(f"max_frames must be a non-negative integer, got {max_frames!r}")
         ranges = ranges[:max_frames]
-    cv2 = _cv2() if cmc else None
+    cv2 = _cv2() if cmc or embedder is not None else None
     tracker = Tracker(c)
     report = c.report
     jipda = c.method == Method.jipda
@@ -411,8 +423,16 @@ def track_sequence_with_images(
         begin, end = ranges[k]
         boxes = xyxy[begin:end]
         frame_scores = scores[begin:end]
+        embeddings = None
+        if embedder is not None:
+            colour = _read_colour(_frame_path(seq_dir, info, k + 1), cv2)
+            embeddings = np.asarray(embedder(colour, boxes), dtype=np.float64)
+            if embeddings.ndim != 2 or embeddings.shape[0] != len(boxes):
+                raise ValueError(f"embedder must return an (N, D) array for N = {len(boxes)} "
+                                 f"boxes, got shape {embeddings.shape}")
         if cmc:
-            image = _read_grey(_frame_path(seq_dir, info, k + 1), cv2)
+            image = (cv2.cvtColor(colour, cv2.COLOR_BGR2GRAY) if embedder is not None
+                     else _read_grey(_frame_path(seq_dir, info, k + 1), cv2))
             image_mask = background_mask(
                 image.shape, boxes[frame_scores >= threshold], margin=mask_margin
             )
@@ -424,7 +444,7 @@ def track_sequence_with_images(
                 affines[k], oks[k] = motion.affine, motion.ok
                 tracker.apply_camera_motion(motion.affine)
             previous, previous_mask = image, image_mask
-        res = tracker.step(boxes, frame_scores, timestamp=k / frame_rate)
+        res = tracker.step(boxes, frame_scores, embeddings=embeddings, timestamp=k / frame_rate)
         stats["used_detections"] += res.used_detections
         stats["births"] += len(res.births)
         if len(res.cluster_sizes):

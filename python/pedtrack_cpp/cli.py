@@ -196,12 +196,21 @@ def _progress(items: list[Path]) -> Any:
     return tqdm(items, desc="pedtrack track", unit="seq", disable=None, leave=False)
 
 
+def _embedder(checkpoint: str) -> Any:
+    """embedder(frame_bgr, boxes_xyxy) -> (N, D) embeddings of a correspondence checkpoint."""
+    from .models import embed_boxes, embedding_from_checkpoint
+
+    net = embedding_from_checkpoint(checkpoint)
+    return lambda frame, boxes: embed_boxes(net, frame, boxes, bgr=True)
+
+
 def _run_track(args: argparse.Namespace) -> int:
     from ._core import track_sequence
     from .mot import write_sequence_results
 
     _tracking_config(args)  # reject bad settings before any sequence is tracked
     sequences = _sequence_dirs(Path(args.input).resolve())
+    embedder = _embedder(args.embedding) if args.embedding else None
     out = Path(args.out)
     bar = _progress(sequences)
     for seq_dir in bar:
@@ -210,7 +219,16 @@ def _run_track(args: argparse.Namespace) -> int:
             if not path.is_file():
                 raise FileNotFoundError(f"sequence '{seq_dir.name}': '{path}' does not exist")
         config = _tracking_config(args, seqinfo)
-        result = track_sequence(det, seqinfo, config, area_from_seqinfo=False)
+        if args.cmc != "off" or embedder is not None:
+            from .camera import track_sequence_with_images
+
+            result = track_sequence_with_images(
+                seq_dir, det, config, cmc=args.cmc != "off",
+                method=args.cmc if args.cmc != "off" else "flow", area_from_seqinfo=False,
+                embedder=embedder,
+            )
+        else:
+            result = track_sequence(det, seqinfo, config, area_from_seqinfo=False)
         path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
                                       result["boxes"], result["scores"])  # fmt: skip
         stats = result["stats"]
@@ -248,14 +266,24 @@ def _add_track(subparsers: Any) -> None:
                          f"{image.method.name})")
     tracker.add_argument("--preset", choices=("image", "image-acf", "paper"), default="image",
                          help="image: TrackerConfig.image_plane() (pixels, noise scaled by box "
-                         "height; default); image-acf: TrackerConfig.image_plane_acf() (MOT15's ACF det.txt); "
-                         "paper: TrackerConfig() (the paper's metre values)")
+                         "height; default); image-acf: TrackerConfig.image_plane_acf() "
+                         "(MOT15's ACF det.txt); paper: TrackerConfig() (the paper's metre values)")
     tracker.add_argument("--score-threshold", type=float, metavar="X",
                          help="discard detections scoring below X (detection.score_threshold; "
                          f"default: the preset's; image: {image.detection.score_threshold!r})")
     tracker.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                          help="set any configuration field, e.g. jipda.p_detect=0.8 or "
                          "report.max_misses=2 (repeatable)")
+    frames = parser.add_argument_group(
+        "from the frames (<seq>/<imDir>; a Python loop over frames instead of the C++ runner)")
+    frames.add_argument("--cmc", choices=("off", "flow", "orb", "ecc"), default="off",
+                        help="camera motion compensation for moving cameras, estimated between "
+                        "consecutive frames with OpenCV (default: %(default)s)")
+    frames.add_argument("--embedding", metavar="CHECKPOINT",
+                        help="correspondence embedding checkpoint (pedtrack train-embedding's "
+                        "best.pt): appearance embeddings of the detections for GNN (the paper's "
+                        "appearance tracker) or JIPDA with appearance.kappa_same > 0; needs "
+                        "pedtrack-cpp[models]")
     parser.set_defaults(run=_run_track)
 
 

@@ -203,3 +203,66 @@ def test_a_missing_detection_file_is_named(
     assert one_line(capsys.readouterr().err).startswith(
         f"pedtrack track: error: sequence 'walk': '{synthetic_split / 'walk/det/frcnn.txt'}'"
     )
+
+
+# ---- from the frames: camera motion compensation and appearance embeddings ---------------------
+
+
+def _short_sequence(tmp_path: Path, frames: int) -> Path:
+    """The first `frames` real frames of ADL-Rundle-6 (images linked, detections cut)."""
+    import pedtrack_cpp as pt
+
+    data = os.environ.get("PEDTRACK_DATA")
+    if not data:
+        pytest.skip("PEDTRACK_DATA is not set: the tests on real frames need the MOT15 data")
+    src = Path(data) / "MOT15" / "train" / "ADL-Rundle-6"
+    seq = tmp_path / "split" / "ADL-Rundle-6"
+    (seq / "det").mkdir(parents=True)
+    (seq / "img1").mkdir()
+    ini = (src / "seqinfo.ini").read_text()
+    info = pt.read_seqinfo(src / "seqinfo.ini")
+    (seq / "seqinfo.ini").write_text(
+        ini.replace(f"seqLength={info['seq_length']}", f"seqLength={frames}"))
+    for k in range(1, frames + 1):
+        (seq / "img1" / f"{k:06d}.jpg").symlink_to(src / "img1" / f"{k:06d}.jpg")
+    rows = [line for line in (src / "det" / "frcnn.txt").read_text().splitlines()
+            if line and int(float(line.split(",")[0])) <= frames]
+    (seq / "det" / "frcnn.txt").write_text("\n".join(rows) + "\n")
+    return seq
+
+
+def test_track_with_embedding_checkpoint_and_cmc_runs_the_appearance_gnn(tmp_path: Path) -> None:
+    pytest.importorskip("torch")
+    import torch
+
+    import pedtrack_cpp as pt
+    from pedtrack_cpp.models import EmbeddingNet
+
+    seq = _short_sequence(tmp_path, 12)
+    torch.manual_seed(0)
+    checkpoint = tmp_path / "best.pt"
+    torch.save({"model": EmbeddingNet().state_dict(), "config": {"blocks": 2}}, checkpoint)
+    out = tmp_path / "out"
+    argv = [str(seq), "--det", "frcnn.txt", "--tracker", "gnn", "--out", str(out),
+            "--embedding", str(checkpoint), "--cmc", "flow"]
+    assert cli.main(["track", *argv]) == 0
+    rows = pt.read_results(out / "ADL-Rundle-6.txt")
+    assert len(rows["frame"]) > 0 and rows["frame"].max() <= 12
+    # Without --embedding and --cmc the C++ runner writes the kinematic GNN result instead;
+    # the appearance run differs from it (the cost is the cosine distance, not kinematic).
+    plain = tmp_path / "plain"
+    assert cli.main(["track", str(seq), "--det", "frcnn.txt", "--tracker", "gnn",
+                     "--out", str(plain)]) == 0
+    kinematic = (plain / "ADL-Rundle-6.txt").read_text()
+    assert (out / "ADL-Rundle-6.txt").read_text() != kinematic
+
+
+def test_track_with_a_missing_embedding_checkpoint_exits_2(tmp_path: Path,
+                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("torch")
+    seq = _short_sequence(tmp_path, 3)
+    missing = tmp_path / "nope.pt"
+    assert cli.main(["track", str(seq), "--det", "frcnn.txt", "--embedding", str(missing),
+                     "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert f"{missing}: embedding checkpoint not found" in err and err.count("\n") == 1
