@@ -177,9 +177,16 @@ class Tracker {
   }
 
  private:
+  /// Height used to scale noise: the filtered box height, floored so that a degenerate size
+  /// estimate cannot make a covariance singular.
+  static double box_height(const Track& track) {
+    constexpr double kMinHeight = 1e-6;  // [position unit]; far below any real box
+    return std::max(track.size.mean(1), kMinHeight);
+  }
+
   double noise_scale(const Track& track) const {
     return config_.measurement.noise_scale == NoiseScale::kBoxHeight
-               ? std::max(track.size.mean(1), 1e-6)
+               ? box_height(track)
                : 1.0;
   }
 
@@ -193,14 +200,14 @@ class Tracker {
   }
 
   Covariance<2> size_noise(const Track& track) const {
-    const double s = config_.size.sigma_r * std::max(track.size.mean(1), 1e-6);
+    const double s = config_.size.sigma_r * box_height(track);
     return Covariance<2>::Identity() * (s * s);
   }
 
   void predict_track(Track& track, double dt) const {
     const double sq = config_.kinematic.sigma_q * noise_scale(track);
     track.state = predict<kStateDim>(track.state, cv_transition(dt), cv_process_noise(sq, dt));
-    const double ss = config_.size.sigma_q * std::max(track.size.mean(1), 1e-6);
+    const double ss = config_.size.sigma_q * box_height(track);
     track.size = predict<2>(track.size, Matrix<2, 2>::Identity(),
                             Covariance<2>::Identity() * (ss * ss * dt));
     if (config_.method == Method::kJipda) track.existence *= config_.existence.p_survival;
