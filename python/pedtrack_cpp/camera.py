@@ -30,7 +30,7 @@ the result is the identity with ``ok = False`` -- the tracker then runs as with 
 for that frame, which is the best guess without evidence.
 
 OpenCV (``cv2``) is imported lazily: it ships in the ``models`` extra
-(``pip install pedtrack[models]``, or ``pip install opencv-python-headless``).
+(``pip install 'pedtrack-cpp[models]'``, or ``pip install opencv-python-headless``).
 """
 
 from __future__ import annotations
@@ -41,6 +41,7 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
+from ._optional import MODELS_HINT, optional_import
 from ._core import Method, Tracker, TrackerConfig, config_for_sequence, frame_ranges
 from ._core import read_detections, read_seqinfo
 
@@ -60,14 +61,7 @@ _MIN_SCALE, _MAX_SCALE = 0.5, 2.0
 
 
 def _cv2() -> Any:
-    try:
-        import cv2
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "pedtrack_cpp.camera needs OpenCV: install the 'models' extra "
-            "(pip install 'pedtrack[models]') or opencv-python-headless"
-        ) from exc
-    return cv2
+    return optional_import("cv2", MODELS_HINT, "pedtrack_cpp.camera")
 
 
 class CameraMotion(NamedTuple):

@@ -32,6 +32,7 @@ from typing import Any, Union
 import numpy as np
 
 from ._core import read_ground_truth, read_results, read_seqinfo
+from ._optional import EVAL_HINT, optional_import
 from .mot import find_sequences, ground_truth_path, results_path, seqinfo_path
 
 __all__ = [
@@ -93,14 +94,7 @@ _FIELDS: dict[str, tuple[str, str, float]] = {
 
 
 def _import_trackeval() -> Any:
-    try:
-        import trackeval
-    except ImportError as err:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "evaluation needs TrackEval: pip install 'pedtrack-cpp[eval]' "
-            "(or pip install trackeval)"
-        ) from err
-    return trackeval
+    return optional_import("trackeval", EVAL_HINT, "pedtrack_cpp.evaluation")
 
 
 @contextlib.contextmanager
