@@ -96,14 +96,16 @@ def test_birth_confirmation_coasting_and_deletion_follow_the_ipda_equations():
     assert not res.confirmed[0], "w_init = 0.65 is below w_confirm = 0.85"
     ref = IpdaReference(z0, config)
     t = 0.0
+    ever_above = False  # confirmation is sticky: once existence exceeded w_confirm
     for _ in range(10):  # detected
         t += DT
         z = truth(t) + rng.normal(0, 0.05, 2)
         res = step(tracker, [z], t)
         r = ref.step(z, DT)
+        ever_above = ever_above or r > config.existence.w_confirm
         assert len(res) == 1 and res.ids[0] == 1
         assert res.existence[0] == pytest.approx(r, rel=1e-9)
-        assert res.confirmed[0] == (r > config.existence.w_confirm) or res.confirmed[0]
+        assert bool(res.confirmed[0]) == ever_above
         centre = (res.boxes[0, :2] + res.boxes[0, 2:]) / 2
         np.testing.assert_allclose(centre, ref.x[[0, 2]], rtol=0, atol=1e-9)
         np.testing.assert_allclose(res.velocities[0], ref.x[[1, 3]], rtol=0, atol=1e-9)
