@@ -10,17 +10,7 @@ using namespace pedtrack;
 using pedtrack::bindings::as_matrix;
 using pedtrack::bindings::check_shape;
 using pedtrack::bindings::DoubleArray;
-
-namespace {
-
-py::array_t<std::int64_t> to_int64(const std::vector<int>& values) {
-  py::array_t<std::int64_t> out(static_cast<py::ssize_t>(values.size()));
-  auto view = out.mutable_unchecked<1>();
-  for (py::ssize_t k = 0; k < view.shape(0); ++k) view(k) = values[static_cast<std::size_t>(k)];
-  return out;
-}
-
-}  // namespace
+using pedtrack::bindings::int64_array;
 
 void bind_assignment(py::module_& m) {
   m.def(
@@ -32,7 +22,7 @@ void bind_assignment(py::module_& m) {
           py::gil_scoped_release release;
           result = solve_assignment(as_matrix(cost));
         }
-        return py::make_tuple(to_int64(result.row_to_col), to_int64(result.col_to_row),
+        return py::make_tuple(int64_array(result.row_to_col), int64_array(result.col_to_row),
                               result.total_cost);
       },
       py::arg("cost"),

@@ -18,17 +18,9 @@ using pedtrack::bindings::as_matrix;
 using pedtrack::bindings::as_vector;
 using pedtrack::bindings::check_shape;
 using pedtrack::bindings::DoubleArray;
+using pedtrack::bindings::int64_array;
 
 namespace {
-
-template <typename T>
-py::array_t<std::int64_t> int64_array(const std::vector<T>& values) {
-  py::array_t<std::int64_t> out(static_cast<py::ssize_t>(values.size()));
-  auto view = out.mutable_unchecked<1>();
-  for (std::size_t i = 0; i < values.size(); ++i)
-    view(static_cast<py::ssize_t>(i)) = static_cast<std::int64_t>(values[i]);
-  return out;
-}
 
 /// A 1-D integer array (or a sequence of ints) as a vector of int; floats are refused rather
 /// than truncated.

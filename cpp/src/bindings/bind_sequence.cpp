@@ -11,16 +11,7 @@
 namespace py = pybind11;
 using namespace pedtrack;
 
-namespace {
-
-py::array_t<std::int64_t> int_array(const std::vector<int>& v) {
-  py::array_t<std::int64_t> out(static_cast<py::ssize_t>(v.size()));
-  auto* data = out.mutable_data();
-  for (std::size_t i = 0; i < v.size(); ++i) data[i] = v[i];
-  return out;
-}
-
-}  // namespace
+using pedtrack::bindings::int64_array;
 
 void bind_sequence(py::module_& m) {
   m.def(
@@ -46,8 +37,8 @@ void bind_sequence(py::module_& m) {
                                &stats);
         }
         py::dict d;
-        d["frame"] = int_array(out.frame);
-        d["ids"] = int_array(out.id);
+        d["frame"] = int64_array(out.frame);
+        d["ids"] = int64_array(out.id);
         d["boxes"] = out.boxes;
         d["scores"] = out.scores;
         py::dict s;

@@ -18,15 +18,9 @@ using namespace pedtrack;
 using pedtrack::bindings::as_matrix;
 using pedtrack::bindings::as_vector;
 using pedtrack::bindings::DoubleArray;
+using pedtrack::bindings::to_array;
 
 namespace {
-
-template <typename T>
-py::array_t<T> to_array(const std::vector<T>& v) {
-  py::array_t<T> out(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), out.mutable_data());
-  return out;
-}
 
 py::array_t<bool> to_bool_array(const std::vector<std::uint8_t>& v) {
   py::array_t<bool> out(static_cast<py::ssize_t>(v.size()));

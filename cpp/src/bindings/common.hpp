@@ -5,7 +5,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "pedtrack/errors.hpp"
 #include "pedtrack/types.hpp"
@@ -48,6 +51,23 @@ inline Eigen::Map<const RowMatrixXd> as_matrix(const DoubleArray& a) {
 /// Eigen view of a 1-D array (no copy).
 inline Eigen::Map<const VectorXd> as_vector(const DoubleArray& a) {
   return Eigen::Map<const VectorXd>(a.data(), a.shape(0));
+}
+
+/// A new int64 NumPy array (one copy) of an integer vector.
+template <typename T>
+py::array_t<std::int64_t> int64_array(const std::vector<T>& values) {
+  py::array_t<std::int64_t> out(static_cast<py::ssize_t>(values.size()));
+  auto* data = out.mutable_data();
+  for (std::size_t i = 0; i < values.size(); ++i) data[i] = static_cast<std::int64_t>(values[i]);
+  return out;
+}
+
+/// A new NumPy array (one copy) of a vector, keeping the element type.
+template <typename T>
+py::array_t<T> to_array(const std::vector<T>& values) {
+  py::array_t<T> out(static_cast<py::ssize_t>(values.size()));
+  std::copy(values.begin(), values.end(), out.mutable_data());
+  return out;
 }
 
 }  // namespace pedtrack::bindings
