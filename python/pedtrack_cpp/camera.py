@@ -42,8 +42,7 @@ from typing import Any, Callable, NamedTuple
 import numpy as np
 
 from ._optional import MODELS_HINT, optional_import
-from ._core import Method, Tracker, TrackerConfig, config_for_sequence, frame_ranges
-from ._core import read_detections, read_seqinfo
+from ._core import SequenceRunner, TrackerConfig, read_seqinfo
 
 __all__ = [
     "METHODS",
@@ -305,25 +304,12 @@ def estimate_camera_motion(
     return CameraMotion(full, True, inliers, quality)
 
 
-def _number(value: float) -> str:
-    """Shortest round-trip text of a double, as the C++ messages print it (1 not 1.0)."""
-    text = repr(float(value))
-    return text[:-2] if text.endswith(".0") else text
-
-
 def _frame_path(seq_dir: Path, info: dict, frame: int) -> Path:
     return seq_dir / info["im_dir"] / f"{frame:06d}{info['im_ext']}"
 
 
-def _read_grey(path: Path, cv2: Any) -> np.ndarray:
-    image = cv2.imread(os.fspath(path), cv2.IMREAD_GRAYSCALE)
-    if image is None:
-        raise FileNotFoundError(f"cannot read frame image '{path}'")
-    return image
-
-
-def _read_colour(path: Path, cv2: Any) -> np.ndarray:
-    image = cv2.imread(os.fspath(path), cv2.IMREAD_COLOR)
+def _read_image(path: Path, cv2: Any, flags: int) -> np.ndarray:
+    image = cv2.imread(os.fspath(path), flags)
     if image is None:
         raise FileNotFoundError(f"cannot read frame image '{path}'")
     return image
@@ -344,7 +330,11 @@ def track_sequence_with_images(
     embedder: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
 ) -> dict[str, Any]:
     """Track a MOTChallenge sequence like ``pedtrack_cpp.track_sequence``, optionally with camera
-    motion compensation estimated from the frames.
+    motion compensation estimated from the frames and embeddings computed from them.
+
+    The C++ sequence runner (``pedtrack_cpp.SequenceRunner``) does the tracking, the input
+    checks, the report filtering and the statistics; this function only reads frames and feeds
+    it, per frame, what it computed from them.
 
     ``seq_dir``: the sequence folder (``seqinfo.ini``, frames in ``<imDir>/<frame:06d><imExt>``);
     ``det_path``: a MOTChallenge detection file; ``config``: the TrackerConfig (its ``report``
@@ -352,116 +342,62 @@ def track_sequence_with_images(
     k - 1 to frame k is estimated by ``estimate_camera_motion(method=method, max_size=max_size)``
     (default ``"flow"``: on consecutive frames faster and more precise than ORB)
     with the detections at or above the score threshold masked out (boxes enlarged by
-    ``mask_margin``), and applied with ``Tracker.apply_camera_motion`` before ``step()`` of frame
-    k. Without ``cmc`` no image is read and the result equals ``track_sequence``'s exactly.
+    ``mask_margin``), and applied to the tracks before frame k is stepped. Without ``cmc`` and
+    ``embedder`` no image is read and the result equals ``track_sequence``'s exactly.
     ``max_frames`` stops after that many frames (default: seqLength). ``embedder``, when given,
     is called once per frame as ``embedder(frame_bgr (H, W, 3) uint8, boxes (N, 4) x1, y1, x2,
-    y2)`` and returns (N, D) appearance embeddings of all the frame's detections, passed to
-    ``Tracker.step`` (GNN appearance association, or appearance inside JIPDA): e.g. the
+    y2)`` and returns (N, D) appearance embeddings of all the frame's detections, passed to the
+    tracker (GNN appearance association, or appearance inside JIPDA): e.g. the
     correspondence embedding, ``lambda f, b: embed_boxes(net, f, b, bgr=True)``.
 
     Returns ``track_sequence``'s dict (frame, ids, boxes (R, 4) left, top, width, height,
     scores, stats); with ``cmc`` also ``camera_motion``: ``{"affines": (F, 2, 3) float64,
     "ok": (F,) bool}``, row k the motion applied before frame k + 1 (row 0: the identity).
     """
+    if max_frames is not None and not (isinstance(max_frames, (int, np.integer))
+                                       and max_frames >= 0):
+        raise ValueError(f"max_frames must be a non-negative integer, got {max_frames!r}")
     seq_dir = Path(seq_dir)
-    det_path = Path(det_path)
     seqinfo = seq_dir / "seqinfo.ini"
+    runner = SequenceRunner(Path(det_path), seqinfo, config, area_from_seqinfo)
     info = read_seqinfo(seqinfo)
-    table = read_detections(det_path)
-    c = config_for_sequence(config, seqinfo) if area_from_seqinfo else config
-    num_frames = int(info["seq_length"])
-    frame_rate = float(info["frame_rate"])
-    frames = np.asarray(table["frame"])
-    ltwh = np.asarray(table["boxes"], dtype=np.float64)
-    scores = np.asarray(table["scores"], dtype=np.float64)
-    lines = np.asarray(table["line"])
-    # The checks of the C++ runner (pedtrack/sequence.hpp), with the same messages.
-    bad = ~((ltwh[:, 2] > 0.0) & (ltwh[:, 3] > 0.0))
-    if bad.any():
-        r = int(np.argmax(bad))
-        raise ValueError(
-            f"{det_path}:{lines[r]}: box width and height must be > 0 to be tracked, got "
-            f"{_number(ltwh[r, 2])} x {_number(ltwh[r, 3])}"
-        )
-    if len(frames) and frames[-1] > num_frames:
-        raise ValueError(
-            f"{det_path}:{lines[-1]}: frame {frames[-1]} is beyond the sequence length {num_frames}"
-        )
-    xyxy = np.hstack([ltwh[:, :2], ltwh[:, :2] + ltwh[:, 2:]])
-    ranges = frame_ranges(frames, num_frames)
-    if max_frames is not None:
-        if not (isinstance(max_frames, (int, np.integer)) and max_frames >= 0):
-            raise ValueError(f"max_frames must be a non-negative integer, got {max_frames!r}")
-        ranges = ranges[:max_frames]
+    frames = runner.num_frames if max_frames is None else min(max_frames, runner.num_frames)
     cv2 = _cv2() if cmc or embedder is not None else None
-    tracker = Tracker(c)
-    report = c.report
-    jipda = c.method == Method.jipda
-    threshold = c.detection.score_threshold
-    out_frame: list[np.ndarray] = []
-    out_ids: list[np.ndarray] = []
-    out_boxes: list[np.ndarray] = []
-    out_scores: list[np.ndarray] = []
-    stats = {"frames": 0, "detections": int(len(frames)), "used_detections": 0, "births": 0,
-             "largest_cluster": 0, "approximated_clusters": 0}
-    affines = np.tile(_identity(), (len(ranges), 1, 1))
-    oks = np.ones(len(ranges), bool)
+    threshold = runner.config.detection.score_threshold
+    affines = np.tile(_identity(), (frames, 1, 1))
+    oks = np.ones(frames, bool)
     previous = previous_mask = None
-    iterator: Any = range(len(ranges))
+    iterator: Any = range(frames)
     if progress:
         from tqdm import tqdm
 
         iterator = tqdm(iterator, desc=seq_dir.name, unit="frame")
     for k in iterator:
-        begin, end = ranges[k]
-        boxes = xyxy[begin:end]
-        frame_scores = scores[begin:end]
-        embeddings = None
+        boxes, scores = runner.next_detections()
+        embeddings = motion = None
+        colour = None
         if embedder is not None:
-            colour = _read_colour(_frame_path(seq_dir, info, k + 1), cv2)
+            colour = _read_image(_frame_path(seq_dir, info, k + 1), cv2, cv2.IMREAD_COLOR)
             embeddings = np.asarray(embedder(colour, boxes), dtype=np.float64)
             if embeddings.ndim != 2 or embeddings.shape[0] != len(boxes):
                 raise ValueError(f"embedder must return an (N, D) array for N = {len(boxes)} "
                                  f"boxes, got shape {embeddings.shape}")
         if cmc:
-            image = (cv2.cvtColor(colour, cv2.COLOR_BGR2GRAY) if embedder is not None
-                     else _read_grey(_frame_path(seq_dir, info, k + 1), cv2))
-            image_mask = background_mask(
-                image.shape, boxes[frame_scores >= threshold], margin=mask_margin
-            )
+            image = (cv2.cvtColor(colour, cv2.COLOR_BGR2GRAY) if colour is not None
+                     else _read_image(_frame_path(seq_dir, info, k + 1), cv2,
+                                      cv2.IMREAD_GRAYSCALE))
+            image_mask = background_mask(image.shape, boxes[scores >= threshold],
+                                         margin=mask_margin)
             if previous is not None:
-                motion = estimate_camera_motion(
+                estimate = estimate_camera_motion(
                     previous, image, mask=previous_mask, current_mask=image_mask,
                     method=method, max_size=max_size,
                 )
-                affines[k], oks[k] = motion.affine, motion.ok
-                tracker.apply_camera_motion(motion.affine)
+                affines[k], oks[k] = estimate.affine, estimate.ok
+                motion = estimate.affine
             previous, previous_mask = image, image_mask
-        res = tracker.step(boxes, frame_scores, embeddings=embeddings, timestamp=k / frame_rate)
-        stats["used_detections"] += res.used_detections
-        stats["births"] += len(res.births)
-        if len(res.cluster_sizes):
-            stats["largest_cluster"] = max(stats["largest_cluster"], int(res.cluster_sizes.max()))
-        stats["approximated_clusters"] += res.approximated_clusters
-        keep = res.misses <= report.max_misses
-        if report.only_confirmed:
-            keep &= res.confirmed
-        if jipda:
-            keep &= ~(res.existence < report.min_existence)
-        b = res.boxes[keep]
-        out_frame.append(np.full(int(keep.sum()), k + 1, np.int64))
-        out_ids.append(res.ids[keep].astype(np.int64))
-        out_boxes.append(np.hstack([b[:, :2], b[:, 2:] - b[:, :2]]))
-        out_scores.append(res.existence[keep] if jipda else np.ones(int(keep.sum())))
-    stats["frames"] = len(ranges)
-    result: dict[str, Any] = {
-        "frame": np.concatenate(out_frame) if out_frame else np.zeros(0, np.int64),
-        "ids": np.concatenate(out_ids) if out_ids else np.zeros(0, np.int64),
-        "boxes": np.vstack(out_boxes) if out_boxes else np.zeros((0, 4)),
-        "scores": np.concatenate(out_scores) if out_scores else np.zeros(0),
-        "stats": stats,
-    }
+        runner.step(camera_motion=motion, embeddings=embeddings)
+    result: dict[str, Any] = runner.results()
     if cmc:
         result["camera_motion"] = {"affines": affines, "ok": oks}
     return result

@@ -238,15 +238,15 @@ TEST(Appearance, DistinctEmbeddingsOverturnAnAmbiguousKinematicPairing) {
     Tracker tracker(config);
     tracker.step(FrameView{birth, scores, emb, none, 0.0});
     ASSERT_EQ(tracker.tracks().size(), 2u);
-    EXPECT_EIGEN_NEAR(tracker.tracks()[0].embedding, emb.row(0), 0.0);
+    EXPECT_EIGEN_NEAR(tracker.tracks()[0].appearance.mean, emb.row(0), 0.0);
     const FrameResult r = tracker.step(FrameView{swapped, scores, emb, none, 0.04});
     ASSERT_EQ(r.ids, (std::vector<std::int64_t>{1, 2}));
     if (kappa_same == 0.0) {
       EXPECT_EQ(r.detection, (std::vector<std::int64_t>{1, 0})) << "kinematics: by position";
     } else {
       EXPECT_EQ(r.detection, (std::vector<std::int64_t>{0, 1})) << "appearance: by identity";
-      EXPECT_GT(tracker.tracks()[0].embedding(0), 0.99);
+      EXPECT_GT(tracker.tracks()[0].appearance.mean(0), 0.99);
     }
-    EXPECT_NEAR(tracker.tracks()[0].embedding.norm(), 1.0, 1e-15);
+    EXPECT_NEAR(tracker.tracks()[0].appearance.mean.norm(), 1.0, 1e-15);
   }
 }

@@ -230,15 +230,13 @@ RowMatrixXd squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& inno
   }
   const auto targets = static_cast<Eigen::Index>(innovations.size());
   RowMatrixXd d2(targets, count);
-  if (count == 0) return d2;  // Eigen's triangular solve must not see an empty right-hand side
-  // Column-major M x count residuals so that L^{-1} acts on contiguous columns.
-  Eigen::Matrix<double, M, Eigen::Dynamic> residuals(M, count);
+  // One fixed-size triangular solve per pair: the same arithmetic as mahalanobis_squared (so a
+  // gate decision never depends on which of the two computed it), and for M = 2 as fast as a
+  // blocked solve over all measurements.
   for (Eigen::Index j = 0; j < targets; ++j) {
     const auto& inn = innovations[static_cast<std::size_t>(j)];
-    residuals = measurements.transpose();
-    residuals.colwise() -= inn.predicted_measurement;
-    inn.factor.matrixL().solveInPlace(residuals);
-    d2.row(j) = residuals.colwise().squaredNorm();
+    for (Eigen::Index i = 0; i < count; ++i)
+      d2(j, i) = mahalanobis_squared(inn, Vector<M>(measurements.row(i).transpose()));
   }
   return d2;
 }

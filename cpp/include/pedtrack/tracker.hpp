@@ -1,6 +1,14 @@
 #pragma once
-// The Tracker: composes predict, gate, associate (exact JIPDA or GNN), update, initiate and
-// delete for one frame at a time. Each algorithm lives in its own header and is usable alone.
+// The Tracker: composes predict, gate, associate (exact JIPDA or GNN), update, lifecycle and
+// report for one frame at a time. It holds no algorithm itself; each part lives in its own
+// header and is usable alone:
+//   measurements   Measurements::assign                       pedtrack/track.hpp
+//   predict        TrackModel::predict, LifecycleRules::predict  track.hpp, lifecycle.hpp
+//   gate           TrackModel::innovate, squared_mahalanobis_matrix  track.hpp, gating.hpp
+//   associate      JipdaAssociator | GnnAssociator -> Association   associator.hpp
+//   update         update_track (PDA or hard, appearance memory)    update.hpp
+//   lifecycle      LifecycleRules: hit/miss, confirm, birth, delete lifecycle.hpp
+//   report         FrameResult                                      frame.hpp
 //
 // Per frame (JIPDA, the paper's Sec. V):
 //   1. keep detections with score >= t; measurement z_i = box anchor (or the given position)
@@ -42,55 +50,40 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
-#include <limits>
 #include <optional>
+#include <variant>
 #include <vector>
 
-#include "pedtrack/appearance.hpp"
-#include "pedtrack/assignment.hpp"
+#include "pedtrack/associator.hpp"
+#include "pedtrack/association.hpp"
 #include "pedtrack/camera_motion.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/frame.hpp"
 #include "pedtrack/gating.hpp"
-#include "pedtrack/jipda.hpp"
-#include "pedtrack/kalman.hpp"
-#include "pedtrack/motion.hpp"
-#include "pedtrack/pda.hpp"
+#include "pedtrack/lifecycle.hpp"
+#include "pedtrack/track.hpp"
 #include "pedtrack/types.hpp"
+#include "pedtrack/update.hpp"
 
 namespace pedtrack {
 
-/// One track's state.
-struct Track {
-  std::int64_t id = 0;
-  StateGaussian state;       ///< kinematic [x, vx, y, vy]
-  Gaussian<2> size;          ///< box (width, height)
-  Eigen::RowVector4d last_box = Eigen::RowVector4d::Zero();  ///< last associated detection
-  double existence = 1.0;    ///< JIPDA existence probability
-  int hits = 0;
-  int misses = 0;
-  bool confirmed = false;
-  std::int64_t detection = -1;
-  Eigen::RowVectorXd embedding;  ///< moving average (unit norm), GNN; JIPDA appearance memory
-  RowMatrixXd gallery;           ///< gallery_size x D ring buffer, GNN
-  int gallery_count = 0;
-  int gallery_head = 0;
-};
-
 class Tracker {
  public:
-  explicit Tracker(const TrackerConfig& config = TrackerConfig{}) : config_(config) {
-    config_.validate();
-    gate_ = gate_threshold(config_.jipda.p_gate, kMeasurementDim);
-    gnn_gate_ = gate_threshold(config_.gnn.p_gate, kMeasurementDim);
-    h_ = position_measurement_matrix();
-  }
+  explicit Tracker(const TrackerConfig& config = TrackerConfig{})
+      : config_(validated(config)),
+        model_(config_),
+        associator_(make_associator(config_)),
+        lifecycle_(LifecycleRules::from_config(config_)),
+        memory_(memory_rules(config_)) {}
 
   const TrackerConfig& config() const noexcept { return config_; }
   const std::vector<Track>& tracks() const noexcept { return tracks_; }
   std::int64_t frame() const noexcept { return frame_; }
+  /// Embedding dimension of the frames seen so far (0 before the first embeddings).
+  Eigen::Index embedding_dim() const noexcept { return embedding_dim_; }
+  /// Time stamp of the last frame stepped (none before the first).
+  std::optional<double> last_timestamp() const noexcept { return last_timestamp_; }
 
   /// Forget every track, restart ids at 1 and the frame count at 0.
   void reset() {
@@ -114,319 +107,105 @@ class Tracker {
     }
   }
 
-  /// Processes one frame (call it for every frame, also with no detections).
+  /// Processes one frame (call it for every frame, also with no detections). A rejected frame
+  /// (InvalidArgument) leaves the tracker exactly as it was.
   FrameResult step(const FrameView& f) {
     validate_frame(f, embedding_dim_, last_timestamp_);
     const double t = f.timestamp ? *f.timestamp
                                  : (last_timestamp_ ? *last_timestamp_ + config_.default_dt : 0.0);
     const double dt = last_timestamp_ ? t - *last_timestamp_ : 0.0;
-    const bool has_embeddings = f.embeddings.cols() > 0;
-    const bool has_positions = f.positions.cols() > 0;
-    if (has_embeddings) embedding_dim_ = f.embeddings.cols();
+    if (f.embeddings.cols() > 0) embedding_dim_ = f.embeddings.cols();
+    measurements_.assign(f, config_.detection.score_threshold, config_.measurement.anchor);
 
-    // Measurements: the kept detections, in input order.
-    kept_.clear();
-    for (Eigen::Index i = 0; i < f.boxes.rows(); ++i)
-      if (f.scores(i) >= config_.detection.score_threshold) kept_.push_back(i);
-    const auto n = static_cast<Eigen::Index>(kept_.size());
-    z_.resize(n, kMeasurementDim);
-    sizes_.resize(n, 2);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const auto i = kept_[k];
-      z_.row(k) = has_positions ? Eigen::RowVector2d(f.positions.row(i))
-                                : box_anchor(f.boxes.row(i), config_.measurement.anchor).transpose();
-      sizes_.row(k) = box_size(f.boxes.row(i)).transpose();
-    }
-
+    predict(dt);
+    gate();
+    const Association association = std::visit(
+        [&](const auto& associate) {
+          return associate(tracks_, kinematic_innovations_, d2_, measurements_);
+        },
+        associator_);
+    update(association, f);
     FrameResult result;
-    result.frame = frame_;
-    result.timestamp = t;
-    result.used_detections = static_cast<int>(n);
-
-    for (auto& track : tracks_) predict_track(track, dt);
-    innovations_.clear();
-    size_innovations_.clear();
-    for (const auto& track : tracks_) {
-      innovations_.push_back(innovate<kStateDim, kMeasurementDim>(
-          track.state, h_, measurement_noise(track)));
-      size_innovations_.push_back(
-          innovate<2, 2>(track.size, Matrix<2, 2>::Identity(), size_noise(track)));
-    }
-
-    if (config_.method == Method::kJipda) {
-      step_jipda(f, result);
-    } else {
-      step_gnn(f, result);
-    }
-
-    for (const auto& track : tracks_) {
-      if (track.existence < config_.existence.w_delete && config_.method == Method::kJipda)
-        result.deaths.push_back(track.id);
-    }
-    if (config_.method == Method::kJipda) {
-      tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
-                                   [&](const Track& tr) {
-                                     return tr.existence < config_.existence.w_delete;
-                                   }),
-                    tracks_.end());
-    }
-    fill_tracks(result, has_positions);
+    lifecycle(association, f, result);
+    report(association, t, f.positions.cols() > 0, result);
     last_timestamp_ = t;
     ++frame_;
     return result;
   }
 
  private:
-  /// Height used to scale noise: the filtered box height, floored so that a degenerate size
-  /// estimate cannot make a covariance singular.
-  static double box_height(const Track& track) {
-    constexpr double kMinHeight = 1e-6;  // [position unit]; far below any real box
-    return std::max(track.size.mean(1), kMinHeight);
+  static const TrackerConfig& validated(const TrackerConfig& config) {
+    config.validate();
+    return config;
   }
 
-  double noise_scale(const Track& track) const {
-    return config_.measurement.noise_scale == NoiseScale::kBoxHeight
-               ? box_height(track)
-               : 1.0;
-  }
-
-  Covariance<kMeasurementDim> measurement_noise(const Track& track) const {
-    const double sr = config_.kinematic.sigma_r * noise_scale(track);
-    const double sx = sr * config_.measurement.noise_x_ratio;
-    Covariance<kMeasurementDim> r = Covariance<kMeasurementDim>::Zero();
-    r(0, 0) = sx * sx;
-    r(1, 1) = sr * sr;
-    return r;
-  }
-
-  Covariance<2> size_noise(const Track& track) const {
-    const double s = config_.size.sigma_r * box_height(track);
-    return Covariance<2>::Identity() * (s * s);
-  }
-
-  void predict_track(Track& track, double dt) const {
-    const double sq = config_.kinematic.sigma_q * noise_scale(track);
-    track.state = predict<kStateDim>(track.state, cv_transition(dt), cv_process_noise(sq, dt));
-    const double ss = config_.size.sigma_q * box_height(track);
-    track.size = predict<2>(track.size, Matrix<2, 2>::Identity(),
-                            Covariance<2>::Identity() * (ss * ss * dt));
-    if (config_.method == Method::kJipda) track.existence *= config_.existence.p_survival;
-    track.detection = -1;
-  }
-
-  Track new_track(Eigen::Index k, const FrameView& f) {
-    Track track;
-    track.id = next_id_++;
-    track.size.mean = sizes_.row(k).transpose();
-    const double ssr = config_.size.sigma_r * track.size.mean(1);
-    track.size.covariance = Covariance<2>::Identity() * (ssr * ssr);
-    const auto r = measurement_noise(track);
-    track.state.mean.setZero();
-    track.state.mean(state::kX) = z_(k, 0);
-    track.state.mean(state::kY) = z_(k, 1);
-    const double sv = config_.birth.velocity_sigma * noise_scale(track);
-    track.state.covariance.setZero();
-    track.state.covariance(state::kX, state::kX) = r(0, 0);
-    track.state.covariance(state::kY, state::kY) = r(1, 1);
-    track.state.covariance(state::kVx, state::kVx) = sv * sv;
-    track.state.covariance(state::kVy, state::kVy) = sv * sv;
-    track.last_box = f.boxes.row(kept_[k]);
-    track.detection = kept_[k];
-    track.hits = 1;
-    track.existence = config_.method == Method::kJipda ? config_.existence.w_init
-                                                       : std::numeric_limits<double>::quiet_NaN();
-    if (config_.method == Method::kGnn) {
-      track.confirmed = config_.gnn.confirm_hits <= 1;
-      if (f.embeddings.cols() > 0) remember_embedding(track, f.embeddings.row(kept_[k]));
-    }
-    return track;
-  }
-
-  // ---- JIPDA ------------------------------------------------------------------------------------
-  void step_jipda(const FrameView& f, FrameResult& result) {
-    const auto t_count = static_cast<Eigen::Index>(tracks_.size());
-    const auto n = z_.rows();
-    likelihood_.setZero(t_count, n);
-    existence_.resize(t_count);
-    const double log_p_gate = std::log(config_.jipda.p_gate);
-    const bool use_appearance = f.embeddings.cols() > 0;
-    const AppearanceConfig& ac = config_.appearance;
-    if (use_appearance) {
-      unit_embeddings_.resize(n, f.embeddings.cols());
-      for (Eigen::Index i = 0; i < n; ++i)
-        unit_embeddings_.row(i) = f.embeddings.row(kept_[i]).normalized();
-    }
-    for (Eigen::Index j = 0; j < t_count; ++j) {
-      existence_(j) = tracks_[j].existence;
-      const bool has_memory = use_appearance && tracks_[j].embedding.size() > 0;
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const double d2 = mahalanobis_squared(innovations_[j], Measurement(z_.row(i).transpose()));
-        if (d2 <= gate_) {
-          double log_g = log_likelihood_from_distance(innovations_[j], d2) - log_p_gate;
-          if (has_memory) {
-            const double s =
-                std::clamp(tracks_[j].embedding.dot(unit_embeddings_.row(i)), -1.0, 1.0);
-            log_g += appearance::detail::log_ratio_unchecked(s, ac.kappa_same, ac.kappa_other);
-          }
-          likelihood_(j, i) = std::exp(log_g);
-        }
-      }
-    }
-    JipdaAssociationOptions options;
-    options.p_detect = config_.jipda.p_detect;
-    options.p_gate = config_.jipda.p_gate;
-    options.clutter_density = config_.jipda.clutter_count / config_.surveillance_area;
-    options.max_exact_nodes = config_.jipda.max_exact_nodes;
-    const JipdaAssociation assoc = jipda_association(likelihood_, existence_, options);
-    result.cluster_sizes = assoc.cluster_sizes;
-    result.approximated_clusters = assoc.approximated_clusters;
-    result.hypothesis_nodes = assoc.hypothesis_nodes;
-
-    for (Eigen::Index j = 0; j < t_count; ++j) {
-      Track& track = tracks_[j];
-      const auto beta = assoc.beta.row(j).tail(n);
-      track.state = pda_update<kStateDim, kMeasurementDim>(track.state, innovations_[j], z_,
-                                                           beta.transpose());
-      track.size = pda_update<2, 2>(track.size, size_innovations_[j], sizes_, beta.transpose());
-      track.existence = assoc.existence(j);
-      if (use_appearance)
-        appearance::update_memory(track.embedding, unit_embeddings_, beta.transpose(),
-                                  ac.memory_momentum);
-      Eigen::Index best = -1;
-      double best_beta = assoc.beta(j, 0);
-      for (Eigen::Index i = 0; i < n; ++i) {
-        if (beta(i) > best_beta) {
-          best_beta = beta(i);
-          best = i;
-        }
-      }
-      if (best >= 0) {
-        track.detection = kept_[best];
-        track.last_box = f.boxes.row(kept_[best]);
-        ++track.hits;
-        track.misses = 0;
-      } else {
-        ++track.misses;
-      }
-      if (track.existence > config_.existence.w_confirm) track.confirmed = true;
-    }
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (assoc.measurement_unassigned(i) > config_.jipda.birth_threshold) {
-        tracks_.push_back(new_track(i, f));
-        if (use_appearance) tracks_.back().embedding = unit_embeddings_.row(i);
-        result.births.push_back(tracks_.back().id);
-        if (tracks_.back().existence > config_.existence.w_confirm) tracks_.back().confirmed = true;
-      }
-    }
-  }
-
-  // ---- GNN --------------------------------------------------------------------------------------
-  double appearance_distance(const Track& track, const Eigen::Ref<const Eigen::RowVectorXd>& e)
-      const {
-    if (config_.gnn.memory == EmbeddingMemory::kMovingAverage) {
-      if (track.embedding.size() == 0) return std::numeric_limits<double>::infinity();
-      return 1.0 - track.embedding.dot(e);
-    }
-    double best = std::numeric_limits<double>::infinity();
-    for (int g = 0; g < track.gallery_count; ++g)
-      best = std::min(best, 1.0 - track.gallery.row(g).dot(e));
-    return best;
-  }
-
-  void remember_embedding(Track& track, const Eigen::Ref<const Eigen::RowVectorXd>& raw) const {
-    const Eigen::RowVectorXd e = raw.normalized();
-    if (config_.gnn.memory == EmbeddingMemory::kMovingAverage) {
-      if (track.embedding.size() == 0) {
-        track.embedding = e;
-      } else {
-        const double m = config_.gnn.ema_momentum;
-        track.embedding = (m * track.embedding + (1.0 - m) * e).normalized();
-      }
-      return;
-    }
-    if (track.gallery.rows() == 0) track.gallery.resize(config_.gnn.gallery_size, e.size());
-    track.gallery.row(track.gallery_head) = e;
-    track.gallery_head = (track.gallery_head + 1) % config_.gnn.gallery_size;
-    track.gallery_count = std::min(track.gallery_count + 1, config_.gnn.gallery_size);
-  }
-
-  void step_gnn(const FrameView& f, FrameResult& result) {
-    const auto t_count = static_cast<Eigen::Index>(tracks_.size());
-    const auto n = z_.rows();
-    const bool has_embeddings = f.embeddings.cols() > 0;
-    const GnnConfig& g = config_.gnn;
-    const double w = has_embeddings ? g.appearance_weight : 0.0;
-    const bool need_kinematics = w < 1.0 || g.kinematic_gate;
-    constexpr double kForbidden = std::numeric_limits<double>::infinity();
-    if (has_embeddings) {  // normalised once per frame, not once per pair
-      unit_embeddings_.resize(n, f.embeddings.cols());
-      for (Eigen::Index i = 0; i < n; ++i)
-        unit_embeddings_.row(i) = f.embeddings.row(kept_[i]).normalized();
-    }
-    cost_.resize(t_count, n);
-    for (Eigen::Index j = 0; j < t_count; ++j) {
-      for (Eigen::Index i = 0; i < n; ++i) {
-        double cost = 0.0;
-        bool allowed = true;
-        if (need_kinematics) {
-          const double d2 =
-              mahalanobis_squared(innovations_[j], Measurement(z_.row(i).transpose()));
-          // Outside the gate the kinematic cost exceeds 1; kinematic-only GNN always gates.
-          if ((g.kinematic_gate || !has_embeddings) && d2 > gnn_gate_) allowed = false;
-          cost += (1.0 - w) * d2 / gnn_gate_;
-        }
-        if (has_embeddings && w > 0.0) {
-          const double a = appearance_distance(tracks_[j], unit_embeddings_.row(i));
-          if (!(a <= g.max_appearance_distance)) allowed = false;
-          cost += w * a;
-        }
-        if (!(cost <= g.max_cost)) allowed = false;
-        cost_(j, i) = allowed ? cost : kForbidden;
-      }
-    }
-    const Assignment assignment = solve_assignment(cost_);
-    std::vector<bool> detection_used(static_cast<std::size_t>(n), false);
-    for (Eigen::Index j = 0; j < t_count; ++j) {
-      Track& track = tracks_[j];
-      const int i = assignment.row_to_col[static_cast<std::size_t>(j)];
-      if (i >= 0) {
-        detection_used[static_cast<std::size_t>(i)] = true;
-        const Measurement z = z_.row(i).transpose();
-        track.state = update<kStateDim, kMeasurementDim>(track.state, innovations_[j], h_,
-                                                         measurement_noise(track), z)
-                          .posterior;
-        track.size = update<2, 2>(track.size, size_innovations_[j], Matrix<2, 2>::Identity(),
-                                  size_noise(track), Vector<2>(sizes_.row(i).transpose()))
-                         .posterior;
-        track.detection = kept_[i];
-        track.last_box = f.boxes.row(kept_[i]);
-        if (has_embeddings) remember_embedding(track, f.embeddings.row(kept_[i]));
-        ++track.hits;
-        track.misses = 0;
-        if (track.hits >= g.confirm_hits) track.confirmed = true;
-      } else {
-        ++track.misses;
-      }
-    }
-    std::vector<Track> survivors;
-    survivors.reserve(tracks_.size() + static_cast<std::size_t>(n));
+  /// Every track (and its existence) to the current time.
+  void predict(double dt) {
     for (auto& track : tracks_) {
-      const int limit = track.confirmed ? g.max_misses : g.tentative_max_misses;
-      if (track.misses >= limit) {
-        result.deaths.push_back(track.id);
-      } else {
-        survivors.push_back(std::move(track));
-      }
-    }
-    tracks_ = std::move(survivors);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (detection_used[static_cast<std::size_t>(i)]) continue;
-      tracks_.push_back(new_track(i, f));
-      result.births.push_back(tracks_.back().id);
+      model_.predict(track, dt);
+      lifecycle_.predict(track);
+      track.detection = -1;
     }
   }
 
-  void fill_tracks(FrameResult& result, bool has_positions) const {
+  /// Innovation statistics of every track and the squared distances to every measurement.
+  void gate() {
+    kinematic_innovations_.clear();
+    size_innovations_.clear();
+    for (const auto& track : tracks_) {
+      TrackInnovation inn = model_.innovate(track);
+      kinematic_innovations_.push_back(inn.kinematic);
+      size_innovations_.push_back(inn.size);
+    }
+    d2_ = squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z);
+  }
+
+  void update(const Association& association, const FrameView& f) {
+    for (std::size_t j = 0; j < tracks_.size(); ++j) {
+      Track& track = tracks_[j];
+      const bool hit = update_track(track, {kinematic_innovations_[j], size_innovations_[j]},
+                                    measurements_, association, static_cast<Eigen::Index>(j),
+                                    model_, memory_, f);
+      LifecycleRules::record(track, hit);
+      lifecycle_.confirm(track);
+    }
+  }
+
+  /// Births from the unassigned measurements, then deletions.
+  void lifecycle(const Association& association, const FrameView& f, FrameResult& result) {
+    for (Eigen::Index k = 0; k < measurements_.size(); ++k) {
+      if (!lifecycle_.should_birth(association.measurement_unassigned(k))) continue;
+      Track track = model_.initiate(measurements_, k);
+      track.id = next_id_++;
+      const auto row = measurements_.rows[static_cast<std::size_t>(k)];
+      track.last_box = f.boxes.row(row);
+      track.detection = row;
+      lifecycle_.initiate(track);
+      if (measurements_.has_embeddings())
+        track.appearance.remember(measurements_.embeddings.row(k), memory_);
+      result.births.push_back(track.id);
+      tracks_.push_back(std::move(track));
+    }
+    std::size_t kept = 0;
+    for (std::size_t j = 0; j < tracks_.size(); ++j) {
+      if (lifecycle_.should_delete(tracks_[j])) {
+        result.deaths.push_back(tracks_[j].id);
+      } else {
+        if (kept != j) tracks_[kept] = std::move(tracks_[j]);
+        ++kept;
+      }
+    }
+    tracks_.resize(kept);
+  }
+
+  void report(const Association& association, double t, bool has_positions,
+              FrameResult& result) const {
+    result.frame = frame_;
+    result.timestamp = t;
+    result.used_detections = static_cast<int>(measurements_.size());
+    result.cluster_sizes = association.cluster_sizes;
+    result.approximated_clusters = association.approximated_clusters;
+    result.hypothesis_nodes = association.hypothesis_nodes;
     const auto k = static_cast<Eigen::Index>(tracks_.size());
     result.ids.resize(tracks_.size());
     result.boxes.resize(k, 4);
@@ -437,8 +216,8 @@ class Tracker {
     result.confirmed.resize(tracks_.size());
     result.detection.resize(tracks_.size());
     for (Eigen::Index j = 0; j < k; ++j) {
-      const Track& track = tracks_[static_cast<std::size_t>(j)];
       const auto u = static_cast<std::size_t>(j);
+      const Track& track = tracks_[u];
       result.ids[u] = track.id;
       const Vector<2> point(track.state.mean(state::kX), track.state.mean(state::kY));
       // With external positions (e.g. ground-plane metres) the state cannot place the image box:
@@ -457,24 +236,20 @@ class Tracker {
   }
 
   TrackerConfig config_;
-  double gate_ = 0.0;
-  double gnn_gate_ = 0.0;
-  MeasurementMatrix<kMeasurementDim, kStateDim> h_;
+  TrackModel model_;
+  Associator associator_;
+  LifecycleRules lifecycle_;
+  MemoryRules memory_;
   std::vector<Track> tracks_;
   std::int64_t next_id_ = 1;
   std::int64_t frame_ = 0;
   std::optional<double> last_timestamp_;
   Eigen::Index embedding_dim_ = 0;
   // Per-frame scratch, kept to avoid reallocating every frame.
-  std::vector<Eigen::Index> kept_;
-  RowMatrixXd z_;
-  RowMatrixXd sizes_;
-  RowMatrixXd likelihood_;
-  VectorXd existence_;
-  RowMatrixXd cost_;
-  RowMatrixXd unit_embeddings_;  ///< JIPDA: the kept detections' embeddings, unit norm
-  std::vector<Innovation<kStateDim, kMeasurementDim>> innovations_;
+  Measurements measurements_;
+  std::vector<Innovation<kStateDim, kMeasurementDim>> kinematic_innovations_;
   std::vector<Innovation<2, 2>> size_innovations_;
+  RowMatrixXd d2_;
 };
 
 }  // namespace pedtrack

@@ -1,0 +1,92 @@
+#pragma once
+// The result of associating one frame's measurements with the tracks, whatever the method:
+// association probabilities beta (soft for JIPDA, 0/1 for GNN), the posterior existence, and the
+// probability that each measurement is no track's (which drives births).
+//
+//   JIPDA (pedtrack/jipda.hpp): beta_ij, beta_0j, r_j^+ and 1 - sum_j P(H^j, H_i^j | Z) as given;
+//         the state update is PDA (pedtrack/pda.hpp).
+//   GNN   (pedtrack/gnn.hpp): beta_ij = 1 for the assigned pair, beta_0j = 1 for an unassigned
+//         track; existence is not modelled (NaN); a measurement is unassigned (1) or not (0);
+//         the state update is the Kalman update with the assigned measurement.
+// best_measurement() is the rule shared by both for "which detection updated the track":
+// the i with the largest beta_ij if it beats beta_0j.
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include "pedtrack/assignment.hpp"
+#include "pedtrack/jipda.hpp"
+#include "pedtrack/types.hpp"
+
+namespace pedtrack {
+
+/// How the state of a track takes its associated measurements.
+enum class StateUpdate {
+  kPda,   ///< probabilistic data association: every measurement weighted by beta_ij
+  kHard,  ///< a Kalman update with the best measurement (if any)
+};
+
+/// One frame's association of T tracks and n measurements.
+struct Association {
+  /// T x (n + 1): column 0 is beta_0j (missed), column 1 + i is beta_ij. Rows sum to 1.
+  RowMatrixXd beta;
+  /// T posterior existence probabilities r_j^+ (NaN where the method does not model it).
+  VectorXd existence;
+  /// n: probability that measurement i belongs to no track.
+  VectorXd measurement_unassigned;
+  StateUpdate update = StateUpdate::kPda;
+  std::vector<int> cluster_sizes;    ///< JIPDA: tracks per cluster
+  int approximated_clusters = 0;     ///< JIPDA: clusters past the exactness bound
+  std::size_t hypothesis_nodes = 0;  ///< JIPDA: size of the exact computation
+
+  /// The measurement that most probably updated track j, or -1 when missing is as likely.
+  Eigen::Index best_measurement(Eigen::Index j) const {
+    Eigen::Index best = -1;
+    double best_beta = beta(j, 0);
+    for (Eigen::Index i = 0; i + 1 < beta.cols(); ++i) {
+      if (beta(j, i + 1) > best_beta) {
+        best_beta = beta(j, i + 1);
+        best = i;
+      }
+    }
+    return best;
+  }
+};
+
+/// The Association of a JIPDA step (moves the marginals).
+inline Association association_from_jipda(JipdaAssociation&& a) {
+  Association out;
+  out.beta = std::move(a.beta);
+  out.existence = std::move(a.existence);
+  out.measurement_unassigned = std::move(a.measurement_unassigned);
+  out.update = StateUpdate::kPda;
+  out.cluster_sizes = std::move(a.cluster_sizes);
+  out.approximated_clusters = a.approximated_clusters;
+  out.hypothesis_nodes = a.hypothesis_nodes;
+  return out;
+}
+
+/// The Association of a linear assignment of `tracks` rows to `measurements` columns.
+inline Association association_from_assignment(const Assignment& assignment, Eigen::Index tracks,
+                                               Eigen::Index measurements) {
+  Association out;
+  out.beta = RowMatrixXd::Zero(tracks, measurements + 1);
+  out.existence = VectorXd::Constant(tracks, std::numeric_limits<double>::quiet_NaN());
+  out.measurement_unassigned = VectorXd::Ones(measurements);
+  out.update = StateUpdate::kHard;
+  for (Eigen::Index j = 0; j < tracks; ++j) {
+    const int i = assignment.row_to_col[static_cast<std::size_t>(j)];
+    if (i >= 0) {
+      out.beta(j, 1 + i) = 1.0;
+      out.measurement_unassigned(i) = 0.0;
+    } else {
+      out.beta(j, 0) = 1.0;
+    }
+  }
+  return out;
+}
+
+}  // namespace pedtrack

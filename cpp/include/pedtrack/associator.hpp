@@ -1,0 +1,106 @@
+#pragma once
+// The association step of a Tracker, one value type per method, each composed of the free
+// functions that do the work:
+//
+//   JipdaAssociator  likelihood g_ij (pedtrack/likelihood.hpp, with the appearance ratio when
+//                    the frame has embeddings) -> jipda_association (pedtrack/jipda.hpp)
+//   GnnAssociator    cost matrix (pedtrack/gnn.hpp, appearance distances from each track's
+//                    memory) -> linear assignment (pedtrack/assignment.hpp)
+//
+// Both map (tracks, squared distances d2, measurements) to an Association
+// (pedtrack/association.hpp); the Tracker holds one of them in an std::variant.
+
+#include <Eigen/Core>
+#include <variant>
+#include <vector>
+
+#include "pedtrack/association.hpp"
+#include "pedtrack/config.hpp"
+#include "pedtrack/embedding_memory.hpp"
+#include "pedtrack/gating.hpp"
+#include "pedtrack/gnn.hpp"
+#include "pedtrack/jipda.hpp"
+#include "pedtrack/likelihood.hpp"
+#include "pedtrack/track.hpp"
+
+namespace pedtrack {
+
+/// Exact JIPDA association (the paper's Sec. V).
+class JipdaAssociator {
+ public:
+  explicit JipdaAssociator(const TrackerConfig& c)
+      : appearance_(c.appearance), gate_(gate_threshold(c.jipda.p_gate, kMeasurementDim)) {
+    options_.p_detect = c.jipda.p_detect;
+    options_.p_gate = c.jipda.p_gate;
+    options_.clutter_density = c.jipda.clutter_count / c.surveillance_area;
+    options_.max_exact_nodes = c.jipda.max_exact_nodes;
+  }
+
+  double gate() const noexcept { return gate_; }
+
+  Association operator()(const std::vector<Track>& tracks,
+                         const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
+                         const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m) const {
+    const auto t = static_cast<Eigen::Index>(tracks.size());
+    RowMatrixXd log_ratio;
+    if (m.has_embeddings()) {
+      std::vector<const AppearanceMemory*> memories;
+      memories.reserve(tracks.size());
+      for (const auto& track : tracks) memories.push_back(&track.appearance);
+      log_ratio = appearance_log_ratios(memories, m.embeddings, appearance_);
+    }
+    const RowMatrixXd likelihood =
+        gated_likelihoods(innovations, d2, gate_, options_.p_gate, log_ratio);
+    VectorXd existence(t);
+    for (Eigen::Index j = 0; j < t; ++j) existence(j) = tracks[static_cast<std::size_t>(j)].existence;
+    return association_from_jipda(jipda_association(likelihood, existence, options_));
+  }
+
+ private:
+  AppearanceConfig appearance_;
+  double gate_;
+  JipdaAssociationOptions options_;
+};
+
+/// Global nearest neighbour association (the paper's appearance tracker, or kinematic).
+class GnnAssociator {
+ public:
+  explicit GnnAssociator(const TrackerConfig& c)
+      : config_(c.gnn), gate_(gate_threshold(c.gnn.p_gate, kMeasurementDim)) {}
+
+  double gate() const noexcept { return gate_; }
+
+  Association operator()(const std::vector<Track>& tracks,
+                         const std::vector<Innovation<kStateDim, kMeasurementDim>>& /*innovations*/,
+                         const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m) const {
+    RowMatrixXd appearance;
+    if (m.has_embeddings()) {
+      appearance.resize(d2.rows(), d2.cols());
+      for (Eigen::Index j = 0; j < d2.rows(); ++j)
+        for (Eigen::Index i = 0; i < d2.cols(); ++i)
+          appearance(j, i) = tracks[static_cast<std::size_t>(j)].appearance.distance(
+              m.embeddings.row(i), config_.memory);
+    }
+    return gnn_association(gnn_costs(d2, appearance, config_, gate_));
+  }
+
+ private:
+  GnnConfig config_;
+  double gate_;
+};
+
+using Associator = std::variant<JipdaAssociator, GnnAssociator>;
+
+/// The associator of `config.method`.
+inline Associator make_associator(const TrackerConfig& config) {
+  if (config.method == Method::kJipda) return JipdaAssociator(config);
+  return GnnAssociator(config);
+}
+
+/// The memory rules of `config.method`.
+inline MemoryRules memory_rules(const TrackerConfig& config) {
+  return config.method == Method::kJipda ? MemoryRules::jipda(config.appearance)
+                                         : MemoryRules::gnn(config.gnn);
+}
+
+}  // namespace pedtrack

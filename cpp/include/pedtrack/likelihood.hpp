@@ -1,0 +1,72 @@
+#pragma once
+// Scoring track-measurement pairs for JIPDA: the gated likelihood of the paper's eq:likelihood,
+// optionally times an appearance likelihood ratio (beyond the paper).
+//
+//   d^2_ij = (z_i - z^_j)^T S_j^{-1} (z_i - z^_j)           squared_mahalanobis_matrix (gating.hpp)
+//   gamma  = chi2^-1(P_G, 2)                                gate_threshold (gating.hpp)
+//   g_ij   = N(z_i; z^_j, S_j) / P_G   if d^2_ij <= gamma,  0 otherwise
+//          = exp(-(M log 2 pi + log|S_j| + d^2_ij) / 2 - log P_G)
+//   with appearance: g_ij rho(s_ij), log rho(s) = log p(s | kappa_same) - log p(s | kappa_other),
+//   s_ij = e_j . e_i the cosine similarity of track j's memory and detection i's unit embedding
+//   (pedtrack/appearance.hpp); formed in logs and exponentiated once.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <vector>
+
+#include "pedtrack/appearance.hpp"
+#include "pedtrack/config.hpp"
+#include "pedtrack/embedding_memory.hpp"
+#include "pedtrack/errors.hpp"
+#include "pedtrack/kalman.hpp"
+#include "pedtrack/types.hpp"
+
+namespace pedtrack {
+
+/// log rho(s_ij), T x n: row j for `memories[j]`, column i for the unit embedding row i. Rows of
+/// tracks with an empty memory are 0 (rho = 1: no appearance evidence).
+inline RowMatrixXd appearance_log_ratios(const std::vector<const AppearanceMemory*>& memories,
+                                         const Eigen::Ref<const RowMatrixXd>& embeddings,
+                                         const AppearanceConfig& config) {
+  const auto t = static_cast<Eigen::Index>(memories.size());
+  RowMatrixXd out = RowMatrixXd::Zero(t, embeddings.rows());
+  for (Eigen::Index j = 0; j < t; ++j) {
+    const AppearanceMemory& memory = *memories[static_cast<std::size_t>(j)];
+    if (memory.mean.size() == 0) continue;
+    for (Eigen::Index i = 0; i < embeddings.rows(); ++i)
+      out(j, i) = appearance::detail::log_ratio_unchecked(
+          memory.similarity(embeddings.row(i)), config.kappa_same, config.kappa_other);
+  }
+  return out;
+}
+
+/// g_ij (T x n) from the innovations, their squared distances d2 (T x n) and the gate gamma;
+/// `log_ratio` (T x n, or empty) is added to log g_ij inside the gate. Throws InvalidArgument
+/// on mismatched shapes or a p_gate outside (0, 1).
+template <int N, int M>
+RowMatrixXd gated_likelihoods(const std::vector<Innovation<N, M>>& innovations,
+                              const Eigen::Ref<const RowMatrixXd>& d2, double gate, double p_gate,
+                              const Eigen::Ref<const RowMatrixXd>& log_ratio) {
+  const auto t = static_cast<Eigen::Index>(innovations.size());
+  PEDTRACK_CHECK(d2.rows() == t, "d2 must have one row per innovation (", t, "), got ",
+                 d2.rows());
+  PEDTRACK_CHECK(p_gate > 0.0 && p_gate < 1.0, "p_gate must be in (0, 1), got ", p_gate);
+  const bool appearance = log_ratio.size() > 0;
+  PEDTRACK_CHECK(!appearance || (log_ratio.rows() == t && log_ratio.cols() == d2.cols()),
+                 "log_ratio must have the shape of d2 (", t, ", ", d2.cols(), "), got (",
+                 log_ratio.rows(), ", ", log_ratio.cols(), ")");
+  const double log_p_gate = std::log(p_gate);
+  RowMatrixXd g = RowMatrixXd::Zero(t, d2.cols());
+  for (Eigen::Index j = 0; j < t; ++j) {
+    const auto& inn = innovations[static_cast<std::size_t>(j)];
+    for (Eigen::Index i = 0; i < d2.cols(); ++i) {
+      if (!(d2(j, i) <= gate)) continue;
+      double log_g = log_likelihood_from_distance(inn, d2(j, i)) - log_p_gate;
+      if (appearance) log_g += log_ratio(j, i);
+      g(j, i) = std::exp(log_g);
+    }
+  }
+  return g;
+}
+
+}  // namespace pedtrack

@@ -1,0 +1,180 @@
+#pragma once
+// One track, the measurements of one frame, and the track model: how a track is predicted,
+// innovated against the frame's measurements, updated and initiated.
+//
+// State. The kinematic state x = [x, vx, y, vy] of the tracked point (box centre or foot, or an
+// external position) follows the constant-velocity model (pedtrack/motion.hpp) with white
+// acceleration noise sigma_q; the measurement is the point, z = H x + w, w ~ N(0, R),
+// R = diag((rho sigma_r)^2, sigma_r^2) with rho = noise_x_ratio. The box size s = (w, h) is a
+// random walk beside it: s_k = s_{k-1} + q, q ~ N(0, (size.sigma_q h)^2 dt I), measured with
+// noise N(0, (size.sigma_r h)^2 I).
+//
+// Noise scale. With NoiseScale::kBoxHeight, sigma_q, sigma_r and the birth velocity sigma are
+// multiples of the track's filtered box height h (floored at kMinHeight), so one S per track
+// serves every measurement; with kFixed they are in the position unit (the paper: metres).
+//
+// Birth. A measurement z starts a track at x = [z_x, 0, z_y, 0] with P = diag(R_xx, sv^2, R_yy,
+// sv^2), sv = birth.velocity_sigma (times h with kBoxHeight): the paper's zero initial velocity
+// with an inflated covariance.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "pedtrack/config.hpp"
+#include "pedtrack/embedding_memory.hpp"
+#include "pedtrack/frame.hpp"
+#include "pedtrack/kalman.hpp"
+#include "pedtrack/motion.hpp"
+#include "pedtrack/types.hpp"
+
+namespace pedtrack {
+
+/// One track's state.
+struct Track {
+  std::int64_t id = 0;
+  StateGaussian state;  ///< kinematic [x, vx, y, vy]
+  Gaussian<2> size;     ///< box (width, height)
+  Eigen::RowVector4d last_box = Eigen::RowVector4d::Zero();  ///< last associated detection
+  double existence = 1.0;  ///< JIPDA existence probability (NaN: not modelled, GNN)
+  int hits = 0;            ///< frames in which a detection updated the track
+  int misses = 0;          ///< consecutive frames without one
+  bool confirmed = false;
+  std::int64_t detection = -1;  ///< input row that updated the track this frame, or -1
+  AppearanceMemory appearance;  ///< embeddings seen (empty without embeddings)
+};
+
+/// The kept detections of one frame as measurements, in input order.
+struct Measurements {
+  std::vector<Eigen::Index> rows;  ///< input row of each measurement
+  RowMatrixXd z;                   ///< n x 2 tracked points (box anchor, or the given position)
+  RowMatrixXd sizes;               ///< n x 2 box (width, height)
+  RowMatrixXd embeddings;          ///< n x D unit-norm embeddings, n x 0 without embeddings
+
+  Eigen::Index size() const noexcept { return z.rows(); }
+  bool has_embeddings() const noexcept { return embeddings.cols() > 0; }
+
+  /// Fills from a validated frame: the detections scoring at least `score_threshold`; their
+  /// anchor (or position) and size; their embeddings normalised once.
+  void assign(const FrameView& f, double score_threshold, Anchor anchor) {
+    rows.clear();
+    for (Eigen::Index i = 0; i < f.boxes.rows(); ++i)
+      if (f.scores(i) >= score_threshold) rows.push_back(i);
+    const auto n = static_cast<Eigen::Index>(rows.size());
+    const bool has_positions = f.positions.cols() > 0;
+    z.resize(n, kMeasurementDim);
+    sizes.resize(n, 2);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const auto i = rows[static_cast<std::size_t>(k)];
+      z.row(k) = has_positions ? Eigen::RowVector2d(f.positions.row(i))
+                               : box_anchor(f.boxes.row(i), anchor).transpose();
+      sizes.row(k) = box_size(f.boxes.row(i)).transpose();
+    }
+    embeddings.resize(n, f.embeddings.cols());
+    if (f.embeddings.cols() > 0)
+      for (Eigen::Index k = 0; k < n; ++k)
+        embeddings.row(k) = f.embeddings.row(rows[static_cast<std::size_t>(k)]).normalized();
+  }
+};
+
+/// A track's innovation statistics for the frame: kinematic and box size, each factored once.
+struct TrackInnovation {
+  Innovation<kStateDim, kMeasurementDim> kinematic;
+  Innovation<2, 2> size;
+};
+
+/// The motion, measurement and birth models of a track (the kinematic, measurement, size and
+/// birth sections of TrackerConfig).
+class TrackModel {
+ public:
+  /// Floor of the box height used to scale noise [position unit]: far below any real box, it
+  /// keeps a degenerate size estimate from making a covariance singular.
+  static constexpr double kMinHeight = 1e-6;
+
+  explicit TrackModel(const TrackerConfig& c)
+      : kinematic_(c.kinematic), measurement_(c.measurement), size_(c.size), birth_(c.birth),
+        h_(position_measurement_matrix()) {}
+
+  const MeasurementMatrix<kMeasurementDim, kStateDim>& h() const noexcept { return h_; }
+
+  /// Prediction over dt seconds of the state and the box size.
+  void predict(Track& track, double dt) const {
+    const double sq = kinematic_.sigma_q * noise_scale(track);
+    track.state = pedtrack::predict<kStateDim>(track.state, cv_transition(dt),
+                                               cv_process_noise(sq, dt));
+    const double ss = size_.sigma_q * box_height(track);
+    track.size = pedtrack::predict<2>(track.size, Matrix<2, 2>::Identity(),
+                                      Covariance<2>::Identity() * (ss * ss * dt));
+  }
+
+  /// Innovation statistics of the predicted track (throws InvalidArgument when S is not
+  /// positive definite).
+  TrackInnovation innovate(const Track& track) const {
+    return TrackInnovation{
+        pedtrack::innovate<kStateDim, kMeasurementDim>(track.state, h_, measurement_noise(track)),
+        pedtrack::innovate<2, 2>(track.size, Matrix<2, 2>::Identity(), size_noise(track))};
+  }
+
+  /// R of the tracked point.
+  Covariance<kMeasurementDim> measurement_noise(const Track& track) const {
+    const double sr = kinematic_.sigma_r * noise_scale(track);
+    const double sx = sr * measurement_.noise_x_ratio;
+    Covariance<kMeasurementDim> r = Covariance<kMeasurementDim>::Zero();
+    r(0, 0) = sx * sx;
+    r(1, 1) = sr * sr;
+    return r;
+  }
+
+  /// Measurement noise of a detected box size.
+  Covariance<2> size_noise(const Track& track) const {
+    const double s = size_.sigma_r * box_height(track);
+    return Covariance<2>::Identity() * (s * s);
+  }
+
+  /// Kalman update with measurement k (state and size; Joseph form).
+  void update_hard(Track& track, const TrackInnovation& inn, const Measurements& m,
+                   Eigen::Index k) const {
+    const Measurement z = m.z.row(k).transpose();
+    track.state = update<kStateDim, kMeasurementDim>(track.state, inn.kinematic, h_,
+                                                     measurement_noise(track), z)
+                      .posterior;
+    track.size = update<2, 2>(track.size, inn.size, Matrix<2, 2>::Identity(), size_noise(track),
+                              Vector<2>(m.sizes.row(k).transpose()))
+                     .posterior;
+  }
+
+  /// The state of a track born from measurement k (id, lifecycle and memory are the caller's).
+  Track initiate(const Measurements& m, Eigen::Index k) const {
+    Track track;
+    track.size.mean = m.sizes.row(k).transpose();
+    const double ssr = size_.sigma_r * track.size.mean(1);
+    track.size.covariance = Covariance<2>::Identity() * (ssr * ssr);
+    const auto r = measurement_noise(track);
+    track.state.mean.setZero();
+    track.state.mean(state::kX) = m.z(k, 0);
+    track.state.mean(state::kY) = m.z(k, 1);
+    const double sv = birth_.velocity_sigma * noise_scale(track);
+    track.state.covariance.setZero();
+    track.state.covariance(state::kX, state::kX) = r(0, 0);
+    track.state.covariance(state::kY, state::kY) = r(1, 1);
+    track.state.covariance(state::kVx, state::kVx) = sv * sv;
+    track.state.covariance(state::kVy, state::kVy) = sv * sv;
+    return track;
+  }
+
+ private:
+  static double box_height(const Track& track) { return std::max(track.size.mean(1), kMinHeight); }
+
+  double noise_scale(const Track& track) const {
+    return measurement_.noise_scale == NoiseScale::kBoxHeight ? box_height(track) : 1.0;
+  }
+
+  KinematicConfig kinematic_;
+  MeasurementConfig measurement_;
+  SizeConfig size_;
+  BirthConfig birth_;
+  MeasurementMatrix<kMeasurementDim, kStateDim> h_;
+};
+
+}  // namespace pedtrack

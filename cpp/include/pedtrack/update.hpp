@@ -1,0 +1,48 @@
+#pragma once
+// The state update of one track from its association: the kinematic state, the box size and the
+// appearance memory, by the association's update kind.
+//
+//   StateUpdate::kPda   PDA of state and size with beta_ij (pedtrack/pda.hpp, the paper's
+//                       eqs. jipda_state_update / jipda_cov_update); the memory takes the soft
+//                       beta-weighted update (AppearanceMemory::blend).
+//   StateUpdate::kHard  Kalman update (Joseph form) with the best measurement, if any; the memory
+//                       takes its embedding (AppearanceMemory::remember).
+// In both, the track records the best measurement (Association::best_measurement) as the
+// detection that updated it, and its box as the last associated box.
+
+#include <Eigen/Core>
+
+#include "pedtrack/association.hpp"
+#include "pedtrack/embedding_memory.hpp"
+#include "pedtrack/frame.hpp"
+#include "pedtrack/pda.hpp"
+#include "pedtrack/track.hpp"
+
+namespace pedtrack {
+
+/// Updates track j of `association` with the frame's measurements. Returns whether a
+/// measurement updated it (a hit). `f` is the frame the measurements came from (for the box).
+inline bool update_track(Track& track, const TrackInnovation& inn, const Measurements& m,
+                         const Association& association, Eigen::Index j, const TrackModel& model,
+                         const MemoryRules& memory, const FrameView& f) {
+  const auto n = m.size();
+  const Eigen::Index best = association.best_measurement(j);
+  if (association.update == StateUpdate::kPda) {
+    const auto beta = association.beta.row(j).tail(n);
+    track.state = pda_update<kStateDim, kMeasurementDim>(track.state, inn.kinematic, m.z,
+                                                         beta.transpose());
+    track.size = pda_update<2, 2>(track.size, inn.size, m.sizes, beta.transpose());
+    if (m.has_embeddings()) track.appearance.blend(m.embeddings, beta.transpose(), memory.momentum);
+  } else if (best >= 0) {
+    model.update_hard(track, inn, m, best);
+    if (m.has_embeddings()) track.appearance.remember(m.embeddings.row(best), memory);
+  }
+  track.existence = association.existence(j);
+  if (best < 0) return false;
+  const auto row = m.rows[static_cast<std::size_t>(best)];
+  track.detection = row;
+  track.last_box = f.boxes.row(row);
+  return true;
+}
+
+}  // namespace pedtrack

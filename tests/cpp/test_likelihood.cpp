@@ -1,0 +1,93 @@
+// pedtrack/likelihood.hpp: gated likelihoods against the Gaussian density written out with an
+// explicit inverse and determinant, and the appearance ratio against appearance.hpp's checked
+// functions.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <random>
+
+#include "eigen_matchers.hpp"
+#include "pedtrack/gating.hpp"
+#include "pedtrack/likelihood.hpp"
+#include "pedtrack/motion.hpp"
+
+using namespace pedtrack;
+
+TEST(Likelihood, GatedLikelihoodIsTheDensityOverPGateInsideTheGate) {
+  std::mt19937 rng(6);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const auto h = position_measurement_matrix();
+  std::vector<Innovation<kStateDim, kMeasurementDim>> inns;
+  for (int j = 0; j < 4; ++j) {
+    StateGaussian g;
+    g.mean << 5.0 * n(rng), 0.0, 5.0 * n(rng), 0.0;
+    g.covariance = StateCovariance::Identity() * (0.5 + j);
+    inns.push_back(innovate<kStateDim, kMeasurementDim>(g, h, Covariance<2>::Identity()));
+  }
+  RowMatrixXd z(6, 2);
+  for (int i = 0; i < 6; ++i) z.row(i) << 5.0 * n(rng), 5.0 * n(rng);
+  const double p_gate = 0.95;
+  const double gate = gate_threshold(p_gate, 2);
+  const RowMatrixXd d2 = squared_mahalanobis_matrix(inns, z);
+  const RowMatrixXd none(0, 0);
+  const RowMatrixXd g = gated_likelihoods(inns, d2, gate, p_gate, none);
+  int inside = 0;
+  for (int j = 0; j < 4; ++j) {
+    const Covariance<2> s = inns[static_cast<std::size_t>(j)].covariance;
+    for (int i = 0; i < 6; ++i) {
+      const Vector<2> nu = Vector<2>(z.row(i).transpose()) -
+                           inns[static_cast<std::size_t>(j)].predicted_measurement;
+      const double m2 = nu.dot(s.inverse() * nu);
+      EXPECT_NEAR(d2(j, i), m2, 1e-10 * (1.0 + m2));
+      const double density = std::exp(-0.5 * m2) / (2.0 * M_PI * std::sqrt(s.determinant()));
+      if (m2 <= gate) {
+        ++inside;
+        EXPECT_NEAR(g(j, i), density / p_gate, 1e-12 + 1e-10 * density);
+      } else {
+        EXPECT_EQ(g(j, i), 0.0);
+      }
+    }
+  }
+  EXPECT_GT(inside, 0);
+}
+
+TEST(Likelihood, AppearanceRatioMultipliesTheLikelihood) {
+  const auto h = position_measurement_matrix();
+  StateGaussian g;
+  std::vector<Innovation<kStateDim, kMeasurementDim>> inns{
+      innovate<kStateDim, kMeasurementDim>(g, h, Covariance<2>::Identity()),
+      innovate<kStateDim, kMeasurementDim>(g, h, Covariance<2>::Identity())};
+  RowMatrixXd z(2, 2);
+  z << 0.1, 0.2, -0.3, 0.1;
+  RowMatrixXd emb(2, 3);
+  emb.row(0) = Eigen::RowVector3d(1.0, 0.0, 0.0);
+  emb.row(1) = Eigen::RowVector3d(0.6, 0.8, 0.0);
+  AppearanceMemory with, without;
+  with.mean = Eigen::RowVector3d(0.0, 1.0, 0.0);
+  AppearanceConfig ac;
+  ac.kappa_same = 12.0;
+  ac.kappa_other = 2.0;
+  const RowMatrixXd log_ratio = appearance_log_ratios({&with, &without}, emb, ac);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(log_ratio(0, i),
+                appearance::log_likelihood_ratio(emb.row(i).dot(with.mean), 12.0, 2.0), 1e-12);
+    EXPECT_EQ(log_ratio(1, i), 0.0);  // no memory: no evidence
+  }
+  const RowMatrixXd d2 = squared_mahalanobis_matrix(inns, z);
+  const double gate = gate_threshold(0.99, 2);
+  const RowMatrixXd none(0, 0);
+  const RowMatrixXd plain = gated_likelihoods(inns, d2, gate, 0.99, none);
+  const RowMatrixXd scaled = gated_likelihoods(inns, d2, gate, 0.99, log_ratio);
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i)
+      EXPECT_NEAR(scaled(j, i), plain(j, i) * std::exp(log_ratio(j, i)), 1e-12 * scaled(j, i));
+}
+
+TEST(Likelihood, RejectsMismatchedShapes) {
+  std::vector<Innovation<kStateDim, kMeasurementDim>> inns(1);
+  const RowMatrixXd d2(2, 3);
+  const RowMatrixXd none(0, 0);
+  EXPECT_THROW_MSG(gated_likelihoods(inns, d2, 1.0, 0.9, none), InvalidArgument,
+                   "d2 must have one row per innovation (1), got 2");
+}

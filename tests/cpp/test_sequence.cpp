@@ -1,0 +1,180 @@
+// pedtrack/sequence.hpp: the runner against a hand-written loop over Tracker::step (the
+// reference: every frame stepped, ltwh -> xyxy, time stamps, ReportConfig filtering), per-frame
+// camera motion and embeddings, and the checks of the table and of each frame.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "eigen_matchers.hpp"
+#include "pedtrack/io/mot.hpp"
+#include "pedtrack/sequence.hpp"
+
+using namespace pedtrack;
+
+namespace {
+
+/// Two pedestrians walking right, one detection missing in frame 4, frame 6 empty; 8 frames.
+io::DetectionTable walkers() {
+  std::ostringstream text;
+  for (int f = 1; f <= 8; ++f) {
+    if (f == 6) continue;
+    text << f << ",-1," << 100 + 5 * f << ",200,40,100,0.99,-1,-1,-1\n";
+    if (f != 4) text << f << ",-1," << 400 - 4 * f << ",210,42,104,0.97,-1,-1,-1\n";
+  }
+  std::istringstream in(text.str());
+  return io::parse_detections(in, "walkers.txt");
+}
+
+TrackerConfig config(Method method) {
+  TrackerConfig c = TrackerConfig::image_plane();
+  c.method = method;
+  c.surveillance_area = 640.0 * 480.0;
+  c.default_dt = 0.1;
+  return c;
+}
+
+/// The reference loop, written out.
+io::ResultTable reference(const io::DetectionTable& t, int frames, double rate,
+                          const TrackerConfig& c) {
+  Tracker tracker(c);
+  io::ResultTable out;
+  std::vector<double> boxes, scores;
+  const RowMatrixXd none(0, 0);
+  for (int f = 1; f <= frames; ++f) {
+    std::vector<Eigen::Index> rows;
+    for (Eigen::Index r = 0; r < t.size(); ++r)
+      if (t.frame[static_cast<std::size_t>(r)] == f) rows.push_back(r);
+    RowMatrixXd b(static_cast<Eigen::Index>(rows.size()), 4);
+    VectorXd s(static_cast<Eigen::Index>(rows.size()));
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto r = t.boxes.row(rows[k]);
+      b.row(static_cast<Eigen::Index>(k)) << r(0), r(1), r(0) + r(2), r(1) + r(3);
+      s(static_cast<Eigen::Index>(k)) = t.scores(rows[k]);
+    }
+    const FrameResult res = tracker.step(FrameView{b, s, none, none, (f - 1) / rate});
+    for (std::size_t j = 0; j < res.ids.size(); ++j) {
+      if (!res.confirmed[j] || res.misses[j] > c.report.max_misses) continue;
+      const bool jipda = c.method == Method::kJipda;
+      if (jipda && res.existence(static_cast<Eigen::Index>(j)) < c.report.min_existence) continue;
+      const auto x = res.boxes.row(static_cast<Eigen::Index>(j));
+      out.frame.push_back(f);
+      out.id.push_back(static_cast<int>(res.ids[j]));
+      boxes.insert(boxes.end(), {x(0), x(1), x(2) - x(0), x(3) - x(1)});
+      scores.push_back(jipda ? res.existence(static_cast<Eigen::Index>(j)) : 1.0);
+    }
+  }
+  out.boxes = Eigen::Map<RowMatrixXd>(boxes.data(), static_cast<Eigen::Index>(scores.size()), 4);
+  out.scores = Eigen::Map<VectorXd>(scores.data(), static_cast<Eigen::Index>(scores.size()));
+  return out;
+}
+
+void expect_same(const io::ResultTable& a, const io::ResultTable& b) {
+  EXPECT_EQ(a.frame, b.frame);
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EIGEN_NEAR(a.boxes, b.boxes, 0.0);
+  EXPECT_EIGEN_NEAR(a.scores, b.scores, 0.0);
+}
+
+}  // namespace
+
+TEST(SequenceRunner, EqualsTheReferenceLoopForBothMethods) {
+  const auto table = walkers();
+  for (const Method m : {Method::kJipda, Method::kGnn}) {
+    const TrackerConfig c = config(m);
+    SequenceStats stats;
+    const auto got = track_sequence(table, 10, 10.0, c, "walkers.txt", &stats);
+    const auto want = reference(table, 10, 10.0, c);
+    ASSERT_GT(want.size(), 0);
+    expect_same(got, want);
+    EXPECT_EQ(stats.frames, 10);
+    EXPECT_EQ(stats.detections, table.size());
+    EXPECT_EQ(stats.used_detections, table.size());
+  }
+}
+
+TEST(SequenceRunner, FrameByFrameWithIdentityMotionAndNoEmbeddingsEqualsTheWholeRun) {
+  const auto table = walkers();
+  const TrackerConfig c = config(Method::kJipda);
+  SequenceRunner runner(table, 10, 10.0, c, "walkers.txt");
+  EXPECT_EQ(runner.num_frames(), 10);
+  Affine identity = Affine::Zero();
+  identity(0, 0) = identity(1, 1) = 1.0;
+  while (!runner.done()) {
+    const auto [boxes, scores] = runner.next_detections();
+    EXPECT_EQ(boxes.rows(), scores.size());
+    runner.step(identity);
+  }
+  expect_same(runner.results(), track_sequence(table, 10, 10.0, c));
+  EXPECT_THROW_MSG(runner.step(), InvalidArgument,
+                   "every frame of the sequence (10) has been stepped already");
+}
+
+TEST(SequenceRunner, CameraMotionMovesTheTracksBeforeTheStep) {
+  // The same walkers seen by a camera panning 150 px/frame: with the motion given, the tracks
+  // stay those of the static camera (shifted); without it they break.
+  auto table = walkers();
+  for (Eigen::Index r = 0; r < table.size(); ++r) table.boxes(r, 0) += 150.0 * table.frame[static_cast<std::size_t>(r)];
+  const TrackerConfig c = config(Method::kJipda);
+  SequenceRunner with(table, 10, 10.0, c), without(table, 10, 10.0, c);
+  Affine pan = Affine::Zero();
+  pan(0, 0) = pan(1, 1) = 1.0;
+  pan(0, 2) = 150.0;
+  for (int f = 0; f < 10; ++f) {
+    with.step(f == 0 ? std::nullopt : std::optional<Affine>(pan));
+    without.step();
+  }
+  const auto still = track_sequence(walkers(), 10, 10.0, c);
+  const auto moved = with.results();
+  EXPECT_EQ(moved.id, still.id);
+  EXPECT_EQ(moved.frame, still.frame);
+  EXPECT_EQ(with.stats().births, 2);
+  EXPECT_GT(without.stats().births, with.stats().births);
+}
+
+TEST(SequenceRunner, EmbeddingsReachTheTracker) {
+  const auto table = walkers();
+  TrackerConfig c = config(Method::kGnn);
+  c.gnn.appearance_weight = 1.0;
+  SequenceRunner runner(table, 10, 10.0, c);
+  while (!runner.done()) {
+    const auto [boxes, scores] = runner.next_detections();
+    RowMatrixXd e = RowMatrixXd::Zero(boxes.rows(), 2);
+    for (Eigen::Index i = 0; i < boxes.rows(); ++i)  // left walker (1, 0), right walker (0, 1)
+      e(i, boxes(i, 0) < 250.0 ? 0 : 1) = 1.0;
+    runner.step(std::nullopt, e);
+  }
+  // Appearance-only GNN: two identities, never swapped.
+  const auto out = runner.results();
+  ASSERT_GT(out.size(), 0);
+  for (Eigen::Index r = 0; r < out.size(); ++r) {
+    const bool left = out.boxes(r, 0) < 250.0;
+    EXPECT_EQ(out.id[static_cast<std::size_t>(r)], left ? 1 : 2);
+  }
+}
+
+TEST(SequenceRunner, RejectedFrameChangesNothing) {
+  const auto table = walkers();
+  SequenceRunner runner(table, 10, 10.0, config(Method::kJipda));
+  runner.step();
+  const auto before = runner.results();
+  const RowMatrixXd wrong(5, 3);  // frame 2 has 2 detections
+  EXPECT_THROW_MSG(runner.step(std::nullopt, wrong), InvalidArgument,
+                   "embeddings must have shape (N, D) with N = 2 boxes, got (5, 3)");
+  Affine singular = Affine::Zero();
+  EXPECT_THROW(runner.step(singular), InvalidArgument);
+  EXPECT_EQ(runner.frames_done(), 1);
+  expect_same(runner.results(), before);
+  runner.step();
+  EXPECT_EQ(runner.frames_done(), 2);
+}
+
+TEST(SequenceRunner, TableChecksNameTheFileAndLine) {
+  auto table = walkers();
+  EXPECT_THROW_MSG(SequenceRunner(table, 7, 10.0, TrackerConfig{}, "walkers.txt"), ParseError,
+                   "walkers.txt:13: frame 8 is beyond the sequence length 7");
+  table.boxes(2, 3) = 0.0;
+  EXPECT_THROW_MSG(SequenceRunner(table, 10, 10.0, TrackerConfig{}, "walkers.txt"), ParseError,
+                   "walkers.txt:3: box width and height must be > 0 to be tracked, got 40 x 0");
+  EXPECT_THROW_MSG(SequenceRunner(walkers(), 10, 0.0, TrackerConfig{}), InvalidArgument,
+                   "frame_rate must be positive and finite, got 0");
+}
