@@ -2,9 +2,6 @@
 state transform against NumPy, Tracker.apply_camera_motion, a panning-camera scenario, and
 track_sequence_with_images against the C++ sequence runner."""
 
-import os
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -12,19 +9,6 @@ import pedtrack_cpp as pt
 from pedtrack_cpp import camera
 
 cv2 = pytest.importorskip("cv2", reason="OpenCV (the models extra) is not installed")
-
-DATA = os.environ.get("PEDTRACK_DATA")
-
-
-def needs_data(test):
-    """Marks a test that reads $PEDTRACK_DATA (marker `data`), skipped when it is unset."""
-    skip = pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
-    return pytest.mark.data(skip(test))
-
-
-def data(*parts):
-    return Path(DATA, *parts)
-
 
 def known_motion(w, h):
     """15 px shift + 1 degree rotation + 2 % zoom about the image centre."""
@@ -42,13 +26,13 @@ def corner_error(estimate, truth, w, h):
 # ---- estimator -----------------------------------------------------------------------------------
 
 
-@needs_data
+@pytest.mark.data
 @pytest.mark.parametrize("method", camera.METHODS)
 @pytest.mark.parametrize(
     "frame", ["MOT15/train/ADL-Rundle-6/img1/000001.jpg",
               "MOT17-mini/train/MOT17-05-FRCNN/img1/000001.jpg"])
-def test_estimate_recovers_a_known_warp_of_a_real_frame(method, frame):
-    image = cv2.imread(str(data(frame)), cv2.IMREAD_GRAYSCALE)
+def test_estimate_recovers_a_known_warp_of_a_real_frame(data, method, frame):
+    image = cv2.imread(str(data / frame), cv2.IMREAD_GRAYSCALE)
     h, w = image.shape
     truth = known_motion(w, h)
     warped = cv2.warpAffine(image, truth, (w, h))
@@ -62,9 +46,9 @@ def test_estimate_recovers_a_known_warp_of_a_real_frame(method, frame):
         assert est.inliers >= 100
 
 
-@needs_data
-def test_masks_exclude_regions_and_identical_frames_give_the_identity():
-    image = cv2.imread(str(data("MOT15/train/ADL-Rundle-6/img1/000001.jpg")))  # BGR
+@pytest.mark.data
+def test_masks_exclude_regions_and_identical_frames_give_the_identity(data):
+    image = cv2.imread(str(data / "MOT15/train/ADL-Rundle-6/img1/000001.jpg"))  # BGR
     h, w = image.shape[:2]
     boxes = np.array([[100.0, 100.0, 500.0, 900.0], [1200.0, 50.0, 1900.0, 1000.0]])
     mask = camera.background_mask(image.shape, boxes, margin=0.0)
@@ -218,15 +202,15 @@ def assert_same_result(a, b):
     assert a["stats"] == b["stats"]
 
 
-@needs_data
+@pytest.mark.data
 @pytest.mark.parametrize(
     ("detector", "method", "report"),
     [("frcnn", "jipda", {}),
      ("det", "jipda", {"only_confirmed": False, "max_misses": 3, "min_existence": 0.5}),
      ("frcnn", "gnn", {"max_misses": 1})],
 )
-def test_without_cmc_the_image_runner_equals_track_sequence(detector, method, report):
-    seq = data("MOT15/train/ADL-Rundle-6")
+def test_without_cmc_the_image_runner_equals_track_sequence(data, detector, method, report):
+    seq = data / "MOT15/train/ADL-Rundle-6"
     config = pt.TrackerConfig.image_plane()
     config.method = method
     config.detection.score_threshold = 0.0 if detector == "det" else 0.5
@@ -239,9 +223,9 @@ def test_without_cmc_the_image_runner_equals_track_sequence(detector, method, re
     assert_same_result(ours, reference)
 
 
-@needs_data
-def test_cmc_on_a_static_camera_estimates_near_identity():
-    seq = data("MOT15/train/ADL-Rundle-6")
+@pytest.mark.data
+def test_cmc_on_a_static_camera_estimates_near_identity(data):
+    seq = data / "MOT15/train/ADL-Rundle-6"
     config = pt.TrackerConfig.image_plane()
     det = seq / "det" / "frcnn.txt"
     n = 12

@@ -13,8 +13,6 @@ import pytest
 
 from pedtrack_cpp import cli
 
-DATA = os.environ.get("PEDTRACK_DATA")
-
 SEQINFO = (
     "[Sequence]\nname=Walk\nimDir=img1\nframeRate=10\nseqLength=3\nimWidth=640\nimHeight=480\n"
     "imExt=.jpg\n"
@@ -128,10 +126,11 @@ def test_a_broken_optional_module_is_not_hidden(monkeypatch: pytest.MonkeyPatch)
 
 
 @pytest.mark.data
-@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
-def test_eval_on_the_cem_tud_pair(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    gt = Path(DATA or ".") / "MOT15/train"
-    results = Path(DATA or ".") / "reference/MOT15-CEM/results"
+def test_eval_on_the_cem_tud_pair(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    gt = data / "MOT15/train"
+    results = data / "reference/MOT15-CEM/results"
     argv = ["eval", str(gt), str(results), "--sequences", "TUD-Campus", "TUD-Stadtmitte",
             "--out", str(tmp_path)]  # fmt: skip
     assert cli.main(argv) == 0

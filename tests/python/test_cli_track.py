@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import shutil
 from pathlib import Path
 
@@ -14,9 +13,6 @@ from pedtrack_cpp import cli
 from pedtrack_cpp.demo import write_scene
 from pedtrack_cpp.synthetic import SceneConfig, make_scene
 
-DATA = os.environ.get("PEDTRACK_DATA")
-needs_data = pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
-TRAIN = Path(DATA or ".") / "MOT15/train"
 
 
 def one_line(text: str) -> str:
@@ -25,12 +21,18 @@ def one_line(text: str) -> str:
     return lines[0]
 
 
-def copy_sequence(name: str, split: Path, rename: str | None = None) -> Path:
+@pytest.fixture(scope="module")
+def train(data: Path) -> Path:
+    """The MOT15 train split of $PEDTRACK_DATA."""
+    return data / "MOT15/train"
+
+
+def copy_sequence(train: Path, name: str, split: Path, rename: str | None = None) -> Path:
     """seqinfo.ini and det/det.txt of a MOT15 train sequence, copied into a tmp split folder."""
     seq = split / (rename or name)
     (seq / "det").mkdir(parents=True)
-    shutil.copy(TRAIN / name / "seqinfo.ini", seq / "seqinfo.ini")
-    shutil.copy(TRAIN / name / "det" / "det.txt", seq / "det" / "det.txt")
+    shutil.copy(train / name / "seqinfo.ini", seq / "seqinfo.ini")
+    shutil.copy(train / name / "det" / "det.txt", seq / "det" / "det.txt")
     return seq
 
 
@@ -62,10 +64,11 @@ def test_track_a_synthetic_sequence_without_data(
 
 
 @pytest.mark.data
-@needs_data
-def test_track_one_sequence(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_track_one_sequence(
+    train: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "results"
-    assert cli.main(["track", str(TRAIN / "TUD-Campus"), "--tracker", "gnn",
+    assert cli.main(["track", str(train / "TUD-Campus"), "--tracker", "gnn",
                      "--out", str(out)]) == 0  # fmt: skip
     assert one_line(capsys.readouterr().out).startswith(f"wrote {out / 'TUD-Campus.txt'}: ")
     assert sorted(p.name for p in out.iterdir()) == ["TUD-Campus.txt"]
@@ -75,11 +78,12 @@ def test_track_one_sequence(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 
 
 @pytest.mark.data
-@needs_data
-def test_track_a_split_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_track_a_split_folder(
+    train: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     split = tmp_path / "train"
     for name in ("TUD-Campus", "KITTI-17"):
-        copy_sequence(name, split)
+        copy_sequence(train, name, split)
     (split / "not-a-sequence").mkdir()
     out = tmp_path / "results"
     assert cli.main(["track", str(split), "--out", str(out)]) == 0
@@ -90,19 +94,18 @@ def test_track_a_split_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     # each file is what tracking that sequence alone writes
     for name in ("TUD-Campus", "KITTI-17"):
         alone = tmp_path / f"alone-{name}"
-        assert cli.main(["track", str(TRAIN / name), "--out", str(alone)]) == 0
+        assert cli.main(["track", str(train / name), "--out", str(alone)]) == 0
         assert (out / f"{name}.txt").read_bytes() == (alone / f"{name}.txt").read_bytes()
     capsys.readouterr()
 
 
 @pytest.mark.data
-@needs_data
 def test_a_malformed_row_exits_2_and_keeps_earlier_files(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    train: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     split = tmp_path / "train"
-    copy_sequence("TUD-Campus", split, "A-good")
-    bad = copy_sequence("KITTI-17", split, "B-bad") / "det" / "det.txt"
+    copy_sequence(train, "TUD-Campus", split, "A-good")
+    bad = copy_sequence(train, "KITTI-17", split, "B-bad") / "det" / "det.txt"
     lines = bad.read_text().splitlines()
     fields = lines[4].split(",")
     fields[6] = "sure"
@@ -122,9 +125,10 @@ def test_a_malformed_row_exits_2_and_keeps_earlier_files(
 
 
 @pytest.mark.data
-@needs_data
-def test_set_overrides_change_the_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    seq = str(TRAIN / "TUD-Campus")
+def test_set_overrides_change_the_run(
+    train: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    seq = str(train / "TUD-Campus")
     assert cli.main(["track", seq, "--out", str(tmp_path / "default")]) == 0
     assert cli.main(["track", seq, "--out", str(tmp_path / "longer"),
                      "--set", "report.max_misses=3"]) == 0  # fmt: skip
@@ -208,14 +212,9 @@ def test_a_missing_detection_file_is_named(
 # ---- from the frames: camera motion compensation and appearance embeddings ---------------------
 
 
-def _short_sequence(tmp_path: Path, frames: int) -> Path:
+def _short_sequence(train: Path, tmp_path: Path, frames: int) -> Path:
     """The first `frames` real frames of ADL-Rundle-6 (images linked, detections cut)."""
-    import pedtrack_cpp as pt
-
-    data = os.environ.get("PEDTRACK_DATA")
-    if not data:
-        pytest.skip("PEDTRACK_DATA is not set: the tests on real frames need the MOT15 data")
-    src = Path(data) / "MOT15" / "train" / "ADL-Rundle-6"
+    src = train / "ADL-Rundle-6"
     seq = tmp_path / "split" / "ADL-Rundle-6"
     (seq / "det").mkdir(parents=True)
     (seq / "img1").mkdir()
@@ -231,14 +230,16 @@ def _short_sequence(tmp_path: Path, frames: int) -> Path:
     return seq
 
 
-def test_track_with_embedding_checkpoint_and_cmc_runs_the_appearance_gnn(tmp_path: Path) -> None:
+@pytest.mark.data
+def test_track_with_embedding_checkpoint_and_cmc_runs_the_appearance_gnn(
+    train: Path, tmp_path: Path
+) -> None:
     pytest.importorskip("torch")
     import torch
 
-    import pedtrack_cpp as pt
     from pedtrack_cpp.models import EmbeddingNet
 
-    seq = _short_sequence(tmp_path, 12)
+    seq = _short_sequence(train, tmp_path, 12)
     torch.manual_seed(0)
     checkpoint = tmp_path / "best.pt"
     torch.save({"model": EmbeddingNet().state_dict(), "config": {"blocks": 2}}, checkpoint)
@@ -257,10 +258,12 @@ def test_track_with_embedding_checkpoint_and_cmc_runs_the_appearance_gnn(tmp_pat
     assert (out / "ADL-Rundle-6.txt").read_text() != kinematic
 
 
-def test_track_with_a_missing_embedding_checkpoint_exits_2(tmp_path: Path,
-                                                           capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.data
+def test_track_with_a_missing_embedding_checkpoint_exits_2(
+    train: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     pytest.importorskip("torch")
-    seq = _short_sequence(tmp_path, 3)
+    seq = _short_sequence(train, tmp_path, 3)
     missing = tmp_path / "nope.pt"
     assert cli.main(["track", str(seq), "--det", "frcnn.txt", "--embedding", str(missing),
                      "--out", str(tmp_path / "o")]) == 2

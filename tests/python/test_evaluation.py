@@ -9,18 +9,12 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import warnings
 from pathlib import Path
 
 import pytest
 
 from pedtrack_cpp.evaluation import COMBINED, METRIC_NAMES, evaluate, format_table, write_report
-
-DATA = os.environ.get("PEDTRACK_DATA")
-needs_data = pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
-ROOT = Path(DATA or ".")
-CEM = ROOT / "reference/MOT15-CEM"
 
 SEQINFO = (
     "[Sequence]\nname={name}\nimDir=img1\nframeRate=10\nseqLength={length}\nimWidth=640\n"
@@ -164,24 +158,32 @@ def test_write_report_csv_and_json(tmp_path: Path) -> None:
 # ---- the devkit's CEM example on MOT15 train ----------------------------------------------------
 
 
-def reference_summary() -> dict[str, float]:
-    text = (CEM / "trackeval_pedestrian_summary.txt").read_text()
+def reference_summary(cem: Path) -> dict[str, float]:
+    text = (cem / "trackeval_pedestrian_summary.txt").read_text()
     names, values = text.split("\n")[:2]
     return dict(zip(names.split(), map(float, values.split())))
 
 
-def reference_detailed() -> dict[str, dict[str, float]]:
-    with (CEM / "trackeval_pedestrian_detailed.csv").open() as f:
+def reference_detailed(cem: Path) -> dict[str, dict[str, float]]:
+    with (cem / "trackeval_pedestrian_detailed.csv").open() as f:
         rows = list(csv.DictReader(f))
     return {r["seq"]: {k: float(v) for k, v in r.items() if k != "seq"} for r in rows}
 
 
 @pytest.fixture(scope="module")
-def cem_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
+def cem(data: Path) -> Path:
+    """The devkit's CEM example: results, TrackEval's output files."""
+    return data / "reference/MOT15-CEM"
+
+
+@pytest.fixture(scope="module")
+def cem_report(
+    data: Path, cem: Path, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[dict, Path]:
     out = tmp_path_factory.mktemp("cem")
     report = evaluate(
-        ROOT / "MOT15/train",
-        CEM / "results",
+        data / "MOT15/train",
+        cem / "results",
         out_dir=out,
     )
     return report, out
@@ -189,11 +191,12 @@ def cem_report(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, Path]:
 
 @pytest.mark.data
 @pytest.mark.slow
-@needs_data
-def test_cem_all_sequences_match_trackeval_reference(cem_report: tuple[dict, Path]) -> None:
+def test_cem_all_sequences_match_trackeval_reference(
+    cem: Path, cem_report: tuple[dict, Path]
+) -> None:
     report, _ = cem_report
     assert len(report) == 12
-    ref = reference_summary()
+    ref = reference_summary(cem)
     m = report[COMBINED]
     for name, key in [("HOTA", "HOTA"), ("DetA", "DetA"), ("AssA", "AssA"), ("MOTA", "MOTA"),
                       ("MOTP", "MOTP"), ("IDF1", "IDF1"), ("IDP", "IDP"), ("IDR", "IDR"),
@@ -203,7 +206,7 @@ def test_cem_all_sequences_match_trackeval_reference(cem_report: tuple[dict, Pat
                       ("ML", "ML"), ("Frag", "Frag"), ("GT_Dets", "GT_Dets")]:  # fmt: skip
         assert m[name] == ref[key], name
     # Per sequence, against TrackEval's detailed file (fractions there, percentages here).
-    for seq, row in reference_detailed().items():
+    for seq, row in reference_detailed(cem).items():
         ours = report[seq]
         assert ours["HOTA"] == pytest.approx(100 * row["HOTA___AUC"], abs=1e-9), seq
         assert ours["MOTA"] == pytest.approx(100 * row["MOTA"], abs=1e-9), seq
@@ -214,7 +217,6 @@ def test_cem_all_sequences_match_trackeval_reference(cem_report: tuple[dict, Pat
 
 @pytest.mark.data
 @pytest.mark.slow
-@needs_data
 def test_cem_all_sequences_against_the_matlab_devkit(cem_report: tuple[dict, Path]) -> None:
     # The devkit's numbers (data README): IDF1 41.2, MOTA 26.849, FP 7129, FN 21842, IDs 220,
     # Rcll 45.265, Prcn 71.701. TrackEval counts 222 identity switches, hence MOTA 26.844: the
@@ -238,7 +240,6 @@ def test_cem_all_sequences_against_the_matlab_devkit(cem_report: tuple[dict, Pat
 
 @pytest.mark.data
 @pytest.mark.slow
-@needs_data
 def test_cem_report_files(cem_report: tuple[dict, Path]) -> None:
     report, out = cem_report
     assert json.loads((out / "metrics.json").read_text()) == report
@@ -249,12 +250,11 @@ def test_cem_report_files(cem_report: tuple[dict, Path]) -> None:
 
 
 @pytest.mark.data
-@needs_data
-def test_cem_tud_pair_matches_trackeval() -> None:
+def test_cem_tud_pair_matches_trackeval(data: Path, cem: Path) -> None:
     # TrackEval on TUD-Campus + TUD-Stadtmitte only (data README).
     m = evaluate(
-        ROOT / "MOT15/train",
-        CEM / "results",
+        data / "MOT15/train",
+        cem / "results",
         sequences=["TUD-Stadtmitte", "TUD-Campus"],
     )
     assert list(m) == ["TUD-Campus", "TUD-Stadtmitte", COMBINED]

@@ -25,8 +25,6 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     tomllib = None
 
-DATA = os.environ.get("PEDTRACK_DATA")
-
 
 def _find_exe() -> str | None:
     env = os.environ.get("PEDTRACK_MOT_EXE")
@@ -86,13 +84,12 @@ def same_value(text: str, value: Any) -> bool:
 
 
 @pytest.mark.data
-@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
 @pytest.mark.parametrize("tracker", ["jipda", "gnn"])
 @pytest.mark.parametrize("sequence", ["TUD-Campus", "KITTI-17"])
 def test_the_executable_writes_the_bytes_pedtrack_track_writes(
-    tmp_path: Path, tracker: str, sequence: str, capsys: pytest.CaptureFixture[str]
+    data: Path, tmp_path: Path, tracker: str, sequence: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    seq_dir = Path(DATA or ".") / "MOT15/train" / sequence
+    seq_dir = data / "MOT15/train" / sequence
     exe_out = tmp_path / "exe" / f"{sequence}.txt"
     done = run(seq_dir, "--tracker", tracker, "-o", exe_out)
     assert done.returncode == 0, done.stderr
@@ -110,11 +107,10 @@ def test_the_executable_writes_the_bytes_pedtrack_track_writes(
 
 
 @pytest.mark.data
-@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
 def test_options_and_set_overrides_agree(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    seq_dir = Path(DATA or ".") / "MOT15/train/TUD-Campus"
+    seq_dir = data / "MOT15/train/TUD-Campus"
     exe_out = tmp_path / "exe.txt"
     done = run(seq_dir, "--preset", "paper", "--score-threshold", "30", "--report.max-misses",
                "2", "--jipda.p-detect", "0.8", "--measurement.anchor", "foot", "-o", exe_out)
@@ -201,9 +197,10 @@ def test_config_file_ini_with_dotted_keys(tmp_path: Path) -> None:
 
 
 @pytest.mark.data
-@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
-def test_a_malformed_detection_row_exits_2_naming_file_and_line(tmp_path: Path) -> None:
-    source = Path(DATA or ".") / "MOT15/train/TUD-Campus"
+def test_a_malformed_detection_row_exits_2_naming_file_and_line(
+    data: Path, tmp_path: Path
+) -> None:
+    source = data / "MOT15/train/TUD-Campus"
     seq = tmp_path / "TUD-Campus"
     (seq / "det").mkdir(parents=True)
     shutil.copy(source / "seqinfo.ini", seq / "seqinfo.ini")

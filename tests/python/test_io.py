@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -10,9 +9,6 @@ import pytest
 
 import pedtrack_cpp
 from pedtrack_cpp import mot
-
-DATA = os.environ.get("PEDTRACK_DATA")
-ROOT = Path(DATA or ".")
 
 
 def write(path: Path, text: str) -> Path:
@@ -83,10 +79,9 @@ def test_unopenable_file_raises_os_error_naming_the_path(tmp_path: Path) -> None
 
 
 @pytest.mark.data
-@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
-def test_read_detections_agrees_with_numpy_loadtxt() -> None:
+def test_read_detections_agrees_with_numpy_loadtxt(data: Path) -> None:
     for seq in ("TUD-Campus", "PETS09-S2L1", "Venice-2"):
-        path = ROOT / "MOT15/train" / seq / "det/det.txt"
+        path = data / "MOT15/train" / seq / "det/det.txt"
         oracle = np.loadtxt(path, delimiter=",", ndmin=2)
         order = np.argsort(oracle[:, 0], kind="stable")
         d = pedtrack_cpp.read_detections(path)
@@ -117,9 +112,8 @@ def test_read_ground_truth_both_layouts(tmp_path: Path) -> None:
 
 
 @pytest.mark.data
-@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
-def test_mot17_ground_truth_agrees_with_numpy_loadtxt() -> None:
-    path = ROOT / "MOT17/train/MOT17-09/gt/gt.txt"
+def test_mot17_ground_truth_agrees_with_numpy_loadtxt(data: Path) -> None:
+    path = data / "MOT17/train/MOT17-09/gt/gt.txt"
     oracle = np.loadtxt(path, delimiter=",", ndmin=2)
     order = np.argsort(oracle[:, 0], kind="stable")
     g = pedtrack_cpp.read_ground_truth(path)
@@ -252,7 +246,6 @@ def test_find_sequences_and_paths(tmp_path: Path) -> None:
 
 
 @pytest.mark.data
-@pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
-def test_find_sequences_in_the_mot15_train_split() -> None:
-    names = mot.find_sequences(ROOT / "MOT15/train")
+def test_find_sequences_in_the_mot15_train_split(data: Path) -> None:
+    names = mot.find_sequences(data / "MOT15/train")
     assert len(names) == 11 and "TUD-Campus" in names

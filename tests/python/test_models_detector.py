@@ -143,9 +143,9 @@ def random_detector():
 
 
 @pytest.fixture(scope="module")
-def real_frames():
-    return [read_frame(mini("MOT17-05") / "img1" / "000001.jpg"),
-            read_frame(mini("MOT17-02") / "img1" / "000001.jpg")]
+def real_frames(data):
+    return [read_frame(mini(data, "MOT17-05") / "img1" / "000001.jpg"),
+            read_frame(mini(data, "MOT17-02") / "img1" / "000001.jpg")]
 
 
 @pytest.mark.data

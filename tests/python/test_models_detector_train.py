@@ -24,12 +24,12 @@ def rect(x1, y1, x2, y2):
 
 
 @pytest.fixture(scope="module")
-def citypersons_root(tmp_path_factory):
+def citypersons_root(data, tmp_path_factory):
     """A two-image Cityscapes-format tree: a real MOT17-05 frame (PNG) with its pedestrians as
     full-body boxes and rectangular person polygons; a car polygon drawn after person 0
     occludes its right half; a 'person group' polygon first must not shift the numbering."""
     root = tmp_path_factory.mktemp("citypersons")
-    seq = load_sequence(mini("MOT17-05"))
+    seq = load_sequence(mini(data, "MOT17-05"))
     for n, frame in enumerate((1,)):
         image = read_frame(seq.frame_path(frame))
         stem = f"aachen_000000_{n:06d}"
@@ -115,8 +115,8 @@ def one_step_lowers_loss(dataset, with_masks, checkpoint_dir=None):
 
 @pytest.mark.data
 @pytest.mark.slow
-def test_one_step_on_real_mot_frames_boxes_only_and_checkpoint(tmp_path):
-    ds = MotBoxDataset(load_sequence(mini("MOT17-05")), frames=[1, 2])
+def test_one_step_on_real_mot_frames_boxes_only_and_checkpoint(data, tmp_path):
+    ds = MotBoxDataset(load_sequence(mini(data, "MOT17-05")), frames=[1, 2])
     _, target = ds[0]
     assert "masks" not in target and target["boxes"].shape[1] == 4
     model = one_step_lowers_loss(ds, with_masks=False, checkpoint_dir=tmp_path)

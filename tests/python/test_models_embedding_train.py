@@ -20,8 +20,8 @@ from pedtrack_cpp.models.mot import load_sequence  # noqa: E402
 
 @pytest.mark.data
 @pytest.mark.slow
-def test_short_training_run_lowers_validation_loss(tmp_path):
-    seq = load_sequence(mini("MOT17-04"))  # 8 real frames, about 50 visible people each
+def test_short_training_run_lowers_validation_loss(data, tmp_path):
+    seq = load_sequence(mini(data, "MOT17-04"))  # 8 real frames, about 50 visible people each
     train = TripletSampler([seq], frames=[range(1, 7)], easy_per_frame=2, seed=0)
     val = TripletSampler([seq], frames=[range(7, 9)], seed=1)
     torch.manual_seed(0)
@@ -57,9 +57,9 @@ def test_roc_auc_against_all_pairs():
 
 
 @pytest.mark.data
-def test_evaluation_pairs_and_plot(tmp_path):
+def test_evaluation_pairs_and_plot(data, tmp_path):
     pytest.importorskip("matplotlib")
-    seq = load_sequence(mini("MOT17-05"))
+    seq = load_sequence(mini(data, "MOT17-05"))
     torch.manual_seed(0)
     result = evaluate_embedding(EmbeddingNet(blocks=1), [seq], gaps=(1, 3), device="cpu")
     gt = seq.gt.subset(seq.gt.pedestrians(min_visibility=0.5))
@@ -83,9 +83,9 @@ def test_evaluation_pairs_and_plot(tmp_path):
 
 
 @pytest.mark.data
-def test_identical_crops_have_similarity_one():
+def test_identical_crops_have_similarity_one(data):
     """An oracle check of the mapping: a box compared with itself scores (1 + 1) / 2."""
-    seq = load_sequence(mini("MOT17-05"))
+    seq = load_sequence(mini(data, "MOT17-05"))
     image = np.zeros((480, 640, 3), np.uint8)
     crop = crop_and_resize(image, seq.gt.boxes[0])
     assert crop.shape == (224, 96, 3)
@@ -97,8 +97,8 @@ def test_identical_crops_have_similarity_one():
 
 
 @pytest.mark.data
-def test_embed_boxes_of_a_real_frame():
-    seq = load_sequence(mini("MOT17-05"))
+def test_embed_boxes_of_a_real_frame(data):
+    seq = load_sequence(mini(data, "MOT17-05"))
     frame = read_frame(seq.frame_path(1))
     xywh = seq.gt.boxes[seq.gt.frames == 1][:5]
     xyxy = np.concatenate([xywh[:, :2], xywh[:, :2] + xywh[:, 2:]], axis=1)
@@ -134,9 +134,9 @@ def test_crop_and_resize_geometry():
 
 @pytest.mark.data
 @pytest.mark.slow
-def test_cli_train_and_eval(tmp_path, capsys):
+def test_cli_train_and_eval(data, tmp_path, capsys):
     pytest.importorskip("matplotlib")
-    seq = str(mini("MOT17-05"))
+    seq = str(mini(data, "MOT17-05"))
     rc = cli.main(["train-embedding", "--sequence", seq, "--blocks", "1", "--epochs", "1",
                    "--triplets-per-epoch", "8", "--val-triplets", "8", "--batch-size", "8",
                    "--out", str(tmp_path / "run"), "--no-progress", "--device", "cpu"])

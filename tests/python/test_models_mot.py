@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from _models_data import data_root, mini
+from _models_data import mini, mot17_09_gt
 
 from pedtrack_cpp.models.mot import load_sequence, read_gt
 
@@ -44,13 +44,11 @@ def test_errors_name_path_and_line(tmp_path):
 
 
 @pytest.mark.data
-def test_real_sequences():
-    seq = load_sequence(mini("MOT17-05"))
+def test_real_sequences(data):
+    seq = load_sequence(mini(data, "MOT17-05"))
     assert seq.name == "MOT17-05-FRCNN" and seq.image_size() == (480, 640)
     np.testing.assert_array_equal(seq.available_frames(), np.arange(1, 7))
     assert seq.gt.has_visibility and len(seq.gt) == 73
     assert seq.frame_path(3).is_file()
-    root = data_root()
-    adl = load_sequence(root / "MOT15" / "train" / "ADL-Rundle-6",
-                        gt_path=root / "MOT17" / "train" / "MOT17-09" / "gt" / "gt.txt")
+    adl = load_sequence(data / "MOT15" / "train" / "ADL-Rundle-6", gt_path=mot17_09_gt(data))
     assert len(adl.available_frames()) == 525 and adl.gt.has_visibility

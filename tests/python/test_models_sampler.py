@@ -6,22 +6,21 @@ import pytest
 pytest.importorskip("torch")
 pytestmark = pytest.mark.data
 
-from _models_data import adl_rundle_6, data_root  # noqa: E402
+from _models_data import adl_rundle_6, mot17_09_gt  # noqa: E402
 
 from pedtrack_cpp.models import TripletSampler  # noqa: E402
 from pedtrack_cpp.models.sampler import EASY_IDENTITY  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def seq():
-    return adl_rundle_6()
+def seq(data):
+    return adl_rundle_6(data)
 
 
 @pytest.fixture(scope="module")
-def raw_gt():
+def raw_gt(data):
     """The gt file parsed independently: frame, id, x, y, w, h, considered, class, visibility."""
-    path = data_root() / "MOT17" / "train" / "MOT17-09" / "gt" / "gt.txt"
-    return np.loadtxt(path, delimiter=",")
+    return np.loadtxt(mot17_09_gt(data), delimiter=",")
 
 
 @pytest.fixture(scope="module")
@@ -92,9 +91,9 @@ def test_frame_subsets_stay_inside(seq):
     assert len(set(boxes)) == len(boxes)
 
 
-def test_requires_visibility_column():
+def test_requires_visibility_column(data):
     from pedtrack_cpp.models.mot import load_sequence
 
-    mot15 = load_sequence(data_root() / "MOT15" / "train" / "ADL-Rundle-6")
+    mot15 = load_sequence(data / "MOT15" / "train" / "ADL-Rundle-6")
     with pytest.raises(ValueError, match="ADL-Rundle-6: ground truth has no visibility column"):
         TripletSampler([mot15])

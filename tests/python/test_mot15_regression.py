@@ -8,7 +8,6 @@ minus a 1-point margin: a change that makes the trackers worse on real data fail
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
@@ -16,9 +15,7 @@ import pytest
 import pedtrack_cpp as pt
 from pedtrack_cpp.evaluation import evaluate
 
-DATA = os.environ.get("PEDTRACK_DATA")
-pytestmark = pytest.mark.skipif(DATA is None, reason="PEDTRACK_DATA is not set")
-SPLIT = Path(DATA or ".") / "MOT15" / "train"
+pytestmark = pytest.mark.data
 SEQ = "TUD-Campus"
 MARGIN = 1.0
 #: Measured by benchmarks/mot15.py (pedtrack-jipda / pedtrack-gnn, det, TUD-Campus).
@@ -29,11 +26,12 @@ MEASURED = {
 
 
 @pytest.mark.parametrize("method", ["jipda", "gnn"])
-def test_tud_campus_acf_scores_at_least_the_measured_numbers(method, tmp_path):
+def test_tud_campus_acf_scores_at_least_the_measured_numbers(method, data: Path, tmp_path):
+    split = data / "MOT15" / "train"
     config = pt.TrackerConfig.image_plane_acf()
     config.method = pt.Method.__members__[method]
-    r = pt.track_sequence(SPLIT / SEQ / "det" / "det.txt", SPLIT / SEQ / "seqinfo.ini", config)
+    r = pt.track_sequence(split / SEQ / "det" / "det.txt", split / SEQ / "seqinfo.ini", config)
     pt.write_results(tmp_path / f"{SEQ}.txt", r["frame"], r["ids"], r["boxes"], r["scores"])
-    got = evaluate(SPLIT, tmp_path, [SEQ], metrics=("CLEAR", "Identity"))[SEQ]
+    got = evaluate(split, tmp_path, [SEQ], metrics=("CLEAR", "Identity"))[SEQ]
     for metric, measured in MEASURED[method].items():
         assert got[metric] >= measured - MARGIN, f"{method} {metric} {got[metric]:.2f}"
