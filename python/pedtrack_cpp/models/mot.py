@@ -1,25 +1,30 @@
 """MOTChallenge sequences and ground truth, as the models need them (NumPy only).
 
+The files are read by the C++ readers (``pedtrack_cpp.read_ground_truth``, ``read_seqinfo``;
+``pedtrack/io/mot.hpp``), which validate every field and name the path and line of a malformed
+one; this module reshapes their tables into what the models use.
+
 Ground-truth files (``gt/gt.txt``), one comma-separated row per box:
 
 * MOT16 / MOT17 (9 columns): ``frame, id, x, y, w, h, considered, class, visibility``.
   ``considered`` is 0 for rows the benchmark ignores; class 1 is "pedestrian" (2 person on
   vehicle, 7 static person, 8 distractor, 12 occluder, ...); visibility in [0, 1].
 * MOT15 (10 columns): ``frame, id, x, y, w, h, considered, wx, wy, wz``; no class and no
-  visibility (read as class 1 and visibility 1).
+  visibility (read as class 1 and visibility 1; the C++ table has -1 for both).
 
 Boxes are (x, y, w, h) with (x, y) the top-left corner in pixels; frames count from 1.
 """
 
 from __future__ import annotations
 
-import configparser
 import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional, Union
 
 import numpy as np
+
+from .._core import read_ground_truth, read_seqinfo
 
 PEDESTRIAN_CLASS = 1
 
@@ -62,43 +67,27 @@ class GroundTruth:
 
 
 def read_gt(path: Union[str, os.PathLike]) -> GroundTruth:
-    """Read a MOT15/16/17 ``gt.txt`` (see the module docstring); errors name the path and line."""
+    """Read a MOT15/16/17 ``gt.txt`` (see the module docstring) with the C++ reader, sorted by
+    frame then id (rows with the same frame and id keep their file order).
+
+    Raises ``FileNotFoundError`` for a missing file and ``ValueError``
+    ``"<path>:<line>: field <k> (<name>) must be ..."`` for a malformed line.
+    """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: ground-truth file not found")
-    rows = []
-    width = None
-    with open(path) as f:
-        for number, line in enumerate(f, 1):
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                values = [float(v) for v in line.split(",")]
-            except ValueError as exc:
-                raise ValueError(f"{path}:{number}: not comma-separated numbers: {line!r}") from exc
-            if len(values) not in (9, 10):
-                raise ValueError(f"{path}:{number}: expected 9 (MOT16/17) or 10 (MOT15) "
-                                 f"columns, got {len(values)}")
-            if width is None:
-                width = len(values)
-            elif len(values) != width:
-                raise ValueError(f"{path}:{number}: expected {width} columns like the first "
-                                 f"row, got {len(values)}")
-            rows.append(values)
-    data = np.asarray(rows, dtype=np.float64).reshape(-1, width or 9)
-    order = np.lexsort((data[:, 1], data[:, 0]))
-    data = data[order]
-    n = data.shape[0]
-    mot17 = width != 10
+    table = read_ground_truth(path)
+    order = np.lexsort((table["id"], table["frame"]))
+    n = order.shape[0]
+    mot15 = table["world"].shape[1] == 3  # MOT16/17 tables have no world columns
     return GroundTruth(
-        frames=data[:, 0].astype(np.int64),
-        ids=data[:, 1].astype(np.int64),
-        boxes=data[:, 2:6].copy(),
-        considered=data[:, 6] != 0,
-        classes=data[:, 7].astype(np.int64) if mot17 else np.full(n, PEDESTRIAN_CLASS, np.int64),
-        visibility=data[:, 8].copy() if mot17 else np.ones(n),
-        has_visibility=mot17,
+        frames=table["frame"][order],
+        ids=table["id"][order],
+        boxes=table["boxes"][order],
+        considered=table["consider"][order] != 0,
+        classes=np.full(n, PEDESTRIAN_CLASS, np.int64) if mot15 else table["class"][order],
+        visibility=np.ones(n) if mot15 else table["visibility"][order],
+        has_visibility=not mot15,
     )
 
 
@@ -147,20 +136,22 @@ def load_sequence(root: PathLike, *, gt_path: Optional[PathLike] = None,
                   image_dir: Optional[PathLike] = None) -> Sequence:
     """A sequence in the MOTChallenge layout ``root/{gt/gt.txt, img1/, seqinfo.ini}``.
 
-    ``gt_path`` and ``image_dir`` override the two locations (e.g. MOT17-09's gt, which has the
-    visibility column, with the frames of MOT15's ADL-Rundle-6, the same footage).
+    ``seqinfo.ini`` is optional; when present it is read whole (every key of its [Sequence]
+    section is required, a ``ValueError`` names a missing or bad one) and gives the image
+    folder (imDir), extension (imExt) and frame size. Without it the frames are
+    ``root/img1/%06d.jpg``. ``gt_path`` and ``image_dir`` override the two locations (e.g.
+    MOT17-09's gt, which has the visibility column, with the frames of MOT15's ADL-Rundle-6,
+    the same footage).
     """
     root = Path(root)
-    ext = ".jpg"
+    ext, folder = ".jpg", "img1"
     width = height = None
-    info = root / "seqinfo.ini"
-    if info.is_file():
-        parser = configparser.ConfigParser()
-        parser.read(info)
-        ext = parser.get("Sequence", "imExt", fallback=ext)
-        width = parser.getint("Sequence", "imWidth", fallback=None)
-        height = parser.getint("Sequence", "imHeight", fallback=None)
-    images = Path(image_dir) if image_dir is not None else root / "img1"
+    info_path = root / "seqinfo.ini"
+    if info_path.is_file():
+        info = read_seqinfo(info_path)
+        ext, folder = info["im_ext"], info["im_dir"]
+        width, height = info["im_width"], info["im_height"]
+    images = Path(image_dir) if image_dir is not None else root / folder
     if not images.is_dir():
         raise FileNotFoundError(f"{images}: image folder not found")
     gt = read_gt(gt_path if gt_path is not None else root / "gt" / "gt.txt")
