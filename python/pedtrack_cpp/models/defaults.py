@@ -3,7 +3,11 @@
 The tracker's thresholds live in the C++ configuration structs (``pedtrack_cpp.DetectionConfig``
 etc.) and are read from there; this module holds only what exists only in Python: network input
 sizes and the training hyperparameters of the paper (Bicanic et al., Sec. II, "Details of training
-correspondence embedding") and of our detector fine-tuning recipe.
+correspondence embedding") and of our detector fine-tuning recipe. The model functions and the
+model commands of the ``pedtrack`` CLI (``models/cli.py``) take their defaults from here.
+
+Each value says where it comes from: the paper, a cited source, or "convention" (a usual choice
+that was not tuned; none of the values below was tuned on held-out data).
 """
 
 from __future__ import annotations
@@ -31,8 +35,15 @@ MIN_VISIBILITY = 0.5
 #: ... and positives are the same identity less than this many frames away.
 MAX_POSITIVE_GAP = 4
 #: Probability that a triplet's negative is an easy negative (a random box intersecting no
-#: ground-truth box) instead of another identity; not given in the paper.
+#: ground-truth box) instead of another identity; not given in the paper (convention).
 EASY_NEGATIVE_PROB = 0.25
+#: Easy-negative boxes drawn per frame for the sampler's pool (convention: a few per frame, so
+#: the pool grows with the sequence; not in the paper).
+EASY_NEGATIVES_PER_FRAME = 4
+#: Fraction of each sequence's frames (its last ones) held out for early stopping when no
+#: validation sequence is given. The paper holds out whole sequences (MOT16-02, -04, -05);
+#: 0.2 is the usual 80/20 split (convention).
+EMBEDDING_VAL_FRACTION = 0.2
 
 #: Optimiser of the embedding (paper): Adam, fixed learning rate and weight decay, 10 epochs.
 EMBEDDING_LR = 1e-4
@@ -50,8 +61,33 @@ DETECTOR_WEIGHT_DECAY = 1e-4
 DETECTOR_EPOCHS = 10
 DETECTOR_BATCH_SIZE = 2
 DETECTOR_WARMUP_STEPS = 100
-#: Gradients are clipped to this global L2 norm (keeps early steps of a new head stable).
+#: Gradients are clipped to this global L2 norm (keeps early steps of a new head stable;
+#: convention).
 DETECTOR_MAX_GRAD_NORM = 10.0
+#: Probability of a random horizontal flip of a training image (convention: torchvision's
+#: detection reference, RandomHorizontalFlip(0.5)).
+DETECTOR_FLIP_PROB = 0.5
+#: Shorter image side the detector resizes to and bound on the longer side [px]: torchvision's
+#: Mask R-CNN defaults (GeneralizedRCNNTransform), which its COCO weights were trained with.
+DETECTOR_MIN_SIZE = 800
+DETECTOR_MAX_SIZE = 1333
+#: Trainable ResNet stages (of 5, counted from the last) with and without pretrained weights:
+#: torchvision's defaults for maskrcnn_resnet50_fpn (convention).
+DETECTOR_TRAINABLE_LAYERS_PRETRAINED = 3
+DETECTOR_TRAINABLE_LAYERS_SCRATCH = 5
+#: Training boxes narrower or lower than this after clipping to the image are dropped [px]
+#: (convention: degenerate boxes give no regression target).
+DETECTOR_MIN_BOX_SIDE = 1.0
+
+#: Frames per forward pass of ``detect`` and crops per forward pass of ``embed_boxes`` and of
+#: the embedding evaluation (convention: memory, not results; the outputs do not depend on it).
+DETECT_BATCH_SIZE = 4
+EMBED_BATCH_SIZE = 64
+
+#: Frame separations at which eval-embedding compares same-identity pairs. The paper's Fig. 3
+#: shows the similarity of one object at consecutive time steps up to a separation of five
+#: frames (Sec. IV); 1, 3 and 5 sample that range (convention).
+EVAL_GAPS: tuple[int, ...] = (1, 3, 5)
 
 #: COCO category index of "person" in torchvision's 91-entry COCO label list.
 COCO_PERSON_INDEX = 1

@@ -33,7 +33,8 @@ from torchvision.models.detection import MaskRCNN, MaskRCNN_ResNet50_FPN_Weights
 from torchvision.models.detection.backbone_utils import resnet_fpn_backbone
 from torchvision.ops import misc as misc_ops
 
-from .defaults import COCO_PERSON_INDEX
+from .defaults import (COCO_PERSON_INDEX, DETECT_BATCH_SIZE, DETECTOR_TRAINABLE_LAYERS_PRETRAINED,
+                       DETECTOR_TRAINABLE_LAYERS_SCRATCH)
 from .weights import WeightSource, load_state_dict
 
 NUM_CLASSES = 2
@@ -133,7 +134,8 @@ def build_detector(
                                      allow_download=allow_download, progress=progress)
     pretrained = state is not None or backbone_state is not None
     if trainable_backbone_layers is None:
-        trainable_backbone_layers = 3 if pretrained else 5
+        trainable_backbone_layers = (DETECTOR_TRAINABLE_LAYERS_PRETRAINED if pretrained
+                                     else DETECTOR_TRAINABLE_LAYERS_SCRATCH)
     if not 0 <= trainable_backbone_layers <= 5:
         raise ValueError(f"trainable_backbone_layers must be in [0, 5], got "
                          f"{trainable_backbone_layers}")
@@ -216,7 +218,7 @@ def detect(
     bgr: bool = False,
     full_masks: bool = False,
     device: Union[None, str, torch.device] = None,
-    batch_size: int = 4,
+    batch_size: int = DETECT_BATCH_SIZE,
 ) -> list[Detections]:
     """Detect pedestrians in a batch of frames.
 

@@ -39,6 +39,7 @@ from torch.utils.data import Dataset
 
 from . import _deps
 from .crops import read_frame
+from .defaults import DETECTOR_MIN_BOX_SIDE
 from .mot import Sequence
 
 #: Cityscapes label ids of the classes that have instances.
@@ -57,7 +58,8 @@ def _boxes_target(boxes_xywh: np.ndarray, height: int, width: int
     xyxy = np.stack([b[:, 0], b[:, 1], b[:, 0] + b[:, 2], b[:, 1] + b[:, 3]], axis=1)
     xyxy[:, 0::2] = xyxy[:, 0::2].clip(0, width)
     xyxy[:, 1::2] = xyxy[:, 1::2].clip(0, height)
-    keep = (xyxy[:, 2] - xyxy[:, 0] >= 1) & (xyxy[:, 3] - xyxy[:, 1] >= 1)
+    side = DETECTOR_MIN_BOX_SIDE
+    keep = (xyxy[:, 2] - xyxy[:, 0] >= side) & (xyxy[:, 3] - xyxy[:, 1] >= side)
     return torch.from_numpy(xyxy[keep].astype(np.float32)), keep
 
 

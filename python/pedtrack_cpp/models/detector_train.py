@@ -24,7 +24,7 @@ from torch.utils.data import Dataset
 from torchvision.models.detection import MaskRCNN
 
 from . import _deps
-from .defaults import (DETECTOR_BATCH_SIZE, DETECTOR_EPOCHS, DETECTOR_LR,
+from .defaults import (DETECTOR_BATCH_SIZE, DETECTOR_EPOCHS, DETECTOR_FLIP_PROB, DETECTOR_LR,
                        DETECTOR_MAX_GRAD_NORM, DETECTOR_MOMENTUM, DETECTOR_WARMUP_STEPS,
                        DETECTOR_WEIGHT_DECAY)
 from .detector import resolve_device
@@ -176,7 +176,7 @@ def finetune_detector(
             images, targets = [], []
             for i in indices:
                 image, target = datasets[d][i]
-                if flip and torch.rand((), generator=generator) < 0.5:
+                if flip and torch.rand((), generator=generator) < DETECTOR_FLIP_PROB:
                     image, target = hflip(image, target)
                 images.append(image.to(dev))
                 targets.append({k: v.to(dev) for k, v in target.items()})

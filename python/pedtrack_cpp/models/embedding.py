@@ -36,7 +36,7 @@ import torch.nn.functional as F
 from torch import nn
 from torchvision.models import ResNet18_Weights, resnet18
 
-from .defaults import CROP_SIZE, EMBEDDING_BLOCKS, EMBEDDING_DIM
+from .defaults import CROP_SIZE, EMBED_BATCH_SIZE, EMBEDDING_BLOCKS, EMBEDDING_DIM
 from .weights import WeightSource, load_state_dict
 
 _KEYWORDS = {"imagenet": ResNet18_Weights.IMAGENET1K_V1}
@@ -183,7 +183,7 @@ def embed_boxes(
     *,
     bgr: bool = False,
     device: Union[None, str, torch.device] = None,
-    batch_size: int = 64,
+    batch_size: int = EMBED_BATCH_SIZE,
 ) -> np.ndarray:
     """Correspondence embeddings of N boxes of one frame, e.g. a detector's output.
 

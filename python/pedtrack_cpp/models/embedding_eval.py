@@ -29,12 +29,12 @@ import torch
 
 from . import _deps
 from .crops import crop_and_resize, read_frame
-from .defaults import CROP_SIZE, MIN_VISIBILITY
+from .defaults import CROP_SIZE, EMBED_BATCH_SIZE, EVAL_GAPS, MIN_VISIBILITY
 from .detector import resolve_device
 from .embedding import EmbeddingNet
 from .mot import Sequence
 
-DEFAULT_GAPS = (1, 3, 5)
+DEFAULT_GAPS = EVAL_GAPS
 
 
 def roc_auc(positive: np.ndarray, negative: np.ndarray) -> float:
@@ -114,7 +114,7 @@ class EmbeddingEvaluation:
 
 def embed_sequence(net: EmbeddingNet, seq: Sequence, *, min_visibility: float = MIN_VISIBILITY,
                    frames: Optional[SequenceABC[int]] = None,
-                   device: Union[None, str, torch.device] = None, batch_size: int = 64
+                   device: Union[None, str, torch.device] = None, batch_size: int = EMBED_BATCH_SIZE
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Embed the kept gt boxes of ``frames`` (default: all frames with images)
     -> frames (N,), ids (N,), embeddings (N, D) float32."""
@@ -148,7 +148,7 @@ def evaluate_embedding(
     gaps: SequenceABC[int] = DEFAULT_GAPS,
     min_visibility: float = MIN_VISIBILITY,
     device: Union[None, str, torch.device] = None,
-    batch_size: int = 64,
+    batch_size: int = EMBED_BATCH_SIZE,
     frames: Optional[SequenceABC[SequenceABC[int]]] = None,
     progress: bool = False,
 ) -> EmbeddingEvaluation:

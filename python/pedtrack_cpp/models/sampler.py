@@ -25,7 +25,8 @@ from typing import Optional
 
 import numpy as np
 
-from .defaults import EASY_NEGATIVE_PROB, MAX_POSITIVE_GAP, MIN_VISIBILITY
+from .defaults import (EASY_NEGATIVE_PROB, EASY_NEGATIVES_PER_FRAME, MAX_POSITIVE_GAP,
+                       MIN_VISIBILITY)
 from .mot import Sequence
 
 EASY_IDENTITY = -1
@@ -80,7 +81,7 @@ class TripletSampler:
         min_visibility: float = MIN_VISIBILITY,
         max_gap: int = MAX_POSITIVE_GAP,
         easy_negative_prob: float = EASY_NEGATIVE_PROB,
-        easy_per_frame: int = 4,
+        easy_per_frame: int = EASY_NEGATIVES_PER_FRAME,
         seed: int = 0,
     ) -> None:
         if frames is not None and len(frames) != len(sequences):
