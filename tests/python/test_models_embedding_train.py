@@ -152,14 +152,43 @@ def test_cli_train_and_eval(data, tmp_path, capsys):
     assert "gap 1: ROC AUC" in capsys.readouterr().out
 
 
-def test_cli_input_errors_exit_2(tmp_path, capsys):
-    rc = cli.main(["eval-embedding", "--sequence", str(tmp_path / "missing"), "--out",
-                   str(tmp_path)])
-    err = capsys.readouterr().err
-    assert rc == 2 and err.count("\n") == 1
-    assert f"{tmp_path / 'missing' / 'img1'}: image folder not found" in err
-    rc = cli.main(["finetune-detector", "--out", str(tmp_path)])
-    assert rc == 2 and "give --citypersons ROOT and/or --mot SEQ_DIR" in capsys.readouterr().err
-    with pytest.raises(SystemExit) as exc:
-        cli.main(["train-embedding"])
-    assert exc.value.code == 2
+def test_cli_input_errors_exit_2_with_one_line(tmp_path, capsys):
+    """As the pedtrack CLI's own commands: exit code 2, one line "pedtrack <command>: error:"."""
+    seq = tmp_path / "Walk"
+    (seq / "img1").mkdir(parents=True)
+    (seq / "seqinfo.ini").write_text("[Sequence]\nname=Walk\nimDir=img1\n")
+    cases = [
+        (["eval-embedding", "--sequence", str(tmp_path / "missing"), "--out", str(tmp_path)],
+         f"pedtrack eval-embedding: error: {tmp_path / 'missing' / 'img1'}: image folder not "
+         "found"),  # an OSError
+        (["eval-embedding", "--sequence", str(seq), "--out", str(tmp_path)],
+         f"pedtrack eval-embedding: error: {seq / 'seqinfo.ini'}:1: [Sequence] has no key "
+         "'frameRate'"),  # a ValueError of the C++ reader
+        (["finetune-detector", "--out", str(tmp_path)],
+         "pedtrack finetune-detector: error: give --citypersons ROOT and/or --mot SEQ_DIR"),
+        (["train-embedding", "--sequence", str(seq), "--out", str(tmp_path), "--val-fraction",
+          "1"], "pedtrack train-embedding: error: --val-fraction must be in [0, 1), got 1.0"),
+        (["train-embedding"], "pedtrack train-embedding: error: the following arguments are "
+         "required: --sequence, --out"),  # a usage error
+    ]
+    for argv, message in cases:
+        assert cli.main(argv) == 2, argv
+        captured = capsys.readouterr()
+        assert captured.err == message + "\n" and captured.out == ""
+
+
+def test_cli_commands_set_one_handler_and_defaults_from_the_defaults_module():
+    import argparse
+
+    from pedtrack_cpp.models import defaults
+
+    parser = argparse.ArgumentParser()
+    cli.add_subcommands(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["eval-embedding", "--sequence", "s", "--out", "o"])
+    assert args.run is cli._eval_embedding and not hasattr(args, "func")
+    assert args.gaps == list(defaults.EVAL_GAPS)
+    args = parser.parse_args(["train-embedding", "--sequence", "s", "--out", "o"])
+    assert args.val_fraction == defaults.EMBEDDING_VAL_FRACTION
+    args = parser.parse_args(["finetune-detector", "--out", "o"])
+    assert (args.min_size, args.max_size) == (defaults.DETECTOR_MIN_SIZE,
+                                              defaults.DETECTOR_MAX_SIZE)

@@ -1,9 +1,15 @@
 """Model subcommands of the ``pedtrack`` CLI: finetune-detector, train-embedding, eval-embedding.
 
-``add_subcommands(subparsers)`` registers them on an ``argparse`` sub-parser collection; each
-sets ``func``, a handler ``func(args) -> int`` (0 on success, 2 on usage or input errors, with
-one line on stderr). torch is imported only when a handler runs, so registering the commands
-works without the ``models`` extra. Standalone: ``python -m pedtrack_cpp.models.cli``.
+``add_subcommands(subparsers)`` is a registrar in the sense of ``pedtrack_cpp.cli``: it adds the
+commands to an ``argparse`` sub-parser collection and sets each one's handler with
+``set_defaults(run=handler)``, ``handler(args) -> int``. Handlers return 0 and raise
+``ValueError`` for bad input and ``OSError`` for files (``ImportError`` without the ``models``
+extra); ``pedtrack_cpp.cli.main`` turns those into one line on stderr,
+``pedtrack <command>: error: <message>``, and exit code 2, as for its own commands. torch is
+imported only when a handler runs, so registering the commands works without the ``models``
+extra. Every default comes from ``pedtrack_cpp.models.defaults``.
+
+Standalone: ``python -m pedtrack_cpp.models.cli <command> ...`` runs ``pedtrack``'s ``main``.
 """
 
 from __future__ import annotations
@@ -14,9 +20,7 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable, Optional, Sequence
-
-USAGE_ERROR = 2
+from typing import Any, Optional, Sequence
 
 
 def _defaults() -> Any:
@@ -44,8 +48,10 @@ def add_subcommands(subparsers: "argparse._SubParsersAction[argparse.ArgumentPar
                    help="start from torchvision's COCO Mask R-CNN sliced to two classes "
                    "(default, read from the torch hub cache), from scratch, or from a file")
     g.add_argument("--download", action="store_true", help="download missing torchvision weights")
-    g.add_argument("--min-size", type=int, default=800, help="shorter image side fed to the net")
-    g.add_argument("--max-size", type=int, default=1333, help="longest image side bound")
+    g.add_argument("--min-size", type=int, default=d.DETECTOR_MIN_SIZE,
+                   help="shorter image side fed to the net (default: %(default)s)")
+    g.add_argument("--max-size", type=int, default=d.DETECTOR_MAX_SIZE,
+                   help="longest image side bound (default: %(default)s)")
     g = p.add_argument_group("training")
     g.add_argument("--epochs", type=int, default=d.DETECTOR_EPOCHS)
     g.add_argument("--batch-size", type=int, default=d.DETECTOR_BATCH_SIZE)
@@ -54,7 +60,7 @@ def add_subcommands(subparsers: "argparse._SubParsersAction[argparse.ArgumentPar
     g.add_argument("--max-steps", type=int, default=None)
     g.add_argument("--no-flip", action="store_true", help="no random horizontal flips")
     _common_training(p)
-    p.set_defaults(func=_finetune_detector, run=run)
+    p.set_defaults(run=_finetune_detector)
 
     p = subparsers.add_parser(
         "train-embedding", help="train the correspondence embedding",
@@ -67,7 +73,8 @@ def add_subcommands(subparsers: "argparse._SubParsersAction[argparse.ArgumentPar
     g.add_argument("--gt", metavar="PATH", help="ground truth overriding SEQ_DIR/gt/gt.txt "
                    "(one --sequence only), e.g. MOT17-09's gt for MOT15's ADL-Rundle-6 frames")
     g.add_argument("--val-sequence", metavar="SEQ_DIR", action="append", default=[])
-    g.add_argument("--val-fraction", type=float, default=0.2)
+    g.add_argument("--val-fraction", type=float, default=d.EMBEDDING_VAL_FRACTION,
+                   help="last fraction of each sequence's frames held out (default: %(default)s)")
     g = p.add_argument_group("model")
     _model_args(g)
     g.add_argument("--weights-trunk", default="none", metavar="imagenet|none|PATH",
@@ -84,19 +91,21 @@ def add_subcommands(subparsers: "argparse._SubParsersAction[argparse.ArgumentPar
     g.add_argument("--triplets-per-epoch", type=int, default=None)
     g.add_argument("--val-triplets", type=int, default=None)
     _common_training(p)
-    p.set_defaults(func=_train_embedding, run=run)
+    p.set_defaults(run=_train_embedding)
 
     p = subparsers.add_parser(
         "eval-embedding", help="similarity distributions of the embedding (paper Fig. 3)",
         description="Embed the ground-truth boxes of MOT16/17 sequences and compare same-identity "
-        "pairs 1, 3, 5 frames apart with different identities: ROC AUC, rank-1, a PNG plot.")
+        f"pairs {', '.join(map(str, d.EVAL_GAPS))} frames apart (--gaps) with different "
+        "identities: ROC AUC, rank-1, a PNG plot.")
     g = p.add_argument_group("data")
     g.add_argument("--sequence", metavar="SEQ_DIR", action="append", required=True)
     g.add_argument("--gt", metavar="PATH", help="ground truth overriding SEQ_DIR/gt/gt.txt "
                    "(one --sequence only)")
     g.add_argument("--frame-range", type=int, nargs=2, metavar=("FIRST", "LAST"),
                    help="use only frames FIRST..LAST (inclusive) of every sequence")
-    g.add_argument("--gaps", type=int, nargs="+", default=[1, 3, 5])
+    g.add_argument("--gaps", type=int, nargs="+", default=list(d.EVAL_GAPS),
+                   help="frame separations of the same-identity pairs (default: %(default)s)")
     g = p.add_argument_group("model")
     g.add_argument("--checkpoint", metavar="PATH",
                    help="train-embedding's best.pt; without it a randomly initialised net")
@@ -106,7 +115,7 @@ def add_subcommands(subparsers: "argparse._SubParsersAction[argparse.ArgumentPar
                    help="writes DIR/similarity.png and DIR/metrics.json")
     g.add_argument("--device", default=None)
     g.add_argument("--seed", type=int, default=0, help="initialisation without --checkpoint")
-    p.set_defaults(func=_eval_embedding, run=run)
+    p.set_defaults(run=_eval_embedding)
 
 
 def _model_args(g: Any) -> None:
@@ -237,20 +246,13 @@ def _write_json(path: Path, obj: Any) -> None:
     path.write_text(json.dumps(obj, indent=2, default=float) + "\n")
 
 
-def run(args: argparse.Namespace) -> int:
-    """Call ``args.func``; input errors print one line to stderr and give exit code 2."""
-    func: Callable[[argparse.Namespace], int] = args.func
-    try:
-        return func(args)
-    except (ValueError, FileNotFoundError, ImportError) as exc:
-        print(f"pedtrack: error: {exc}", file=sys.stderr)
-        return USAGE_ERROR
-
-
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    parser = argparse.ArgumentParser(prog="pedtrack-models", description=__doc__.splitlines()[0])
-    add_subcommands(parser.add_subparsers(dest="command", required=True))
-    return run(parser.parse_args(argv))
+    """Run ``pedtrack`` with ``argv`` (default ``sys.argv[1:]``), e.g. ``["train-embedding",
+    ...]``; returns the exit code (0, or 2 with one line on stderr). The parser, messages and
+    exit codes are ``pedtrack_cpp.cli.main``'s, which registers these commands."""
+    from ..cli import main as pedtrack_main
+
+    return pedtrack_main(argv)
 
 
 if __name__ == "__main__":
