@@ -20,8 +20,8 @@ from pedtrack_cpp.models.mot import load_sequence  # noqa: E402
 
 @pytest.mark.data
 @pytest.mark.slow
-def test_short_training_run_lowers_validation_loss(tmp_path):
-    seq = load_sequence(mini("MOT17-04"))  # 8 real frames, about 50 visible people each
+def test_short_training_run_lowers_validation_loss(data, tmp_path):
+    seq = load_sequence(mini(data, "MOT17-04"))  # 8 real frames, about 50 visible people each
     train = TripletSampler([seq], frames=[range(1, 7)], easy_per_frame=2, seed=0)
     val = TripletSampler([seq], frames=[range(7, 9)], seed=1)
     torch.manual_seed(0)
@@ -57,9 +57,9 @@ def test_roc_auc_against_all_pairs():
 
 
 @pytest.mark.data
-def test_evaluation_pairs_and_plot(tmp_path):
+def test_evaluation_pairs_and_plot(data, tmp_path):
     pytest.importorskip("matplotlib")
-    seq = load_sequence(mini("MOT17-05"))
+    seq = load_sequence(mini(data, "MOT17-05"))
     torch.manual_seed(0)
     result = evaluate_embedding(EmbeddingNet(blocks=1), [seq], gaps=(1, 3), device="cpu")
     gt = seq.gt.subset(seq.gt.pedestrians(min_visibility=0.5))
@@ -83,9 +83,9 @@ def test_evaluation_pairs_and_plot(tmp_path):
 
 
 @pytest.mark.data
-def test_identical_crops_have_similarity_one():
+def test_identical_crops_have_similarity_one(data):
     """An oracle check of the mapping: a box compared with itself scores (1 + 1) / 2."""
-    seq = load_sequence(mini("MOT17-05"))
+    seq = load_sequence(mini(data, "MOT17-05"))
     image = np.zeros((480, 640, 3), np.uint8)
     crop = crop_and_resize(image, seq.gt.boxes[0])
     assert crop.shape == (224, 96, 3)
@@ -97,8 +97,8 @@ def test_identical_crops_have_similarity_one():
 
 
 @pytest.mark.data
-def test_embed_boxes_of_a_real_frame():
-    seq = load_sequence(mini("MOT17-05"))
+def test_embed_boxes_of_a_real_frame(data):
+    seq = load_sequence(mini(data, "MOT17-05"))
     frame = read_frame(seq.frame_path(1))
     xywh = seq.gt.boxes[seq.gt.frames == 1][:5]
     xyxy = np.concatenate([xywh[:, :2], xywh[:, :2] + xywh[:, 2:]], axis=1)
@@ -134,9 +134,9 @@ def test_crop_and_resize_geometry():
 
 @pytest.mark.data
 @pytest.mark.slow
-def test_cli_train_and_eval(tmp_path, capsys):
+def test_cli_train_and_eval(data, tmp_path, capsys):
     pytest.importorskip("matplotlib")
-    seq = str(mini("MOT17-05"))
+    seq = str(mini(data, "MOT17-05"))
     rc = cli.main(["train-embedding", "--sequence", seq, "--blocks", "1", "--epochs", "1",
                    "--triplets-per-epoch", "8", "--val-triplets", "8", "--batch-size", "8",
                    "--out", str(tmp_path / "run"), "--no-progress", "--device", "cpu"])
@@ -152,14 +152,43 @@ def test_cli_train_and_eval(tmp_path, capsys):
     assert "gap 1: ROC AUC" in capsys.readouterr().out
 
 
-def test_cli_input_errors_exit_2(tmp_path, capsys):
-    rc = cli.main(["eval-embedding", "--sequence", str(tmp_path / "missing"), "--out",
-                   str(tmp_path)])
-    err = capsys.readouterr().err
-    assert rc == 2 and err.count("\n") == 1
-    assert f"{tmp_path / 'missing' / 'img1'}: image folder not found" in err
-    rc = cli.main(["finetune-detector", "--out", str(tmp_path)])
-    assert rc == 2 and "give --citypersons ROOT and/or --mot SEQ_DIR" in capsys.readouterr().err
-    with pytest.raises(SystemExit) as exc:
-        cli.main(["train-embedding"])
-    assert exc.value.code == 2
+def test_cli_input_errors_exit_2_with_one_line(tmp_path, capsys):
+    """As the pedtrack CLI's own commands: exit code 2, one line "pedtrack <command>: error:"."""
+    seq = tmp_path / "Walk"
+    (seq / "img1").mkdir(parents=True)
+    (seq / "seqinfo.ini").write_text("[Sequence]\nname=Walk\nimDir=img1\n")
+    cases = [
+        (["eval-embedding", "--sequence", str(tmp_path / "missing"), "--out", str(tmp_path)],
+         f"pedtrack eval-embedding: error: {tmp_path / 'missing' / 'img1'}: image folder not "
+         "found"),  # an OSError
+        (["eval-embedding", "--sequence", str(seq), "--out", str(tmp_path)],
+         f"pedtrack eval-embedding: error: {seq / 'seqinfo.ini'}:1: [Sequence] has no key "
+         "'frameRate'"),  # a ValueError of the C++ reader
+        (["finetune-detector", "--out", str(tmp_path)],
+         "pedtrack finetune-detector: error: give --citypersons ROOT and/or --mot SEQ_DIR"),
+        (["train-embedding", "--sequence", str(seq), "--out", str(tmp_path), "--val-fraction",
+          "1"], "pedtrack train-embedding: error: --val-fraction must be in [0, 1), got 1.0"),
+        (["train-embedding"], "pedtrack train-embedding: error: the following arguments are "
+         "required: --sequence, --out"),  # a usage error
+    ]
+    for argv, message in cases:
+        assert cli.main(argv) == 2, argv
+        captured = capsys.readouterr()
+        assert captured.err == message + "\n" and captured.out == ""
+
+
+def test_cli_commands_set_one_handler_and_defaults_from_the_defaults_module():
+    import argparse
+
+    from pedtrack_cpp.models import defaults
+
+    parser = argparse.ArgumentParser()
+    cli.add_subcommands(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["eval-embedding", "--sequence", "s", "--out", "o"])
+    assert args.run is cli._eval_embedding and not hasattr(args, "func")
+    assert args.gaps == list(defaults.EVAL_GAPS)
+    args = parser.parse_args(["train-embedding", "--sequence", "s", "--out", "o"])
+    assert args.val_fraction == defaults.EMBEDDING_VAL_FRACTION
+    args = parser.parse_args(["finetune-detector", "--out", "o"])
+    assert (args.min_size, args.max_size) == (defaults.DETECTOR_MIN_SIZE,
+                                              defaults.DETECTOR_MAX_SIZE)
