@@ -355,16 +355,34 @@ struct TrackerConfig {
   static constexpr double kReferencePedestrianHeight = 1.7;
 };
 
-/// The named presets of the command-line tools: "image" (TrackerConfig::image_plane(), for
-/// detectors with probability scores such as MOT15's frcnn.txt), "image-acf"
-/// (TrackerConfig::image_plane_acf(), for MOT15's ACF det.txt) and "paper" (TrackerConfig{}, the
-/// paper's ground-plane metre values).
-inline TrackerConfig preset_config(const std::string& name) {
-  if (name == "image") return TrackerConfig::image_plane();
-  if (name == "image-acf") return TrackerConfig::image_plane_acf();
-  if (name == "paper") return TrackerConfig{};
-  throw InvalidArgument("preset must be one of 'image', 'image-acf', 'paper', got '" + name + "'");
-}
+/// A named starting configuration of the command-line tools and the Python API.
+struct ConfigPreset {
+  const char* name;           ///< what users type: "image"
+  TrackerConfig (*make)();    ///< builds the configuration
+  const char* description;    ///< one line for help texts
+};
 
+/// Every named preset, in the order help texts list them. preset_config() and the command lines
+/// (pedtrack-mot --preset, pedtrack track --preset) read the names from here.
+inline constexpr ConfigPreset kConfigPresets[] = {
+    {"image", &TrackerConfig::image_plane,
+     "TrackerConfig::image_plane(): pixels, noise scaled by the box height, tuned on MOT15 "
+     "frcnn.txt (probability scores)"},
+    {"image-acf", &TrackerConfig::image_plane_acf,
+     "TrackerConfig::image_plane_acf(): image_plane() re-tuned on MOT15's ACF det.txt (scores "
+     "are not probabilities)"},
+    {"paper", [] { return TrackerConfig{}; },
+     "TrackerConfig{}: the paper's ground-plane values (metres, seconds)"},
+};
+
+/// The preset called `name` (see kConfigPresets); an unknown name lists the known ones.
+inline TrackerConfig preset_config(const std::string& name) {
+  std::string known;
+  for (const auto& preset : kConfigPresets) {
+    if (name == preset.name) return preset.make();
+    known += (known.empty() ? "'" : ", '") + std::string(preset.name) + "'";
+  }
+  throw InvalidArgument("preset must be one of " + known + ", got '" + name + "'");
+}
 
 }  // namespace pedtrack

@@ -4,6 +4,7 @@
 #include "pedtrack/assignment.hpp"
 #include "pedtrack/camera_motion.hpp"
 #include "pedtrack/config.hpp"
+#include "pedtrack/config_schema.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
 #include "pedtrack/gating.hpp"
