@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "pedtrack/config.hpp"
+#include "pedtrack/detail/csv.hpp"  // detail::trim
 #include "pedtrack/errors.hpp"
 
 namespace pedtrack {
@@ -136,14 +137,18 @@ E parse_enum(std::string_view text, std::string_view key = {}) {
 
 // ---- Sections and fields ----------------------------------------------------------------------
 
-/// A member struct of TrackerConfig: its key ("jipda"), its type's name and its documentation.
+/// What the schema says about a member struct of TrackerConfig.
+struct SectionInfo {
+  const char* key;        ///< member name in TrackerConfig: "jipda"
+  const char* type_name;  ///< "JipdaConfig"
+  const char* doc;        ///< the struct's documentation (its Python class docstring)
+};
+
+/// The member struct `Member` of TrackerConfig and its SectionInfo.
 template <auto Member>
-struct ConfigSection {
+struct ConfigSection : SectionInfo {
   using Type = std::remove_reference_t<decltype(std::declval<TrackerConfig&>().*Member)>;
   static constexpr auto member = Member;
-  const char* key;
-  const char* type_name;
-  const char* doc;
 };
 
 /// Documentation of TrackerConfig itself (its Python class docstring).
@@ -156,31 +161,32 @@ inline constexpr const char* kTrackerConfigDoc =
 template <typename F>
 void for_each_config_section(F&& f) {
   using C = TrackerConfig;
-  f(ConfigSection<&C::kinematic>{"kinematic", "KinematicConfig",
-                                 "Constant-velocity motion and position measurement noise."});
-  f(ConfigSection<&C::existence>{
+  f(ConfigSection<&C::kinematic>{{"kinematic", "KinematicConfig",
+                                 "Constant-velocity motion and position measurement noise."}});
+  f(ConfigSection<&C::existence>{{
       "existence", "ExistenceConfig",
-      "Track existence: survival, and the thresholds that initiate, confirm and delete tracks."});
-  f(ConfigSection<&C::jipda>{"jipda", "JipdaConfig",
-                             "Data association of JIPDA: detection, gating, clutter and birth."});
-  f(ConfigSection<&C::detection>{"detection", "DetectionConfig", "Detector output filtering."});
-  f(ConfigSection<&C::measurement>{"measurement", "MeasurementConfig",
-                                   "How detections become measurements of the kinematic state."});
-  f(ConfigSection<&C::size>{
+      "Track existence: survival, and the thresholds that initiate, confirm and delete tracks."}});
+  f(ConfigSection<&C::jipda>{{"jipda", "JipdaConfig",
+                             "Data association of JIPDA: detection, gating, clutter and birth."}});
+  f(ConfigSection<&C::detection>{{"detection", "DetectionConfig", "Detector output filtering."}});
+  f(ConfigSection<&C::measurement>{{"measurement", "MeasurementConfig",
+                                   "How detections become measurements of the kinematic state."}});
+  f(ConfigSection<&C::size>{{
       "size", "SizeConfig",
       "Box size (width, height) smoothing: a random walk filtered beside the kinematic state;\n"
-      "both standard deviations are relative to the current box height."});
-  f(ConfigSection<&C::birth>{"birth", "BirthConfig", "Track initiation shared by both trackers."});
-  f(ConfigSection<&C::gnn>{
+      "both standard deviations are relative to the current box height."}});
+  f(ConfigSection<&C::birth>{
+      {"birth", "BirthConfig", "Track initiation shared by both trackers."}});
+  f(ConfigSection<&C::gnn>{{
       "gnn", "GnnConfig",
       "Global nearest neighbour association (the paper's appearance tracker and a kinematic "
-      "one)."});
-  f(ConfigSection<&C::report>{"report", "ReportConfig",
-                              "Which tracks a sequence run writes to its result file."});
-  f(ConfigSection<&C::appearance>{
+      "one)."}});
+  f(ConfigSection<&C::report>{{"report", "ReportConfig",
+                              "Which tracks a sequence run writes to its result file."}});
+  f(ConfigSection<&C::appearance>{{
       "appearance", "AppearanceConfig",
       "Appearance inside JIPDA: g_ij *= p(s_ij | kappa_same) / p(s_ij | kappa_other) with\n"
-      "p(s | k) = k exp(k s) / (2 sinh k) on [-1, 1]; kappa_same = kappa_other is off."});
+      "p(s | k) = k exp(k s) / (2 sinh k) on [-1, 1]; kappa_same = kappa_other is off."}});
 }
 
 /// What the schema says about one field.
@@ -395,6 +401,16 @@ inline const std::vector<ConfigField>& config_fields() {
   return table;
 }
 
+/// Every member struct of TrackerConfig, in the order of config.hpp.
+inline const std::vector<SectionInfo>& config_sections() {
+  static const std::vector<SectionInfo> table = [] {
+    std::vector<SectionInfo> out;
+    for_each_config_section([&](const auto& section) { out.push_back(section); });
+    return out;
+  }();
+  return table;
+}
+
 /// Every key, in the order of config.hpp: "method", "kinematic.sigma_q", ...
 inline std::vector<std::string> config_keys() {
   std::vector<std::string> out;
@@ -425,13 +441,6 @@ inline std::size_t edit_distance(std::string_view a, std::string_view b) {
     }
   }
   return row[b.size()];
-}
-
-inline std::string_view trim(std::string_view text) {
-  const auto first = text.find_first_not_of(" \t");
-  if (first == std::string_view::npos) return {};
-  const auto last = text.find_last_not_of(" \t");
-  return text.substr(first, last - first + 1);
 }
 
 /// The text of a field's value: shortest round-trip doubles, true/false, enum names.

@@ -15,6 +15,9 @@
 // defaults shown by --help are read from the C++ structs of the default preset. Config files
 // (TOML or INI) use the same paths, as sections or dotted keys ([jipda] p_detect = 0.8, or
 // jipda.p_detect = 0.8); --print-config writes the effective configuration in that form.
+// --set KEY=VALUE (repeatable) sets any field by its key after all of those, as
+// pedtrack::set_field parses it. Names, help texts, enum names and presets come from
+// pedtrack/config_schema.hpp.
 //
 // Exit codes: 0 on success, 2 for a usage error or bad input (one line on stderr naming the file,
 // line and field for a malformed file), 1 for anything else.
@@ -34,6 +37,7 @@
 #include <vector>
 
 #include "pedtrack/config.hpp"
+#include "pedtrack/config_schema.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/io/mot.hpp"
 #include "pedtrack/sequence.hpp"
@@ -46,177 +50,22 @@ namespace {
 
 constexpr const char* kProgram = "pedtrack-mot";
 
-// ---- The configuration fields -----------------------------------------------------------------
-
-/// Names of an enum's members, as Python's bindings spell them.
-template <typename E>
-struct EnumNames;
-template <>
-struct EnumNames<Method> {
-  static constexpr std::pair<const char*, Method> kValues[] = {{"jipda", Method::kJipda},
-                                                               {"gnn", Method::kGnn}};
-};
-template <>
-struct EnumNames<Anchor> {
-  static constexpr std::pair<const char*, Anchor> kValues[] = {{"centre", Anchor::kCentre},
-                                                               {"foot", Anchor::kFoot}};
-};
-template <>
-struct EnumNames<NoiseScale> {
-  static constexpr std::pair<const char*, NoiseScale> kValues[] = {
-      {"fixed", NoiseScale::kFixed}, {"box_height", NoiseScale::kBoxHeight}};
-};
-template <>
-struct EnumNames<EmbeddingMemory> {
-  static constexpr std::pair<const char*, EmbeddingMemory> kValues[] = {
-      {"moving_average", EmbeddingMemory::kMovingAverage}, {"gallery", EmbeddingMemory::kGallery}};
-};
-
-template <typename E>
-std::string enum_name(E value) {
-  for (const auto& [name, member] : EnumNames<E>::kValues)
-    if (member == value) return name;
-  return "?";
-}
+// ---- The configuration fields (all from pedtrack/config_schema.hpp) -------------------------
 
 /// Replaces a member's name by its value for CLI11's conversion; other text is an error.
 template <typename E>
 CLI::Validator enum_transform() {
   return CLI::Validator(
       [](std::string& text) {
-        std::string known;
-        for (const auto& [name, member] : EnumNames<E>::kValues) {
-          if (text == name) {
-            text = std::to_string(static_cast<int>(member));
+        for (const auto& member : EnumSchema<E>::values) {
+          if (text == member.name) {
+            text = std::to_string(static_cast<int>(member.value));
             return std::string();
           }
-          known += (known.empty() ? "" : ", ") + std::string(name);
         }
-        return "must be one of " + known + ", got '" + text + "'";
+        return "must be one of " + enum_names_joined<E>(", ") + ", got '" + text + "'";
       },
       "");
-}
-
-/// A field of TrackerConfig of type T: a member, or a member of a member struct.
-template <typename T>
-struct FieldRef {
-  T& (*get)(TrackerConfig&);
-};
-
-using AnyField = std::variant<FieldRef<double>, FieldRef<int>, FieldRef<bool>,
-                              FieldRef<std::size_t>, FieldRef<Method>, FieldRef<Anchor>,
-                              FieldRef<NoiseScale>, FieldRef<EmbeddingMemory>>;
-
-struct Field {
-  std::string key;      ///< path as in Python and config files: "jipda.p_detect"
-  std::string aliases;  ///< extra option names, "" for none: "--tracker"
-  const char* help;
-  AnyField ref;
-};
-
-/// The Field of member `m` of TrackerConfig.
-template <auto Member>
-AnyField top() {
-  using T = std::remove_reference_t<decltype(std::declval<TrackerConfig&>().*Member)>;
-  return FieldRef<T>{[](TrackerConfig& c) -> T& { return c.*Member; }};
-}
-
-/// The Field of member `Inner` of the member struct `Outer` of TrackerConfig.
-template <auto Outer, auto Inner>
-AnyField nested() {
-  using T = std::remove_reference_t<decltype((std::declval<TrackerConfig&>().*Outer).*Inner)>;
-  return FieldRef<T>{[](TrackerConfig& c) -> T& { return (c.*Outer).*Inner; }};
-}
-
-/// Every value of TrackerConfig, in the order of pedtrack/config.hpp. Defaults are not written
-/// here: --help and --print-config read them from the structs.
-const std::vector<Field>& fields() {
-  using C = TrackerConfig;
-  static const std::vector<Field> table = {
-      {"method", "--tracker", "association: jipda (exact JIPDA) or gnn (global nearest neighbour)",
-       top<&C::method>()},
-      {"kinematic.sigma_q", "", "white acceleration std [unit/s^2, or box heights/s^2]",
-       nested<&C::kinematic, &KinematicConfig::sigma_q>()},
-      {"kinematic.sigma_r", "", "position measurement noise std [unit, or box heights]",
-       nested<&C::kinematic, &KinematicConfig::sigma_r>()},
-      {"existence.p_survival", "", "P_S: survival probability per step",
-       nested<&C::existence, &ExistenceConfig::p_survival>()},
-      {"existence.w_init", "", "existence probability of a newborn track",
-       nested<&C::existence, &ExistenceConfig::w_init>()},
-      {"existence.w_confirm", "", "a track is confirmed once its existence exceeds this",
-       nested<&C::existence, &ExistenceConfig::w_confirm>()},
-      {"existence.w_delete", "", "a track is deleted once its existence falls below this",
-       nested<&C::existence, &ExistenceConfig::w_delete>()},
-      {"jipda.p_detect", "", "P_D: detection probability",
-       nested<&C::jipda, &JipdaConfig::p_detect>()},
-      {"jipda.p_gate", "", "P_G: gate probability", nested<&C::jipda, &JipdaConfig::p_gate>()},
-      {"jipda.clutter_count", "", "expected false detections per frame over the image",
-       nested<&C::jipda, &JipdaConfig::clutter_count>()},
-      {"jipda.birth_threshold", "",
-       "a detection starts a track when 1 - sum_j beta_ij exceeds this",
-       nested<&C::jipda, &JipdaConfig::birth_threshold>()},
-      {"jipda.max_exact_nodes", "",
-       "clusters whose hypothesis tree exceeds this many nodes are approximated (loopy BP)",
-       nested<&C::jipda, &JipdaConfig::max_exact_nodes>()},
-      {"detection.score_threshold", "--score-threshold",
-       "detections scoring below this are discarded",
-       nested<&C::detection, &DetectionConfig::score_threshold>()},
-      {"measurement.anchor", "", "tracked point of the box: centre or foot",
-       nested<&C::measurement, &MeasurementConfig::anchor>()},
-      {"measurement.noise_scale", "",
-       "fixed (position units) or box_height (multiples of the track's box height)",
-       nested<&C::measurement, &MeasurementConfig::noise_scale>()},
-      {"measurement.noise_x_ratio", "", "horizontal / vertical measurement noise ratio",
-       nested<&C::measurement, &MeasurementConfig::noise_x_ratio>()},
-      {"size.sigma_q", "", "box size random walk std per sqrt(s), relative to the height",
-       nested<&C::size, &SizeConfig::sigma_q>()},
-      {"size.sigma_r", "", "box size measurement noise, relative to the height",
-       nested<&C::size, &SizeConfig::sigma_r>()},
-      {"birth.velocity_sigma", "", "std of the unknown initial velocity [unit/s, or heights/s]",
-       nested<&C::birth, &BirthConfig::velocity_sigma>()},
-      {"gnn.appearance_weight", "", "weight of the appearance cost (no embeddings: unused)",
-       nested<&C::gnn, &GnnConfig::appearance_weight>()},
-      {"gnn.kinematic_gate", "", "forbid pairs outside the chi-square gate (true or false)",
-       nested<&C::gnn, &GnnConfig::kinematic_gate>()},
-      {"gnn.p_gate", "", "gate probability of the kinematic gate",
-       nested<&C::gnn, &GnnConfig::p_gate>()},
-      {"gnn.max_appearance_distance", "", "largest accepted cosine distance",
-       nested<&C::gnn, &GnnConfig::max_appearance_distance>()},
-      {"gnn.max_cost", "", "largest accepted combined cost",
-       nested<&C::gnn, &GnnConfig::max_cost>()},
-      {"gnn.confirm_hits", "", "hits that confirm a tentative track",
-       nested<&C::gnn, &GnnConfig::confirm_hits>()},
-      {"gnn.max_misses", "", "consecutive misses that delete a confirmed track",
-       nested<&C::gnn, &GnnConfig::max_misses>()},
-      {"gnn.tentative_max_misses", "", "consecutive misses that delete a tentative track",
-       nested<&C::gnn, &GnnConfig::tentative_max_misses>()},
-      {"gnn.memory", "", "embedding memory: moving_average or gallery",
-       nested<&C::gnn, &GnnConfig::memory>()},
-      {"gnn.ema_momentum", "", "moving-average momentum of the embedding",
-       nested<&C::gnn, &GnnConfig::ema_momentum>()},
-      {"gnn.gallery_size", "", "embeddings kept per track (gallery)",
-       nested<&C::gnn, &GnnConfig::gallery_size>()},
-      {"report.only_confirmed", "", "write only confirmed tracks (true or false)",
-       nested<&C::report, &ReportConfig::only_confirmed>()},
-      {"report.max_misses", "",
-       "write a track while it has missed at most this many consecutive detections",
-       nested<&C::report, &ReportConfig::max_misses>()},
-      {"report.min_existence", "", "JIPDA: write a track while its existence is at least this",
-       nested<&C::report, &ReportConfig::min_existence>()},
-      {"appearance.kappa_same", "",
-       "JIPDA appearance: concentration of same-target similarities (0 = off)",
-       nested<&C::appearance, &AppearanceConfig::kappa_same>()},
-      {"appearance.kappa_other", "", "JIPDA appearance: concentration of other similarities",
-       nested<&C::appearance, &AppearanceConfig::kappa_other>()},
-      {"appearance.memory_momentum", "", "JIPDA appearance memory momentum",
-       nested<&C::appearance, &AppearanceConfig::memory_momentum>()},
-      {"surveillance_area", "",
-       "surveillance area V [unit^2]; when not given: imWidth x imHeight of seqinfo.ini",
-       top<&C::surveillance_area>()},
-      {"default_dt", "", "time step without a time stamp [s]; when not given: 1 / frameRate",
-       top<&C::default_dt>()},
-  };
-  return table;
 }
 
 /// "jipda.p_detect" -> "--jipda.p-detect".
@@ -225,40 +74,6 @@ std::string option_name(const std::string& key) {
   for (auto& c : name)
     if (c == '_') c = '-';
   return name;
-}
-
-/// "jipda.p_detect" -> "jipda" ("" for a top-level field).
-std::string section_of(const std::string& key) {
-  const auto dot = key.find('.');
-  return dot == std::string::npos ? std::string() : key.substr(0, dot);
-}
-
-std::string leaf_of(const std::string& key) {
-  const auto dot = key.find('.');
-  return dot == std::string::npos ? key : key.substr(dot + 1);
-}
-
-/// The value as command-line text (shortest round-trip for doubles) and as TOML text.
-template <typename T>
-std::string value_text(const T& value) {
-  if constexpr (std::is_same_v<T, double>) {
-    return detail::format_double(value);
-  } else if constexpr (std::is_same_v<T, bool>) {
-    return value ? "true" : "false";
-  } else if constexpr (std::is_enum_v<T>) {
-    return enum_name(value);
-  } else {
-    return std::to_string(value);
-  }
-}
-
-template <typename T>
-std::string toml_text(const T& value) {
-  if constexpr (std::is_enum_v<T>) {
-    return "\"" + enum_name(value) + "\"";
-  } else {
-    return value_text(value);
-  }
 }
 
 template <typename T>
@@ -270,13 +85,26 @@ std::string type_label() {
   } else if constexpr (std::is_same_v<T, std::size_t>) {
     return "UINT";
   } else if constexpr (std::is_enum_v<T>) {
-    std::string names;
-    for (const auto& value : EnumNames<T>::kValues)
-      names += (names.empty() ? "" : "|") + std::string(value.first);
-    return names;
+    return enum_names_joined<T>("|");
   } else {
     return "INT";
   }
+}
+
+/// "image|image-acf|paper": the preset names, as the type of --preset.
+std::string preset_label() {
+  std::string out;
+  for (const auto& preset : kConfigPresets)
+    out += (out.empty() ? "" : "|") + std::string(preset.name);
+  return out;
+}
+
+/// The help of --preset: each name with its description.
+std::string preset_help() {
+  std::string out;
+  for (const auto& preset : kConfigPresets)
+    out += std::string(out.empty() ? "" : "; ") + preset.name + ": " + preset.description;
+  return "starting configuration: " + out;
 }
 
 /// Config files: every key, in a section or dotted, names the option of its path, with '_' or
@@ -301,25 +129,8 @@ class FlatConfig : public CLI::ConfigTOML {
 };
 
 /// The effective configuration as TOML, readable by --config.
-std::string to_toml(TrackerConfig config) {
-  std::string top_level, sections, current;
-  for (const auto& f : fields()) {
-    const std::string section = section_of(f.key);
-    const std::string line = std::visit(
-        [&](const auto& ref) { return leaf_of(f.key) + " = " + toml_text(ref.get(config)); },
-        f.ref);
-    if (section.empty()) {
-      top_level += line + "\n";
-      continue;
-    }
-    if (section != current) {
-      sections += "\n[" + section + "]\n";
-      current = section;
-    }
-    sections += line + "\n";
-  }
-  return std::string("# pedtrack-mot configuration (TOML); read back with --config FILE\n") +
-         top_level + sections;
+std::string config_toml(const TrackerConfig& config) {
+  return "# pedtrack-mot configuration (TOML); read back with --config FILE\n" + to_toml(config);
 }
 
 // ---- The command line -------------------------------------------------------------------------
@@ -331,6 +142,7 @@ struct Inputs {
   std::string output;
   std::string preset = "image";
   bool print_config = false;
+  std::vector<std::string> set;  ///< --set KEY=VALUE, applied after the field options
 };
 
 /// One option per field, writing into `given`; returns the options in field order.
@@ -338,10 +150,10 @@ std::vector<CLI::Option*> add_field_options(CLI::App& app, TrackerConfig& given,
                                             const TrackerConfig& defaults) {
   std::vector<CLI::Option*> options;
   TrackerConfig shown = defaults;
-  for (const auto& f : fields()) {
+  for (const auto& f : config_fields()) {
     std::string names = option_name(f.key);
-    if (!f.aliases.empty()) names = f.aliases + "," + names;
-    const std::string section = section_of(f.key);
+    if (*f.cli_alias != '\0') names = std::string(f.cli_alias) + "," + names;
+    const std::string section(f.section());
     CLI::Option* opt = std::visit(
         [&](const auto& ref) {
           using T = std::remove_reference_t<decltype(ref.get(given))>;
@@ -359,10 +171,10 @@ std::vector<CLI::Option*> add_field_options(CLI::App& app, TrackerConfig& given,
                 ""));
           }
           o->type_name(type_label<T>());
-          o->default_str(value_text(ref.get(shown)));
+          o->default_str(field_text(shown, f.key));
           return o;
         },
-        f.ref);
+        f.access);
     opt->group(section.empty() ? std::string("Tracker") : "Tracker: " + section);
     options.push_back(opt);
   }
@@ -431,11 +243,9 @@ int run(int argc, char** argv) {
                  "result file to write (replaced atomically; its folder is created)")
       ->type_name("FILE")
       ->group("Input and output");
-  app.add_option("--preset", in.preset,
-                 "starting configuration: image (probability scores), image-acf (MOT15 ACF "
-                 "det.txt) or paper (metres)")
-      ->check(CLI::IsMember({"image", "image-acf", "paper"}).description(""))
-      ->type_name("image|image-acf|paper")
+  app.add_option("--preset", in.preset, preset_help())
+      ->check(CLI::IsMember(preset_names()).description(""))
+      ->type_name(preset_label())
       ->default_str(in.preset)
       ->group("Tracker");
   app.set_config("--config", "", "read options from a TOML or INI file ([jipda] p_detect = 0.8)")
@@ -443,6 +253,12 @@ int run(int argc, char** argv) {
       ->group("Configuration");
   app.config_formatter(std::make_shared<FlatConfig>());
   app.allow_config_extras(CLI::config_extras_mode::error);
+  app.add_option("--set", in.set,
+                 "set any field by its key, e.g. jipda.p_detect=0.8 (repeatable; applied after "
+                 "the options above and --config)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false)
+      ->group("Configuration");
   app.add_flag("--print-config", in.print_config,
                "print the effective configuration as TOML (with INPUT: after seqinfo.ini) and "
                "exit without tracking")
@@ -478,11 +294,18 @@ int run(int argc, char** argv) {
     }
     for (std::size_t i = 0; i < options.size(); ++i) {
       if (options[i]->count() == 0) continue;
-      std::visit([&](const auto& ref) { ref.get(config) = ref.get(given); }, fields()[i].ref);
+      std::visit([&](const auto& ref) { ref.get(config) = ref.get(given); },
+                 config_fields()[i].access);
+    }
+    for (const auto& item : in.set) {
+      const auto eq = item.find('=');
+      if (eq == std::string::npos || eq == 0)
+        return fail("--set expects KEY=VALUE, got '" + item + "'");
+      set_field(config, item.substr(0, eq), item.substr(eq + 1));
     }
     config.validate();
     if (in.print_config) {
-      std::cout << to_toml(config);
+      std::cout << config_toml(config);
       return 0;
     }
     if (in.output.empty()) return fail("--output FILE is required; see --help");
