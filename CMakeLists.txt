@@ -82,18 +82,46 @@ endif()
 if(PEDTRACK_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  # One bind_<area>.cpp per group of headers; the registry that calls each bind_<area>() is
-  # generated from the file names, so adding a binding file needs no edit elsewhere.
-  file(GLOB _pedtrack_bind_sources CONFIGURE_DEPENDS
+  # One bind_<area>.cpp per group of headers, called in this order by the generated registry.
+  # The order matters: pybind11 writes a signature when a function is bound, and names a
+  # parameter's Python type only if that type is bound already, so an area comes after the
+  # areas whose types it uses (config first: Tracker, track_sequence and config_for_sequence
+  # take a TrackerConfig). A new bind_<area>.cpp must be added here; a file missing from the
+  # list, or a listed area without its file, stops the configuration.
+  set(PEDTRACK_BINDING_AREAS
+    config        # every *Config class and enum (pedtrack/config_schema.hpp)
+    appearance
+    assignment
+    camera_motion
+    gating
+    io
+    jipda
+    kalman
+    tracker       # uses TrackerConfig
+    sequence)     # uses TrackerConfig
+  file(GLOB _pedtrack_bind_found CONFIGURE_DEPENDS
+    RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings
     ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings/bind_*.cpp)
-  list(SORT _pedtrack_bind_sources)
+  set(_pedtrack_bind_sources "")
   set(_decls "")
   set(_calls "")
-  foreach(_src IN LISTS _pedtrack_bind_sources)
-    get_filename_component(_name ${_src} NAME_WE)
-    string(APPEND _decls "void ${_name}(pybind11::module_& m);\n")
-    string(APPEND _calls "  ${_name}(m);\n")
+  foreach(_area IN LISTS PEDTRACK_BINDING_AREAS)
+    list(FIND _pedtrack_bind_found bind_${_area}.cpp _index)
+    if(_index EQUAL -1)
+      message(FATAL_ERROR "PEDTRACK_BINDING_AREAS lists '${_area}', but there is no "
+        "cpp/src/bindings/bind_${_area}.cpp")
+    endif()
+    list(REMOVE_AT _pedtrack_bind_found ${_index})
+    list(APPEND _pedtrack_bind_sources
+      ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings/bind_${_area}.cpp)
+    string(APPEND _decls "void bind_${_area}(pybind11::module_& m);\n")
+    string(APPEND _calls "  bind_${_area}(m);\n")
   endforeach()
+  if(_pedtrack_bind_found)
+    message(FATAL_ERROR "cpp/src/bindings has ${_pedtrack_bind_found}, which "
+      "PEDTRACK_BINDING_AREAS in CMakeLists.txt does not list: add each to the list, after the "
+      "areas whose types it uses")
+  endif()
   configure_file(cmake/bind_registry.cpp.in
     ${CMAKE_CURRENT_BINARY_DIR}/generated/bind_registry.cpp @ONLY)
   pybind11_add_module(_core MODULE

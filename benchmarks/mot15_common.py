@@ -9,7 +9,8 @@
   milliseconds instead of half a second per sequence. ``benchmarks/mot15.py --check-fast-eval``
   compares the two on real results; the published tables always come from ``evaluate``.
 * ``make_config(method, detector, params)``: a TrackerConfig from the tuned preset and dotted
-  overrides such as ``{"kinematic.sigma_q": 0.3}``.
+  overrides such as ``{"kinematic.sigma_q": 0.3}``, set through ``TrackerConfig.set`` (the keys
+  of ``pedtrack_cpp.config_keys()``).
 """
 
 from __future__ import annotations
@@ -66,26 +67,15 @@ def seqinfo(split: Path, seq: str) -> Path:
 
 def preset(method: str, detector: str) -> Any:
     """The tuned image-plane preset for a method ("jipda" or "gnn") and a detector."""
-    acf = getattr(pt.TrackerConfig, "image_plane_acf", None)
-    c = acf() if detector == "det" and acf else pt.TrackerConfig.image_plane()
-    if method == "gnn":
-        c.method = pt.Method.gnn
+    c = pt.preset_config("image-acf" if detector == "det" else "image")
+    c.set("method", method)
     return c
 
 
-_ENUMS = {"measurement.anchor": pt.Anchor}
-
-
 def set_param(config: Any, key: str, value: Any) -> None:
-    """config.<a>.<b> = value for key "a.b" (the bound sub-structs are references, so this edits
-    config in place; enum fields take their member name)."""
-    *path, leaf = key.split(".")
-    obj = config
-    for part in path:
-        obj = getattr(obj, part)
-    if key in _ENUMS and isinstance(value, str):
-        value = _ENUMS[key].__members__[value]
-    setattr(obj, leaf, value)
+    """Set the field of dotted key "a.b" in place (TrackerConfig.set: numbers exactly, enum
+    fields by their member name); ranges are checked by validate()."""
+    config.set(key, value)
 
 
 def make_config(method: str, detector: str, params: Mapping[str, Any]) -> Any:

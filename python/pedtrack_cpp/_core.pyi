@@ -9,233 +9,65 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
 class IoError(OSError):
     pass
-class AppearanceConfig:
+class Method:
     """
-    Appearance inside JIPDA: g_ij *= p(s_ij | kappa_same) / p(s_ij | kappa_other) with
-    p(s | k) = k exp(k s) / (2 sinh k) on [-1, 1]; kappa_same = kappa_other is off.
+    The association method of a Tracker.
+    
+    Members:
+    
+      jipda : exact joint integrated probabilistic data association
+    
+      gnn : global nearest neighbour association
     """
-    _fields: typing.ClassVar[tuple] = ('kappa_same', 'kappa_other', 'memory_momentum')
-    max_kappa: typing.ClassVar[float] = 200.0
-    def __init__(self, **kwargs) -> None:
-        """
-        Build with the documented defaults, overriding any field by keyword; validated.
-        """
+    __members__: typing.ClassVar[dict[str, Method]]
+    gnn: typing.ClassVar[Method]
+    jipda: typing.ClassVar[Method]
+    @typing.overload
+    def __eq__(self, other: Method) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Method) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
     def __repr__(self) -> str:
         ...
-    def to_dict(self) -> dict:
-        """
-        The fields and their values as a dict.
-        """
-    def validate(self) -> None:
-        """
-        Raise ValueError naming the field and the value if any field is out of range.
-        """
-    @property
-    def kappa_other(self) -> float:
-        """
-        concentration of the similarity to clutter and other targets' detections
-        """
-    @kappa_other.setter
-    def kappa_other(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
         ...
     @property
-    def kappa_same(self) -> float:
-        """
-        concentration of the similarity to the track's own target's detections
-        """
-    @kappa_same.setter
-    def kappa_same(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def name(self) -> str:
         ...
     @property
-    def memory_momentum(self) -> float:
-        """
-        m of e <- normalise(e + (1 - m) sum_i beta_ij (e_i - e))
-        """
-    @memory_momentum.setter
-    def memory_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class KinematicConfig:
-    """
-    Constant-velocity motion and measurement noise.
-    """
-    _fields: typing.ClassVar[tuple] = ('sigma_q', 'sigma_r')
-    def __init__(self, **kwargs) -> None:
-        """
-        Build with the documented defaults, overriding any field by keyword; validated.
-        """
-    def __repr__(self) -> str:
-        ...
-    def to_dict(self) -> dict:
-        """
-        The fields and their values as a dict.
-        """
-    def validate(self) -> None:
-        """
-        Raise ValueError naming the field and the value if any field is out of range.
-        """
-    @property
-    def sigma_q(self) -> float:
-        """
-        white acceleration std [unit/s^2]
-        """
-    @sigma_q.setter
-    def sigma_q(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def sigma_r(self) -> float:
-        """
-        position measurement noise std [unit]
-        """
-    @sigma_r.setter
-    def sigma_r(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class ExistenceConfig:
-    """
-    Track existence: survival and thresholds.
-    """
-    _fields: typing.ClassVar[tuple] = ('p_survival', 'w_init', 'w_confirm', 'w_delete')
-    def __init__(self, **kwargs) -> None:
-        """
-        Build with the documented defaults, overriding any field by keyword; validated.
-        """
-    def __repr__(self) -> str:
-        ...
-    def to_dict(self) -> dict:
-        """
-        The fields and their values as a dict.
-        """
-    def validate(self) -> None:
-        """
-        Raise ValueError naming the field and the value if any field is out of range.
-        """
-    @property
-    def p_survival(self) -> float:
-        """
-        P_S per step
-        """
-    @p_survival.setter
-    def p_survival(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def w_confirm(self) -> float:
-        """
-        confirm above this existence
-        """
-    @w_confirm.setter
-    def w_confirm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def w_delete(self) -> float:
-        """
-        delete below this existence
-        """
-    @w_delete.setter
-    def w_delete(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def w_init(self) -> float:
-        """
-        existence of a newborn track
-        """
-    @w_init.setter
-    def w_init(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class JipdaConfig:
-    """
-    JIPDA detection, gating, clutter, birth.
-    """
-    _fields: typing.ClassVar[tuple] = ('p_detect', 'p_gate', 'clutter_count', 'birth_threshold', 'max_exact_nodes')
-    def __init__(self, **kwargs) -> None:
-        """
-        Build with the documented defaults, overriding any field by keyword; validated.
-        """
-    def __repr__(self) -> str:
-        ...
-    def to_dict(self) -> dict:
-        """
-        The fields and their values as a dict.
-        """
-    def validate(self) -> None:
-        """
-        Raise ValueError naming the field and the value if any field is out of range.
-        """
-    @property
-    def birth_threshold(self) -> float:
-        """
-        a measurement starts a track when 1 - sum_j beta_ij exceeds this
-        """
-    @birth_threshold.setter
-    def birth_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def clutter_count(self) -> float:
-        """
-        expected false measurements per frame over the surveillance area
-        """
-    @clutter_count.setter
-    def clutter_count(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_exact_nodes(self) -> int:
-        """
-        clusters whose hypothesis tree exceeds this many nodes are approximated (loopy BP)
-        """
-    @max_exact_nodes.setter
-    def max_exact_nodes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def p_detect(self) -> float:
-        """
-        P_D
-        """
-    @p_detect.setter
-    def p_detect(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def p_gate(self) -> float:
-        """
-        P_G
-        """
-    @p_gate.setter
-    def p_gate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class DetectionConfig:
-    """
-    Detector output filtering.
-    """
-    _fields: typing.ClassVar[tuple] = ('score_threshold')
-    def __init__(self, **kwargs) -> None:
-        """
-        Build with the documented defaults, overriding any field by keyword; validated.
-        """
-    def __repr__(self) -> str:
-        ...
-    def to_dict(self) -> dict:
-        """
-        The fields and their values as a dict.
-        """
-    def validate(self) -> None:
-        """
-        Raise ValueError naming the field and the value if any field is out of range.
-        """
-    @property
-    def score_threshold(self) -> float:
-        """
-        detections scoring below this are discarded
-        """
-    @score_threshold.setter
-    def score_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def value(self) -> int:
         ...
 class Anchor:
     """
+    Which point of the box the kinematic state tracks.
+    
     Members:
     
-      centre
+      centre : box centre ((x1 + x2) / 2, (y1 + y2) / 2)
     
-      foot
+      foot : bottom centre ((x1 + x2) / 2, y2): the ground contact point
     """
     __members__: typing.ClassVar[dict[str, Anchor]]
     centre: typing.ClassVar[Anchor]
@@ -276,11 +108,13 @@ class Anchor:
         ...
 class NoiseScale:
     """
+    How the kinematic noise is scaled.
+    
     Members:
     
-      fixed
+      fixed : sigma_q, sigma_r are in the position unit (the paper: m)
     
-      box_height
+      box_height : sigma_q, sigma_r are multiples of the track's box height (image plane)
     """
     __members__: typing.ClassVar[dict[str, NoiseScale]]
     box_height: typing.ClassVar[NoiseScale]
@@ -319,58 +153,15 @@ class NoiseScale:
     @property
     def value(self) -> int:
         ...
-class Method:
-    """
-    Members:
-    
-      jipda
-    
-      gnn
-    """
-    __members__: typing.ClassVar[dict[str, Method]]
-    gnn: typing.ClassVar[Method]
-    jipda: typing.ClassVar[Method]
-    @typing.overload
-    def __eq__(self, other: Method) -> bool:
-        ...
-    @typing.overload
-    def __eq__(self, other: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> int:
-        ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: Method) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __str__(self) -> str:
-        ...
-    @property
-    def name(self) -> str:
-        ...
-    @property
-    def value(self) -> int:
-        ...
 class EmbeddingMemory:
     """
+    Embedding memory of a GNN track.
+    
     Members:
     
-      moving_average
+      moving_average : e <- normalise(momentum e + (1 - momentum) e_new)
     
-      gallery
+      gallery : the last gallery_size embeddings; the distance is the smallest over them
     """
     __members__: typing.ClassVar[dict[str, EmbeddingMemory]]
     gallery: typing.ClassVar[EmbeddingMemory]
@@ -409,52 +200,9 @@ class EmbeddingMemory:
     @property
     def value(self) -> int:
         ...
-class MeasurementConfig:
+class KinematicConfig:
     """
-    How detections become kinematic measurements.
-    """
-    _fields: typing.ClassVar[tuple] = ('anchor', 'noise_scale', 'noise_x_ratio')
-    def __init__(self, **kwargs) -> None:
-        """
-        Build with the documented defaults, overriding any field by keyword; validated.
-        """
-    def __repr__(self) -> str:
-        ...
-    def to_dict(self) -> dict:
-        """
-        The fields and their values as a dict.
-        """
-    def validate(self) -> None:
-        """
-        Raise ValueError naming the field and the value if any field is out of range.
-        """
-    @property
-    def anchor(self) -> Anchor:
-        """
-        tracked point of the box: centre or foot
-        """
-    @anchor.setter
-    def anchor(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def noise_scale(self) -> NoiseScale:
-        """
-        fixed (position units) or box_height (multiples of the track's box height)
-        """
-    @noise_scale.setter
-    def noise_scale(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def noise_x_ratio(self) -> float:
-        """
-        horizontal / vertical measurement noise ratio
-        """
-    @noise_x_ratio.setter
-    def noise_x_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class SizeConfig:
-    """
-    Box size random-walk filter.
+    Constant-velocity motion and position measurement noise.
     """
     _fields: typing.ClassVar[tuple] = ('sigma_q', 'sigma_r')
     def __init__(self, **kwargs) -> None:
@@ -474,7 +222,7 @@ class SizeConfig:
     @property
     def sigma_q(self) -> float:
         """
-        random walk std per sqrt(s), relative to height
+        white acceleration noise std [unit/s^2, or box heights/s^2 with box_height noise]
         """
     @sigma_q.setter
     def sigma_q(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -482,14 +230,230 @@ class SizeConfig:
     @property
     def sigma_r(self) -> float:
         """
-        size measurement noise, relative to height
+        position measurement noise std [unit, or box heights with box_height noise]
+        """
+    @sigma_r.setter
+    def sigma_r(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ExistenceConfig:
+    """
+    Track existence: survival, and the thresholds that initiate, confirm and delete tracks.
+    """
+    _fields: typing.ClassVar[tuple] = ('p_survival', 'w_init', 'w_confirm', 'w_delete')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def p_survival(self) -> float:
+        """
+        P_S: probability that a target survives one step
+        """
+    @p_survival.setter
+    def p_survival(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_confirm(self) -> float:
+        """
+        w_confirm: a track is confirmed (reported) once its existence exceeds this
+        """
+    @w_confirm.setter
+    def w_confirm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_delete(self) -> float:
+        """
+        w_delete: a track is deleted once its existence falls below this
+        """
+    @w_delete.setter
+    def w_delete(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_init(self) -> float:
+        """
+        w_init: existence probability of a newborn track
+        """
+    @w_init.setter
+    def w_init(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class JipdaConfig:
+    """
+    Data association of JIPDA: detection, gating, clutter and birth.
+    """
+    _fields: typing.ClassVar[tuple] = ('p_detect', 'p_gate', 'clutter_count', 'birth_threshold', 'max_exact_nodes')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def birth_threshold(self) -> float:
+        """
+        a detection starts a track when 1 - sum_j beta_ij exceeds this
+        """
+    @birth_threshold.setter
+    def birth_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def clutter_count(self) -> float:
+        """
+        expected false detections per frame over the surveillance area V (clutter density lambda = clutter_count / V)
+        """
+    @clutter_count.setter
+    def clutter_count(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_exact_nodes(self) -> int:
+        """
+        clusters whose hypothesis tree exceeds this many nodes are approximated by loopy belief propagation
+        """
+    @max_exact_nodes.setter
+    def max_exact_nodes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def p_detect(self) -> float:
+        """
+        P_D: probability that an existing target is detected
+        """
+    @p_detect.setter
+    def p_detect(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def p_gate(self) -> float:
+        """
+        P_G: probability that a target's detection falls in its gate
+        """
+    @p_gate.setter
+    def p_gate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class DetectionConfig:
+    """
+    Detector output filtering.
+    """
+    _fields: typing.ClassVar[tuple] = ('score_threshold')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def score_threshold(self) -> float:
+        """
+        detections scoring below this are discarded (any finite value: scores need not be probabilities)
+        """
+    @score_threshold.setter
+    def score_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class MeasurementConfig:
+    """
+    How detections become measurements of the kinematic state.
+    """
+    _fields: typing.ClassVar[tuple] = ('anchor', 'noise_scale', 'noise_x_ratio')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def anchor(self) -> Anchor:
+        """
+        tracked point of the box: centre or foot (bottom centre)
+        """
+    @anchor.setter
+    def anchor(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def noise_scale(self) -> NoiseScale:
+        """
+        kinematic noise in fixed (position units) or box_height (multiples of the track's box height)
+        """
+    @noise_scale.setter
+    def noise_scale(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def noise_x_ratio(self) -> float:
+        """
+        horizontal / vertical measurement noise ratio (1: isotropic)
+        """
+    @noise_x_ratio.setter
+    def noise_x_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class SizeConfig:
+    """
+    Box size (width, height) smoothing: a random walk filtered beside the kinematic state;
+    both standard deviations are relative to the current box height.
+    """
+    _fields: typing.ClassVar[tuple] = ('sigma_q', 'sigma_r')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def sigma_q(self) -> float:
+        """
+        box size random walk std [box heights / sqrt(s)]
+        """
+    @sigma_q.setter
+    def sigma_q(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma_r(self) -> float:
+        """
+        box size measurement noise std [box heights]
         """
     @sigma_r.setter
     def sigma_r(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class BirthConfig:
     """
-    Track initiation.
+    Track initiation shared by both trackers.
     """
     _fields: typing.ClassVar[tuple] = ('velocity_sigma')
     def __init__(self, **kwargs) -> None:
@@ -509,14 +473,14 @@ class BirthConfig:
     @property
     def velocity_sigma(self) -> float:
         """
-        std of the unknown initial velocity [unit/s, or heights/s]
+        std of the unknown initial velocity [unit/s, or box heights/s with box_height noise]
         """
     @velocity_sigma.setter
     def velocity_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class GnnConfig:
     """
-    Global nearest neighbour association.
+    Global nearest neighbour association (the paper's appearance tracker and a kinematic one).
     """
     _fields: typing.ClassVar[tuple] = ('appearance_weight', 'kinematic_gate', 'p_gate', 'max_appearance_distance', 'max_cost', 'confirm_hits', 'max_misses', 'tentative_max_misses', 'memory', 'ema_momentum', 'gallery_size')
     def __init__(self, **kwargs) -> None:
@@ -536,7 +500,7 @@ class GnnConfig:
     @property
     def appearance_weight(self) -> float:
         """
-        weight of the cosine distance against the kinematic cost
+        weight in [0, 1] of the cosine distance against the kinematic cost (without embeddings: unused)
         """
     @appearance_weight.setter
     def appearance_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -544,7 +508,7 @@ class GnnConfig:
     @property
     def confirm_hits(self) -> int:
         """
-        hits to confirm a tentative track
+        hits that confirm a tentative track
         """
     @confirm_hits.setter
     def confirm_hits(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -552,7 +516,7 @@ class GnnConfig:
     @property
     def ema_momentum(self) -> float:
         """
-        moving-average momentum
+        momentum of the moving-average embedding
         """
     @ema_momentum.setter
     def ema_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -560,7 +524,7 @@ class GnnConfig:
     @property
     def gallery_size(self) -> int:
         """
-        embeddings kept per track (gallery)
+        embeddings kept per track (memory = gallery)
         """
     @gallery_size.setter
     def gallery_size(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -568,7 +532,7 @@ class GnnConfig:
     @property
     def kinematic_gate(self) -> bool:
         """
-        forbid pairs outside the chi2 gate
+        forbid pairs outside the chi-square gate (true or false)
         """
     @kinematic_gate.setter
     def kinematic_gate(self, arg0: bool) -> None:
@@ -576,7 +540,7 @@ class GnnConfig:
     @property
     def max_appearance_distance(self) -> float:
         """
-        largest accepted cosine distance
+        largest accepted cosine distance of a match
         """
     @max_appearance_distance.setter
     def max_appearance_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -584,7 +548,7 @@ class GnnConfig:
     @property
     def max_cost(self) -> float:
         """
-        largest accepted combined cost
+        largest accepted combined cost of a match
         """
     @max_cost.setter
     def max_cost(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -592,7 +556,7 @@ class GnnConfig:
     @property
     def max_misses(self) -> int:
         """
-        misses that delete a confirmed track
+        consecutive misses that delete a confirmed track
         """
     @max_misses.setter
     def max_misses(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -600,7 +564,7 @@ class GnnConfig:
     @property
     def memory(self) -> EmbeddingMemory:
         """
-        moving_average or gallery
+        embedding memory of a track: moving_average or gallery
         """
     @memory.setter
     def memory(self, arg1: typing.Any) -> None:
@@ -616,7 +580,7 @@ class GnnConfig:
     @property
     def tentative_max_misses(self) -> int:
         """
-        misses that delete a tentative track
+        consecutive misses that delete a tentative track
         """
     @tentative_max_misses.setter
     def tentative_max_misses(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -651,7 +615,7 @@ class ReportConfig:
     @property
     def min_existence(self) -> float:
         """
-        JIPDA: write a track only while its existence is at least this
+        JIPDA: write a track only while its existence probability is at least this
         """
     @min_existence.setter
     def min_existence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -659,15 +623,61 @@ class ReportConfig:
     @property
     def only_confirmed(self) -> bool:
         """
-        write only confirmed tracks
+        write only confirmed tracks (true or false)
         """
     @only_confirmed.setter
     def only_confirmed(self, arg0: bool) -> None:
         ...
+class AppearanceConfig:
+    """
+    Appearance inside JIPDA: g_ij *= p(s_ij | kappa_same) / p(s_ij | kappa_other) with
+    p(s | k) = k exp(k s) / (2 sinh k) on [-1, 1]; kappa_same = kappa_other is off.
+    """
+    _fields: typing.ClassVar[tuple] = ('kappa_same', 'kappa_other', 'memory_momentum')
+    max_kappa: typing.ClassVar[float] = 200.0
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def kappa_other(self) -> float:
+        """
+        JIPDA appearance: concentration of the similarity to clutter and other targets' detections
+        """
+    @kappa_other.setter
+    def kappa_other(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kappa_same(self) -> float:
+        """
+        JIPDA appearance: concentration of the similarity to the track's own target's detections (equal kappas: off)
+        """
+    @kappa_same.setter
+    def kappa_same(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def memory_momentum(self) -> float:
+        """
+        JIPDA appearance: m of the memory update e <- normalise(e + (1 - m) sum_i beta_ij (e_i - e))
+        """
+    @memory_momentum.setter
+    def memory_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class TrackerConfig:
     """
-    Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA (metres);
-    TrackerConfig.image_plane() the image-plane variant (pixels, noise scaled by box height).
+    Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA on the ground
+    plane (metres, seconds); TrackerConfig.image_plane() the same method in pixels with noise
+    scaled by the box height, tuned on MOT15 (image_plane_acf() for MOT15's ACF detections).
     """
     _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'report', 'appearance', 'surveillance_area', 'default_dt')
     reference_pedestrian_height: typing.ClassVar[float] = 1.7
@@ -689,6 +699,17 @@ class TrackerConfig:
         """
     def __repr__(self) -> str:
         ...
+    def get(self, key: str) -> typing.Any:
+        """
+        The value of the field `key` ('jipda.p_detect'); ValueError if unknown.
+        """
+    def set(self, key: str, value: typing.Any) -> None:
+        """
+        Set the field `key` ('jipda.p_detect', 'method', see config_keys()) from a str parsed by
+        the field's type (numbers, true/false/1/0, enum names) or from a bool, int, float (exact:
+        its repr) or enum member. Raises ValueError naming the key and the value. Checks only the
+        value: call validate() after the last set (w_delete < w_confirm needs both set).
+        """
     def to_dict(self) -> dict:
         """
         The fields and their values as a dict.
@@ -700,7 +721,8 @@ class TrackerConfig:
     @property
     def appearance(self) -> AppearanceConfig:
         """
-        AppearanceConfig (JIPDA with embeddings)
+        AppearanceConfig: Appearance inside JIPDA: g_ij *= p(s_ij | kappa_same) / p(s_ij | kappa_other) with
+        p(s | k) = k exp(k s) / (2 sinh k) on [-1, 1]; kappa_same = kappa_other is off.
         """
     @appearance.setter
     def appearance(self, arg0: AppearanceConfig) -> None:
@@ -708,7 +730,7 @@ class TrackerConfig:
     @property
     def birth(self) -> BirthConfig:
         """
-        BirthConfig
+        BirthConfig: Track initiation shared by both trackers.
         """
     @birth.setter
     def birth(self, arg0: BirthConfig) -> None:
@@ -716,7 +738,7 @@ class TrackerConfig:
     @property
     def default_dt(self) -> float:
         """
-        time step without a timestamp [s]
+        time step when step() gets no time stamp [s]; a sequence run takes 1 / frameRate of seqinfo.ini unless it is given
         """
     @default_dt.setter
     def default_dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -724,7 +746,7 @@ class TrackerConfig:
     @property
     def detection(self) -> DetectionConfig:
         """
-        DetectionConfig
+        DetectionConfig: Detector output filtering.
         """
     @detection.setter
     def detection(self, arg0: DetectionConfig) -> None:
@@ -732,7 +754,7 @@ class TrackerConfig:
     @property
     def existence(self) -> ExistenceConfig:
         """
-        ExistenceConfig
+        ExistenceConfig: Track existence: survival, and the thresholds that initiate, confirm and delete tracks.
         """
     @existence.setter
     def existence(self, arg0: ExistenceConfig) -> None:
@@ -740,7 +762,7 @@ class TrackerConfig:
     @property
     def gnn(self) -> GnnConfig:
         """
-        GnnConfig
+        GnnConfig: Global nearest neighbour association (the paper's appearance tracker and a kinematic one).
         """
     @gnn.setter
     def gnn(self, arg0: GnnConfig) -> None:
@@ -748,7 +770,7 @@ class TrackerConfig:
     @property
     def jipda(self) -> JipdaConfig:
         """
-        JipdaConfig
+        JipdaConfig: Data association of JIPDA: detection, gating, clutter and birth.
         """
     @jipda.setter
     def jipda(self, arg0: JipdaConfig) -> None:
@@ -756,7 +778,7 @@ class TrackerConfig:
     @property
     def kinematic(self) -> KinematicConfig:
         """
-        KinematicConfig
+        KinematicConfig: Constant-velocity motion and position measurement noise.
         """
     @kinematic.setter
     def kinematic(self, arg0: KinematicConfig) -> None:
@@ -764,7 +786,7 @@ class TrackerConfig:
     @property
     def measurement(self) -> MeasurementConfig:
         """
-        MeasurementConfig
+        MeasurementConfig: How detections become measurements of the kinematic state.
         """
     @measurement.setter
     def measurement(self, arg0: MeasurementConfig) -> None:
@@ -772,7 +794,7 @@ class TrackerConfig:
     @property
     def method(self) -> Method:
         """
-        jipda or gnn
+        association method: jipda (exact JIPDA) or gnn (global nearest neighbour)
         """
     @method.setter
     def method(self, arg1: typing.Any) -> None:
@@ -780,7 +802,7 @@ class TrackerConfig:
     @property
     def report(self) -> ReportConfig:
         """
-        ReportConfig (sequence runs)
+        ReportConfig: Which tracks a sequence run writes to its result file.
         """
     @report.setter
     def report(self, arg0: ReportConfig) -> None:
@@ -788,7 +810,8 @@ class TrackerConfig:
     @property
     def size(self) -> SizeConfig:
         """
-        SizeConfig
+        SizeConfig: Box size (width, height) smoothing: a random walk filtered beside the kinematic state;
+        both standard deviations are relative to the current box height.
         """
     @size.setter
     def size(self, arg0: SizeConfig) -> None:
@@ -796,7 +819,7 @@ class TrackerConfig:
     @property
     def surveillance_area(self) -> float:
         """
-        V in squared position units (image area in pixels^2)
+        surveillance area V [unit^2]; a sequence run takes imWidth x imHeight of seqinfo.ini unless it is given
         """
     @surveillance_area.setter
     def surveillance_area(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -994,6 +1017,11 @@ def config_for_sequence(config: TrackerConfig, seqinfo: os.PathLike | str | byte
     The config with surveillance_area = image area and default_dt = 1 / frameRate read from
     a seqinfo.ini.
     """
+def config_keys() -> list[str]:
+    """
+    Every key of TrackerConfig.set() / get(), in the order of config.hpp: 'method',
+    'kinematic.sigma_q', ..., 'default_dt'.
+    """
 def cv_process_noise(sigma_q: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
     """
     Q(dt) = sigma_q^2 blockdiag(G G^T, G G^T), G = [dt^2/2, dt]: shape (4, 4).
@@ -1059,7 +1087,18 @@ def position_measurement_noise(sigma_r: typing.SupportsFloat | typing.SupportsIn
     """
 def preset_config(name: str) -> TrackerConfig:
     """
-    A named preset: 'image', 'image-acf' or 'paper' (see config.hpp).
+    A named preset (see preset_names()):
+      'image': TrackerConfig::image_plane(): pixels, noise scaled by the box height, tuned on MOT15 frcnn.txt (probability scores)
+      'image-acf': TrackerConfig::image_plane_acf(): image_plane() re-tuned on MOT15's ACF det.txt (scores are not probabilities)
+      'paper': TrackerConfig{}: the paper's ground-plane values (metres, seconds)
+    """
+def preset_names() -> list[str]:
+    """
+    The names preset_config() accepts, in order.
+    """
+def presets() -> dict:
+    """
+    {name: one-line description} of every preset, in order.
     """
 def read_detections(path: os.PathLike | str | bytes) -> dict:
     """

@@ -99,64 +99,15 @@ def _add_eval(subparsers: Any) -> None:
 # ---- pedtrack track -----------------------------------------------------------------------
 
 
-def _config_keys(config: Any, prefix: str = "") -> list[str]:
-    """Every settable key of a config object: "method", "jipda.p_detect", ..."""
-    keys = []
-    for name in type(config)._fields:
-        value = getattr(config, name)
-        if hasattr(type(value), "_fields"):
-            keys.extend(_config_keys(value, f"{prefix}{name}."))
-        else:
-            keys.append(prefix + name)
-    return keys
-
-
-_TRUE, _FALSE = ("true", "1", "yes", "on"), ("false", "0", "no", "off")
-
-
 def apply_override(config: Any, item: str) -> None:
     """Set one ``KEY=VALUE`` on a TrackerConfig in place: ``jipda.p_detect=0.8``,
-    ``method=gnn``, ``report.only_confirmed=false``. The text is converted to the field's type
-    (float, int, bool, or an enum member's name); ranges are checked by the C++ ``validate()``.
-    Raises ``ValueError`` for an unknown key or a value of the wrong type."""
+    ``method=gnn``, ``report.only_confirmed=false``, through ``TrackerConfig.set`` (the C++
+    schema parses the text by the field's type; ranges are checked by ``validate()``).
+    Raises ``ValueError`` for a malformed item, an unknown key or a value of the wrong type."""
     key, sep, text = item.partition("=")
-    key, text = key.strip(), text.strip()
-    if not sep or not key:
+    if not sep or not key.strip():
         raise ValueError(f"--set expects KEY=VALUE, got '{item}'")
-    parts = key.split(".")
-    target = config
-    for depth, part in enumerate(parts):
-        if part not in type(target)._fields:
-            raise ValueError(
-                f"unknown configuration key '{key}'; known keys: {', '.join(_config_keys(config))}"
-            )
-        if depth < len(parts) - 1:
-            target = getattr(target, part)
-    current = getattr(target, parts[-1])
-    value: Any
-    if hasattr(type(current), "_fields"):
-        raise ValueError(f"'{key}' is a group of settings; set one of its fields, e.g. "
-                         f"{key}.{type(current)._fields[0]}=...")  # fmt: skip
-    if isinstance(current, bool):
-        if text.lower() not in _TRUE + _FALSE:
-            raise ValueError(f"{key} must be true or false, got '{text}'")
-        value = text.lower() in _TRUE
-    elif isinstance(current, int) and not hasattr(type(current), "__members__"):
-        try:
-            value = int(text)
-        except ValueError:
-            raise ValueError(f"{key} must be an integer, got '{text}'") from None
-    elif isinstance(current, float):
-        try:
-            value = float(text)
-        except ValueError:
-            raise ValueError(f"{key} must be a number, got '{text}'") from None
-    else:  # an enum: the C++ side accepts a member's name and lists the names otherwise
-        value = text
-    try:
-        setattr(target, parts[-1], value)
-    except TypeError:  # e.g. a negative value for an unsigned field
-        raise ValueError(f"{key} cannot take '{text}' (out of the field's range)") from None
+    config.set(key.strip(), text)
 
 
 def _tracking_config(args: argparse.Namespace, seqinfo: Any = None) -> Any:
@@ -167,10 +118,11 @@ def _tracking_config(args: argparse.Namespace, seqinfo: Any = None) -> Any:
     config = preset_config(args.preset)
     if seqinfo is not None:
         config = config_for_sequence(config, seqinfo)
-    items = [f"method={args.tracker}"] if args.tracker is not None else []
+    if args.tracker is not None:
+        config.set("method", args.tracker)
     if args.score_threshold is not None:
-        items.append(f"detection.score_threshold={args.score_threshold!r}")
-    for item in [*items, *args.set]:
+        config.set("detection.score_threshold", args.score_threshold)  # exact: a float's repr
+    for item in args.set:
         apply_override(config, item)
     config.validate()
     return config
@@ -240,9 +192,10 @@ def _run_track(args: argparse.Namespace) -> int:
 
 
 def _add_track(subparsers: Any) -> None:
-    from ._core import TrackerConfig
+    from ._core import Method, TrackerConfig, presets
 
     image = TrackerConfig.image_plane()  # the defaults shown are read from the C++ structs
+    preset_help = "; ".join(f"{name}: {text}" for name, text in presets().items())
     parser = subparsers.add_parser(
         "track",
         help="track MOTChallenge sequences (one sequence folder or a split folder)",
@@ -261,19 +214,18 @@ def _add_track(subparsers: Any) -> None:
     inputs.add_argument("--out", default="results", metavar="DIR",
                         help="results folder, created if needed (default: %(default)s)")
     tracker = parser.add_argument_group("tracker")
-    tracker.add_argument("--tracker", choices=("jipda", "gnn"),
+    tracker.add_argument("--tracker", choices=tuple(Method.__members__),
                          help="association method (default: the preset's; image: "
                          f"{image.method.name})")
-    tracker.add_argument("--preset", choices=("image", "image-acf", "paper"), default="image",
-                         help="image: TrackerConfig.image_plane() (pixels, noise scaled by box "
-                         "height; default); image-acf: TrackerConfig.image_plane_acf() "
-                         "(MOT15's ACF det.txt); paper: TrackerConfig() (the paper's metre values)")
+    tracker.add_argument("--preset", choices=tuple(presets()), default="image",
+                         help=f"starting configuration (default: %(default)s); {preset_help}")
     tracker.add_argument("--score-threshold", type=float, metavar="X",
                          help="discard detections scoring below X (detection.score_threshold; "
                          f"default: the preset's; image: {image.detection.score_threshold!r})")
     tracker.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                         help="set any configuration field, e.g. jipda.p_detect=0.8 or "
-                         "report.max_misses=2 (repeatable)")
+                         help="set any configuration field by its key (pedtrack_cpp."
+                         "config_keys()), e.g. jipda.p_detect=0.8 or report.max_misses=2; "
+                         "repeatable, applied in order after the options above")
     frames = parser.add_argument_group(
         "from the frames (<seq>/<imDir>; a Python loop over frames instead of the C++ runner)")
     frames.add_argument("--cmc", choices=("off", "flow", "orb", "ecc"), default="off",

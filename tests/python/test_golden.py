@@ -44,11 +44,7 @@ def _config(options: list[str]) -> pt.TrackerConfig:
         else:
             pending.append((flag[2:].replace("-", "_"), value))
     for key, value in pending:
-        section, field = key.split(".")
-        sub = getattr(config, section)
-        current = getattr(sub, field)
-        setattr(sub, field, value if isinstance(value, str) and not isinstance(current, (int, float)) else type(current)(value))
-        setattr(config, section, sub)
+        config.set(key, value)
     return config
 
 

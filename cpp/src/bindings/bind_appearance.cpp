@@ -1,28 +1,14 @@
-// Bindings of pedtrack/appearance.hpp and AppearanceConfig (bound here, before bind_config.cpp
-// adds it to TrackerConfig, so signatures name the Python type).
+// Bindings of pedtrack/appearance.hpp (AppearanceConfig is bound with the other configs in
+// bind_config.cpp).
 #include "common.hpp"
-#include "config_binding.hpp"
 #include "pedtrack/appearance.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;
 using pedtrack::bindings::as_vector;
 using pedtrack::bindings::DoubleArray;
-using pedtrack::bindings::field;
 
 void bind_appearance(py::module_& m) {
-  auto ac = pedtrack::bindings::bind_config<AppearanceConfig>(
-      m, "AppearanceConfig",
-      "Appearance inside JIPDA: g_ij *= p(s_ij | kappa_same) / p(s_ij | kappa_other) with\n"
-      "p(s | k) = k exp(k s) / (2 sinh k) on [-1, 1]; kappa_same = kappa_other is off.");
-  field(ac, "kappa_same", &AppearanceConfig::kappa_same,
-        "concentration of the similarity to the track's own target's detections");
-  field(ac, "kappa_other", &AppearanceConfig::kappa_other,
-        "concentration of the similarity to clutter and other targets' detections");
-  field(ac, "memory_momentum", &AppearanceConfig::memory_momentum,
-        "m of e <- normalise(e + (1 - m) sum_i beta_ij (e_i - e))");
-  ac.def_readonly_static("max_kappa", &AppearanceConfig::kMaxKappa);
-
   m.def(
       "fit_appearance_kappa",
       [](const DoubleArray& similarities) {

@@ -1,12 +1,13 @@
 #pragma once
 // Binds a configuration struct: keyword constructor (unknown names are errors), read-write
-// fields, validate(), to_dict() and a repr listing every field with its value.
+// fields, validate(), to_dict() and a repr listing every field with its value; enums and
+// values from the names of pedtrack/config_schema.hpp.
 #include <pybind11/pybind11.h>
 
 #include <string>
-#include <utility>
-#include <vector>
+#include <type_traits>
 
+#include "pedtrack/config_schema.hpp"
 #include "pedtrack/errors.hpp"
 
 namespace pedtrack::bindings {
@@ -69,49 +70,54 @@ void field(py::class_<Config>& cls, const char* name, T Config::*member, const c
   cls.attr("_fields") = py::tuple(names);
 }
 
-/// Names of an enum's members, in binding order (the lower-case names users type).
+/// Binds enum E with the member names of its EnumSchema (pedtrack/config_schema.hpp).
 template <typename E>
-std::vector<std::pair<std::string, E>>& enum_names() {
-  static std::vector<std::pair<std::string, E>> table;
-  return table;
-}
-
-template <typename E>
-py::enum_<E> bind_enum(py::module_& m, const char* name,
-                       std::initializer_list<std::pair<const char*, E>> values) {
-  py::enum_<E> e(m, name);
-  for (const auto& [key, value] : values) {
-    e.value(key, value);
-    enum_names<E>().emplace_back(key, value);
-  }
+py::enum_<E> bind_enum(py::module_& m, EnumSchema<E> schema) {
+  py::enum_<E> e(m, schema.type_name, schema.doc);
+  for (const auto& member : schema.values) e.value(member.name, member.value, member.help);
   return e;
 }
 
 /// An enum member from itself or from its name; unknown names list the known ones.
 template <typename E>
-E parse_enum(const py::handle& value, const char* type_name) {
+E enum_from_python(const py::handle& value) {
   if (!py::isinstance<py::str>(value)) return value.cast<E>();
-  const auto text = value.cast<std::string>();
-  std::string known;
-  for (const auto& [key, member] : enum_names<E>()) {
-    if (key == text) return member;
-    known += (known.empty() ? "'" : ", '") + key + "'";
-  }
-  throw InvalidArgument(std::string(type_name) + " must be one of " + known + ", got '" + text +
-                        "'");
+  return parse_enum<E>(value.cast<std::string>());
 }
 
 /// A read-write enum field that also accepts the member's name as a string.
 template <typename Config, typename E>
-void enum_field(py::class_<Config>& cls, const char* name, E Config::*member,
-                const char* type_name, const char* doc) {
+void enum_field(py::class_<Config>& cls, const char* name, E Config::*member, const char* doc) {
   field(cls, name, member, doc);  // records the name in _fields
   cls.def_property(
       name, [member](const Config& c) { return c.*member; },
-      [member, type_name](Config& c, const py::object& value) {
-        c.*member = parse_enum<E>(value, type_name);
-      },
+      [member](Config& c, const py::object& value) { c.*member = enum_from_python<E>(value); },
       doc);
+}
+
+/// A read-write field of any type of the schema.
+template <typename Config, typename T>
+void schema_field(py::class_<Config>& cls, const char* name, T Config::*member, const char* doc) {
+  if constexpr (std::is_enum_v<T>) {
+    enum_field(cls, name, member, doc);
+  } else {
+    field(cls, name, member, doc);
+  }
+}
+
+/// The text pedtrack::set_field reads for a Python value: a str as it is, a bool as true or
+/// false, an int in decimal, a float as its repr (the shortest text that reads back exactly), an
+/// enum member as its name.
+inline std::string field_text_from_python(const py::handle& value) {
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  if (py::isinstance<py::bool_>(value)) return value.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::int_>(value)) return py::str(value).cast<std::string>();
+  if (py::isinstance<py::float_>(value))
+    return py::repr(py::float_(value.cast<double>())).cast<std::string>();
+  if (py::hasattr(py::type::of(value), "__members__") && py::hasattr(value, "name"))
+    return value.attr("name").cast<std::string>();
+  throw py::type_error("a configuration value must be a str, bool, int or float, got " +
+                       py::type::of(value).attr("__name__").cast<std::string>());
 }
 
 }  // namespace pedtrack::bindings

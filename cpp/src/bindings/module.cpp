@@ -1,5 +1,6 @@
 // The extension module pedtrack_cpp._core. Each bind_<area>.cpp binds one group of headers;
-// bind_registry.cpp (generated) calls them all in file-name order.
+// bind_registry.cpp (generated) calls them in the order of PEDTRACK_BINDING_AREAS
+// (CMakeLists.txt).
 #include <pybind11/pybind11.h>
 
 #include "pedtrack/errors.hpp"
