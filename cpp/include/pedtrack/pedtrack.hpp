@@ -6,6 +6,7 @@
 #include "pedtrack/associator.hpp"
 #include "pedtrack/camera_motion.hpp"
 #include "pedtrack/config.hpp"
+#include "pedtrack/config_schema.hpp"
 #include "pedtrack/embedding_memory.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
