@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
 class IoError(OSError):
     pass
 class Method:
@@ -980,6 +980,60 @@ class Tracker:
     @property
     def num_tracks(self) -> int:
         ...
+class SequenceRunner:
+    """
+    The sequence runner stepped frame by frame: the loop of track_sequence() with per-frame
+    inputs (camera motion, embeddings) computed by the caller from the frames.
+    
+        runner = SequenceRunner(det_path, seqinfo_path, config)
+        while not runner.done:
+            boxes, scores = runner.next_detections()   # (n, 4) x1, y1, x2, y2; (n,)
+            runner.step(camera_motion=affine_or_None, embeddings=emb_or_None)
+        result = runner.results()                      # as track_sequence() returns
+    """
+    def __init__(self, detections: os.PathLike | str | bytes, seqinfo: os.PathLike | str | bytes, config: TrackerConfig, area_from_seqinfo: bool = True) -> None:
+        """
+        Read and check the detection file (ValueError naming the file and line) and the
+        seqinfo.ini; with area_from_seqinfo the config gets config_for_sequence().
+        """
+    def next_detections(self) -> tuple[typing.Any, typing.Any]:
+        """
+        The next frame's detections: boxes (n, 4) float64 x1, y1, x2, y2 pixels and scores
+        (n,), in file order (copies).
+        """
+    def results(self) -> dict:
+        """
+        The rows reported so far and the statistics, as track_sequence() returns them.
+        """
+    def run(self) -> None:
+        """
+        Step every remaining frame with no per-frame inputs.
+        """
+    def step(self, camera_motion: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, embeddings: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> FrameResult:
+        """
+        Step the next frame. camera_motion: (2, 3) [A | t] or (3, 3), the image motion from
+        the previous frame to this one, applied to the tracks before the step; embeddings:
+        (n, D), one row per detection of next_detections(). Returns the FrameResult.
+        Raises ValueError (nothing stepped) on bad inputs or when done.
+        """
+    @property
+    def config(self) -> TrackerConfig:
+        """
+        the effective TrackerConfig (a copy)
+        """
+    @property
+    def done(self) -> bool:
+        ...
+    @property
+    def frames_done(self) -> int:
+        """
+        frames stepped; the next frame is number frames_done + 1
+        """
+    @property
+    def num_frames(self) -> int:
+        """
+        seqLength
+        """
 def appearance_kappa_from_mean(mean_similarity: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     The kappa whose mean similarity coth(k) - 1/k equals the argument (in (-1, 1)).

@@ -55,8 +55,35 @@ __all__ = [
 #: The estimation methods of ``estimate_camera_motion``.
 METHODS = ("orb", "ecc", "flow")
 
-# Plausible per-frame zoom: sqrt|det A| outside this is treated as a failed estimate.
-_MIN_SCALE, _MAX_SCALE = 0.5, 2.0
+# Defaults of the estimators, in one place. None was tuned on held-out data: each is a usual
+# choice of the method's authors or OpenCV's documentation ("convention"), or a plausibility bound.
+#: Plausible per-frame zoom: sqrt|det A| outside [MIN_SCALE, MAX_SCALE] is a failed estimate
+#: (plausibility bound: a camera does not halve or double its focal length between two frames).
+MIN_SCALE, MAX_SCALE = 0.5, 2.0
+#: Longer image side at which the motion is estimated (convention: enough texture, fast).
+MAX_SIZE = 960
+#: Fewest RANSAC inliers accepted (convention: a similarity has 4 degrees of freedom).
+MIN_INLIERS = 15
+#: RANSAC reprojection threshold in full-resolution pixels (OpenCV's default is 3).
+RANSAC_THRESHOLD = 3.0
+#: RANSAC iterations and confidence, refinement iterations (OpenCV's defaults: 2000, 0.99, 10;
+#: confidence raised to 0.999 as for video).
+RANSAC_MAX_ITERS, RANSAC_CONFIDENCE, RANSAC_REFINE_ITERS = 2000, 0.999, 10
+#: ORB features per image and FAST threshold (convention for HD frames).
+ORB_FEATURES, ORB_FAST_THRESHOLD = 3000, 10
+#: Lowe's ratio test (Lowe, IJCV 2004, sec. 7.1: 0.8; the stricter 0.75 is the usual choice).
+LOWE_RATIO = 0.75
+#: Shi-Tomasi corners: count, quality level, minimum distance, block size (OpenCV's examples).
+FLOW_CORNERS, FLOW_QUALITY, FLOW_MIN_DISTANCE, FLOW_BLOCK = 1500, 0.01, 7, 7
+#: Pyramidal Lucas-Kanade window and pyramid levels (OpenCV's examples use 21 x 21 / 3).
+FLOW_WINDOW, FLOW_LEVELS = (21, 21), 4
+#: Lucas-Kanade iterations and epsilon per level (OpenCV's default criteria).
+FLOW_ITERATIONS, FLOW_EPS = 30, 0.01
+#: ECC: pyramid down to this shorter side, at most this many levels; iterations and epsilon.
+ECC_MIN_SIDE, ECC_MAX_LEVELS, ECC_ITERATIONS, ECC_EPS = 160, 4, 100, 1e-6
+#: Detection boxes are enlarged by this fraction of their size on every side when masked out
+#: (convention: covers limbs outside the box).
+MASK_MARGIN = 0.1
 
 
 def _cv2() -> Any:
@@ -87,7 +114,7 @@ def _failed() -> CameraMotion:
 
 
 def background_mask(
-    shape: tuple[int, ...], boxes: Any, *, margin: float = 0.1
+    shape: tuple[int, ...], boxes: Any, *, margin: float = MASK_MARGIN
 ) -> np.ndarray:
     """A uint8 (H, W) mask, 255 on the background and 0 inside the boxes.
 
@@ -151,9 +178,9 @@ def _ransac_similarity(
         dst.reshape(-1, 1, 2).astype(np.float32),
         method=cv2.RANSAC,
         ransacReprojThreshold=threshold,
-        maxIters=2000,
-        confidence=0.999,
-        refineIters=10,
+        maxIters=RANSAC_MAX_ITERS,
+        confidence=RANSAC_CONFIDENCE,
+        refineIters=RANSAC_REFINE_ITERS,
     )
     if affine is None or inliers is None:
         return None, 0, 0.0
@@ -164,14 +191,14 @@ def _ransac_similarity(
 
 
 def _orb(prev, cur, mask, cur_mask, threshold, min_inliers, cv2):
-    orb = cv2.ORB_create(nfeatures=3000, fastThreshold=10)
+    orb = cv2.ORB_create(nfeatures=ORB_FEATURES, fastThreshold=ORB_FAST_THRESHOLD)
     kp1, d1 = orb.detectAndCompute(prev, mask)
     kp2, d2 = orb.detectAndCompute(cur, cur_mask)
     if d1 is None or d2 is None or len(kp1) < 2 or len(kp2) < 2:
         return None, 0, 0.0
     matcher = cv2.BFMatcher(cv2.NORM_HAMMING)
     pairs = matcher.knnMatch(d1, d2, k=2)
-    good = [p[0] for p in pairs if len(p) == 2 and p[0].distance < 0.75 * p[1].distance]
+    good = [p[0] for p in pairs if len(p) == 2 and p[0].distance < LOWE_RATIO * p[1].distance]
     if not good:
         return None, 0, 0.0
     src = np.array([kp1[m.queryIdx].pt for m in good])
@@ -180,13 +207,13 @@ def _orb(prev, cur, mask, cur_mask, threshold, min_inliers, cv2):
 
 
 def _flow(prev, cur, mask, cur_mask, threshold, min_inliers, cv2):
-    pts = cv2.goodFeaturesToTrack(prev, maxCorners=1500, qualityLevel=0.01, minDistance=7,
-                                  mask=mask, blockSize=7)
+    pts = cv2.goodFeaturesToTrack(prev, maxCorners=FLOW_CORNERS, qualityLevel=FLOW_QUALITY,
+                                  minDistance=FLOW_MIN_DISTANCE, mask=mask, blockSize=FLOW_BLOCK)
     if pts is None:
         return None, 0, 0.0
     nxt, status, _ = cv2.calcOpticalFlowPyrLK(
-        prev, cur, pts, None, winSize=(21, 21), maxLevel=4,
-        criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 30, 0.01),
+        prev, cur, pts, None, winSize=FLOW_WINDOW, maxLevel=FLOW_LEVELS,
+        criteria=(cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, FLOW_ITERATIONS, FLOW_EPS),
     )
     keep = status.reshape(-1) == 1
     src, dst = pts.reshape(-1, 2)[keep], nxt.reshape(-1, 2)[keep]
@@ -203,13 +230,13 @@ def _flow(prev, cur, mask, cur_mask, threshold, min_inliers, cv2):
 def _ecc(prev, cur, cur_mask, cv2):
     # Coarse to fine: ECC converges only from a nearby start.
     levels = [(prev, cur, cur_mask)]
-    while min(levels[-1][0].shape) > 160 and len(levels) < 4:
+    while min(levels[-1][0].shape) > ECC_MIN_SIDE and len(levels) < ECC_MAX_LEVELS:
         p, c, m = levels[-1]
         levels.append((cv2.pyrDown(p), cv2.pyrDown(c),
                        None if m is None else _resize(m, 0.5, cv2, nearest=True)))
     warp = np.eye(2, 3, dtype=np.float32)
     rho = 0.0
-    criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 100, 1e-6)
+    criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, ECC_ITERATIONS, ECC_EPS)
     for index in range(len(levels) - 1, -1, -1):
         p, c, m = levels[index]
         if index < len(levels) - 1:
@@ -230,9 +257,9 @@ def estimate_camera_motion(
     mask: Any = None,
     current_mask: Any = None,
     method: str = "orb",
-    max_size: int = 960,
-    min_inliers: int = 15,
-    ransac_threshold: float = 3.0,
+    max_size: int = MAX_SIZE,
+    min_inliers: int = MIN_INLIERS,
+    ransac_threshold: float = RANSAC_THRESHOLD,
 ) -> CameraMotion:
     """Estimate the background motion from ``previous`` to ``current``.
 
@@ -299,7 +326,7 @@ def estimate_camera_motion(
     full[:, :2] = affine[:, :2] * d[np.newaxis, :] / d[:, np.newaxis]
     full[:, 2] = affine[:, 2] / d
     zoom = np.sqrt(abs(np.linalg.det(full[:, :2])))
-    if not (np.isfinite(full).all() and _MIN_SCALE <= zoom <= _MAX_SCALE):
+    if not (np.isfinite(full).all() and MIN_SCALE <= zoom <= MAX_SCALE):
         return CameraMotion(_identity(), False, inliers, quality)
     return CameraMotion(full, True, inliers, quality)
 
@@ -322,8 +349,8 @@ def track_sequence_with_images(
     cmc: bool = True,
     *,
     method: str = "flow",
-    max_size: int = 960,
-    mask_margin: float = 0.1,
+    max_size: int = MAX_SIZE,
+    mask_margin: float = MASK_MARGIN,
     area_from_seqinfo: bool = True,
     max_frames: int | None = None,
     progress: bool = False,
