@@ -10,7 +10,7 @@ result files are written to a temporary folder and scored by ``pedtrack_cpp.eval
 
 Trackers:
 
-* ``pedtrack-jipda``: ``TrackerConfig.image_plane()`` for frcnn, ``image_plane_acf()`` for det
+* ``pedtrack-jipda``: ``TrackerConfig.image_plane()`` for frcnn, ``mot15_acf()`` for det
   (the presets tuned by ``benchmarks/tune_mot15.py``), run by ``pedtrack_cpp.track_sequence``;
 * ``pedtrack-gnn``: the same presets with ``method = Method.gnn`` (kinematic cost, no appearance);
 * ``sort``, ``bytetrack``, ``ocsort``: ``trackers.SORTTracker``, ``ByteTrackTracker``,

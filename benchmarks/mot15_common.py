@@ -67,7 +67,7 @@ def seqinfo(split: Path, seq: str) -> Path:
 
 def preset(method: str, detector: str) -> Any:
     """The tuned image-plane preset for a method ("jipda" or "gnn") and a detector."""
-    c = pt.preset_config("image-acf" if detector == "det" else "image")
+    c = pt.preset_config("mot15-acf" if detector == "det" else "mot15-frcnn")
     c.set("method", method)
     return c
 

@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
 class IoError(OSError):
     pass
 class Method:
@@ -290,7 +290,7 @@ class JipdaConfig:
     """
     Data association of JIPDA: detection, gating, clutter and birth.
     """
-    _fields: typing.ClassVar[tuple] = ('p_detect', 'p_gate', 'clutter_count', 'birth_threshold', 'max_exact_nodes')
+    _fields: typing.ClassVar[tuple] = ('p_detect', 'p_gate', 'clutter_count', 'birth_threshold', 'max_exact_nodes', 'hard_in_clusters')
     def __init__(self, **kwargs) -> None:
         """
         Build with the documented defaults, overriding any field by keyword; validated.
@@ -320,6 +320,14 @@ class JipdaConfig:
         """
     @clutter_count.setter
     def clutter_count(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def hard_in_clusters(self) -> bool:
+        """
+        state update of tracks sharing a cluster: the most likely joint event's measurement instead of PDA (true or false)
+        """
+    @hard_in_clusters.setter
+    def hard_in_clusters(self, arg0: bool) -> None:
         ...
     @property
     def max_exact_nodes(self) -> int:
@@ -673,25 +681,116 @@ class AppearanceConfig:
     @memory_momentum.setter
     def memory_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class LearningConfig:
+    """
+    What JIPDA learns from the stream: the score's rank as evidence (target versus clutter
+    score densities) and P_D, clutter and birth rates by online EM (detector_model.hpp).
+    """
+    _fields: typing.ClassVar[tuple] = ('score_evidence', 'learn_rates', 'score_bins', 'score_window', 'prior_weight', 'prior_frames', 'memory_frames', 'birth_rate')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def birth_rate(self) -> float:
+        """
+        prior mean of new targets per frame
+        """
+    @birth_rate.setter
+    def birth_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def learn_rates(self) -> bool:
+        """
+        JIPDA: learn P_D, the clutter rate and the birth rate online (true or false)
+        """
+    @learn_rates.setter
+    def learn_rates(self, arg0: bool) -> None:
+        ...
+    @property
+    def memory_frames(self) -> float:
+        """
+        time constant of forgetting the learned statistics [frames]
+        """
+    @memory_frames.setter
+    def memory_frames(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def prior_frames(self) -> float:
+        """
+        weight of the priors of the clutter and birth rates [frames]
+        """
+    @prior_frames.setter
+    def prior_frames(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def prior_weight(self) -> float:
+        """
+        weight of the priors of P_D and of the score densities [detections]
+        """
+    @prior_weight.setter
+    def prior_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def score_bins(self) -> int:
+        """
+        bins of the score-rank densities
+        """
+    @score_bins.setter
+    def score_bins(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def score_evidence(self) -> bool:
+        """
+        JIPDA: use the detection score's rank as evidence, g_ij *= p_T(u) / p_C(u) (true or false)
+        """
+    @score_evidence.setter
+    def score_evidence(self, arg0: bool) -> None:
+        ...
+    @property
+    def score_window(self) -> int:
+        """
+        detections whose scores define a score's rank
+        """
+    @score_window.setter
+    def score_window(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class TrackerConfig:
     """
     Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA on the ground
     plane (metres, seconds); TrackerConfig.image_plane() the same method in pixels with noise
-    scaled by the box height, tuned on MOT15 (image_plane_acf() for MOT15's ACF detections).
+    scaled by the box height, the score as evidence and the detector learned from the stream
+    (mot15_frcnn(), mot15_acf(): fixed values tuned in-sample on MOT15).
     """
-    _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'report', 'appearance', 'surveillance_area', 'default_dt')
+    _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'report', 'appearance', 'learning', 'surveillance_area', 'default_dt')
     reference_pedestrian_height: typing.ClassVar[float] = 1.7
     @staticmethod
     def image_plane() -> TrackerConfig:
         """
-        Image-plane preset tuned on MOT15 det/frcnn.txt (probability scores):
-        box-height-scaled noise, foot point (see config.hpp).
+        The image-plane default for any detector: every detection kept, the score's
+        rank as evidence, P_D and clutter learned from the stream (see config.hpp).
         """
     @staticmethod
-    def image_plane_acf() -> TrackerConfig:
+    def mot15_acf() -> TrackerConfig:
         """
-        image_plane() with the detector-dependent fields tuned on MOT15's ACF
-        detections det/det.txt (scores are not probabilities).
+        mot15_frcnn() with the detector-dependent fields tuned in-sample on MOT15's
+        ACF detections det/det.txt (scores are not probabilities).
+        """
+    @staticmethod
+    def mot15_frcnn() -> TrackerConfig:
+        """
+        Fixed values tuned in-sample on MOT15 det/frcnn.txt (probability scores,
+        threshold 0.9): box-height-scaled noise, foot point (see config.hpp).
         """
     def __init__(self, **kwargs) -> None:
         """
@@ -782,6 +881,15 @@ class TrackerConfig:
         """
     @kinematic.setter
     def kinematic(self, arg0: KinematicConfig) -> None:
+        ...
+    @property
+    def learning(self) -> LearningConfig:
+        """
+        LearningConfig: What JIPDA learns from the stream: the score's rank as evidence (target versus clutter
+        score densities) and P_D, clutter and birth rates by online EM (detector_model.hpp).
+        """
+    @learning.setter
+    def learning(self, arg0: LearningConfig) -> None:
         ...
     @property
     def measurement(self) -> MeasurementConfig:
@@ -1142,8 +1250,9 @@ def position_measurement_noise(sigma_r: typing.SupportsFloat | typing.SupportsIn
 def preset_config(name: str) -> TrackerConfig:
     """
     A named preset (see preset_names()):
-      'image': TrackerConfig::image_plane(): pixels, noise scaled by the box height, tuned on MOT15 frcnn.txt (probability scores)
-      'image-acf': TrackerConfig::image_plane_acf(): image_plane() re-tuned on MOT15's ACF det.txt (scores are not probabilities)
+      'image': TrackerConfig::image_plane(), the default: pixels, every detection, score as evidence, P_D and clutter learned from the stream (any detector)
+      'mot15-frcnn': TrackerConfig::mot15_frcnn(): fixed values tuned in-sample on MOT15 frcnn.txt (score threshold 0.9)
+      'mot15-acf': TrackerConfig::mot15_acf(): mot15_frcnn() re-tuned in-sample on MOT15's ACF det.txt (score threshold 30)
       'paper': TrackerConfig{}: the paper's ground-plane values (metres, seconds)
     """
 def preset_names() -> list[str]:

@@ -146,8 +146,6 @@ def run_demo(
     for name, (method, label) in TRACKERS.items():
         config = config_for_sequence(TrackerConfig.image_plane(), seqinfo)
         config.method = method
-        if len(scene.detections):
-            config.detection.score_threshold = float(scene.detections[:, 6].min())
         result = track_sequence(det, seqinfo, config, area_from_seqinfo=False)
         results_dir = root / "results" / name
         write_sequence_results(results_dir, SEQUENCE, result["frame"], result["ids"],

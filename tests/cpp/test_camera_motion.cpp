@@ -106,7 +106,7 @@ struct PanRun {
 };
 
 PanRun run_panning(bool compensate) {
-  TrackerConfig config = TrackerConfig::image_plane();
+  TrackerConfig config = TrackerConfig::mot15_frcnn();
   config.surveillance_area = 1920.0 * 1080.0;
   Tracker tracker(config);
   std::mt19937_64 rng(2);
@@ -158,7 +158,7 @@ TEST(CameraMotion, PanningCameraKeepsIdsOnlyWithCompensation) {
 }
 
 TEST(CameraMotion, TrackerIsUnchangedWhenTheAffineIsRejected) {
-  Tracker tracker(TrackerConfig::image_plane());
+  Tracker tracker(TrackerConfig::mot15_frcnn());
   RowMatrixXd boxes(1, 4);
   boxes << 100, 100, 140, 200;
   const VectorXd scores = VectorXd::Ones(1);

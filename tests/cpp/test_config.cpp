@@ -48,12 +48,12 @@ TEST(Config, MessagesNameFieldAndValue) {
                    "w_delete must be below w_confirm, got w_delete = 0.9 and w_confirm = 0.85");
   DetectionConfig d;
   d.score_threshold = std::numeric_limits<double>::infinity();
-  EXPECT_THROW_MSG(d.validate(), InvalidArgument, "score_threshold must be finite, got inf");
+  EXPECT_THROW_MSG(d.validate(), InvalidArgument, "score_threshold must be a number below +inf (-inf keeps every detection), got inf");
 }
 
 TEST(Config, ImagePlanePresetsAreValidAndShareTheMotionModel) {
   const TrackerConfig image = TrackerConfig::image_plane();
-  const TrackerConfig acf = TrackerConfig::image_plane_acf();
+  const TrackerConfig acf = TrackerConfig::mot15_acf();
   EXPECT_NO_THROW(image.validate());
   EXPECT_NO_THROW(acf.validate());
   for (const TrackerConfig* c : {&image, &acf}) {

@@ -50,7 +50,7 @@ std::string other_value(const TrackerConfig& config, const ConfigField& field) {
 
 TEST(ConfigSchema, KeysAreUniqueAndReachDistinctMembers) {
   const auto keys = config_keys();
-  EXPECT_EQ(keys.size(), 38u);
+  EXPECT_EQ(keys.size(), 47u);  // the fields of config.hpp, counted there by hand
   EXPECT_EQ(keys.front(), "method");
   EXPECT_EQ(keys.back(), "default_dt");
   EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()).size(), keys.size());
@@ -206,7 +206,7 @@ TEST(ConfigSchema, EnumTablesNameEveryMember) {
 TEST(ConfigSchema, SectionsCoverEveryNestedField) {
   std::set<std::string> sections;
   for_each_config_section([&](auto section) { sections.insert(section.key); });
-  EXPECT_EQ(sections.size(), 10u);
+  EXPECT_EQ(sections.size(), 11u);
   for (const auto& field : config_fields()) {
     if (!field.section().empty()) {
       EXPECT_TRUE(sections.count(std::string(field.section()))) << field.key;
@@ -215,7 +215,7 @@ TEST(ConfigSchema, SectionsCoverEveryNestedField) {
 }
 
 TEST(ConfigSchema, TomlReadsBackLineByLine) {
-  TrackerConfig source = TrackerConfig::image_plane_acf();
+  TrackerConfig source = TrackerConfig::mot15_acf();
   source.method = Method::kGnn;
   source.gnn.memory = EmbeddingMemory::kGallery;
   const std::string toml = to_toml(source);
@@ -237,15 +237,15 @@ TEST(ConfigSchema, TomlReadsBackLineByLine) {
     set_field(read, (section.empty() ? "" : section + ".") + line.substr(0, eq), value);
     ++assigned;
   }
-  EXPECT_EQ(assigned, 38);
+  EXPECT_EQ(assigned, 47);
   EXPECT_EQ(to_toml(read), toml);
 }
 
 TEST(ConfigSchema, PresetsComeFromTheTable) {
-  EXPECT_EQ(preset_names(), (std::vector<std::string>{"image", "image-acf", "paper"}));
+  EXPECT_EQ(preset_names(), (std::vector<std::string>{"image", "mot15-frcnn", "mot15-acf", "paper"}));
   EXPECT_EQ(to_toml(preset_config("image")), to_toml(TrackerConfig::image_plane()));
-  EXPECT_EQ(to_toml(preset_config("image-acf")), to_toml(TrackerConfig::image_plane_acf()));
+  EXPECT_EQ(to_toml(preset_config("mot15-acf")), to_toml(TrackerConfig::mot15_acf()));
   EXPECT_EQ(to_toml(preset_config("paper")), to_toml(TrackerConfig{}));
   EXPECT_THROW_MSG(preset_config("imag"), InvalidArgument,
-                   "preset must be one of 'image', 'image-acf', 'paper', got 'imag'");
+                   "preset must be one of 'image', 'mot15-frcnn', 'mot15-acf', 'paper', got 'imag'");
 }

@@ -26,7 +26,7 @@ io::DetectionTable walkers() {
 }
 
 TrackerConfig config(Method method) {
-  TrackerConfig c = TrackerConfig::image_plane();
+  TrackerConfig c = TrackerConfig::mot15_frcnn();
   c.method = method;
   c.surveillance_area = 640.0 * 480.0;
   c.default_dt = 0.1;

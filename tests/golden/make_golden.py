@@ -20,14 +20,14 @@ from pathlib import Path
 #: Named configurations: pedtrack-mot options. "fixed" covers the fixed-noise, centre-anchor
 #: paths (pixels, sigma values of a typical 100 px pedestrian).
 CONFIGS = {
-    "image": ["--preset", "image"],
-    "image-acf": ["--preset", "image-acf"],
-    "fixed": ["--preset", "image", "--measurement.noise-scale", "fixed",
+    "mot15-frcnn": ["--preset", "mot15-frcnn"],
+    "mot15-acf": ["--preset", "mot15-acf"],
+    "fixed": ["--preset", "mot15-frcnn", "--measurement.noise-scale", "fixed",
               "--measurement.anchor", "centre", "--kinematic.sigma-q", "80",
               "--kinematic.sigma-r", "8", "--birth.velocity-sigma", "100"],
 }
 #: The configurations run on each detector file. det.txt holds ACF scores (not probabilities).
-CASES = {"frcnn": ("image", "fixed"), "det": ("image-acf", "image")}
+CASES = {"frcnn": ("mot15-frcnn", "fixed"), "det": ("mot15-acf", "mot15-frcnn")}
 METHODS = ("jipda", "gnn")
 
 

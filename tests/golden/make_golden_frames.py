@@ -43,10 +43,10 @@ def colour_embedder(frame: np.ndarray, boxes: np.ndarray) -> np.ndarray:
 
 
 def configs() -> dict[str, pedtrack_cpp.TrackerConfig]:
-    jipda = pedtrack_cpp.TrackerConfig.image_plane()
+    jipda = pedtrack_cpp.TrackerConfig.mot15_frcnn()
     jipda.appearance = pedtrack_cpp.AppearanceConfig(kappa_same=20.0, kappa_other=5.0)
     def gnn_config(**memory):
-        c = pedtrack_cpp.TrackerConfig.image_plane()
+        c = pedtrack_cpp.TrackerConfig.mot15_frcnn()
         c.method = pedtrack_cpp.Method.gnn
         c.gnn = pedtrack_cpp.GnnConfig(appearance_weight=0.5, kinematic_gate=True,
                                        max_appearance_distance=0.5, confirm_hits=2,
@@ -63,7 +63,7 @@ def cases():
     for name, config in configs().items():
         yield f"{name}/cmc", config, True, True
         yield f"{name}/static", config, False, True
-    plain = pedtrack_cpp.TrackerConfig.image_plane()
+    plain = pedtrack_cpp.TrackerConfig.mot15_frcnn()
     yield "jipda/cmc", plain, True, False
 
 

@@ -115,7 +115,7 @@ def test_state_transform_matches_numpy():
 
 
 def test_tracker_apply_camera_motion_moves_tracks_like_numpy():
-    config = pt.TrackerConfig.image_plane()
+    config = pt.TrackerConfig.mot15_frcnn()
     tracker = pt.Tracker(config)
     boxes = np.array([[100.0, 300.0, 140.0, 400.0], [900.0, 200.0, 960.0, 350.0]])
     for k in range(5):  # walking right at 3 px / frame
@@ -148,7 +148,7 @@ def test_tracker_apply_camera_motion_moves_tracks_like_numpy():
     ],
 )
 def test_bad_affines_raise_and_leave_the_tracker_unchanged(affine, message):
-    tracker = pt.Tracker(pt.TrackerConfig.image_plane())
+    tracker = pt.Tracker(pt.TrackerConfig.mot15_frcnn())
     tracker.step(np.array([[100.0, 300.0, 140.0, 400.0]]), np.ones(1), timestamp=0.0)
     with pytest.raises(ValueError, match=message):
         tracker.apply_camera_motion(affine)
@@ -163,7 +163,7 @@ def run_pan(compensate, seed=0):
     """Six people standing still; the camera pans right at 45 px / frame for a second, then
     shakes. Returns (distinct confirmed ids seen, confirmed tracks at the end)."""
     rng = np.random.default_rng(seed)
-    tracker = pt.Tracker(pt.TrackerConfig.image_plane())
+    tracker = pt.Tracker(pt.TrackerConfig.mot15_frcnn())
     feet = np.column_stack([300.0 + 250.0 * np.arange(6), 700.0 + 20.0 * (np.arange(6) % 2)])
     size = np.array([60.0, 150.0])
     camera_pos = np.zeros(2)
@@ -211,7 +211,7 @@ def assert_same_result(a, b):
 )
 def test_without_cmc_the_image_runner_equals_track_sequence(data, detector, method, report):
     seq = data / "MOT15/train/ADL-Rundle-6"
-    config = pt.TrackerConfig.image_plane()
+    config = pt.TrackerConfig.mot15_frcnn()
     config.method = method
     config.detection.score_threshold = 0.0 if detector == "det" else 0.5
     for key, value in report.items():
@@ -226,7 +226,7 @@ def test_without_cmc_the_image_runner_equals_track_sequence(data, detector, meth
 @pytest.mark.data
 def test_cmc_on_a_static_camera_estimates_near_identity(data):
     seq = data / "MOT15/train/ADL-Rundle-6"
-    config = pt.TrackerConfig.image_plane()
+    config = pt.TrackerConfig.mot15_frcnn()
     det = seq / "det" / "frcnn.txt"
     n = 12
     with_cmc = camera.track_sequence_with_images(seq, det, config, cmc=True, method="flow",
@@ -251,8 +251,8 @@ def test_image_runner_reports_missing_frames(tmp_path):
     det.write_text("1,-1,10,10,5,10,1\n2,-1,11,10,5,10,1\n")
     cv2.imwrite(str(seq / "img1" / "000001.png"), np.zeros((48, 64), np.uint8))
     with pytest.raises(FileNotFoundError, match="000002.png"):
-        camera.track_sequence_with_images(seq, det, pt.TrackerConfig.image_plane())
+        camera.track_sequence_with_images(seq, det, pt.TrackerConfig.mot15_frcnn())
     det.write_text("1,-1,10,10,0,10,1\n")
     with pytest.raises(ValueError, match=r"det.txt:1: box width and height must be > 0 to be "
                                          r"tracked, got 0 x 10"):
-        camera.track_sequence_with_images(seq, det, pt.TrackerConfig.image_plane(), cmc=False)
+        camera.track_sequence_with_images(seq, det, pt.TrackerConfig.mot15_frcnn(), cmc=False)

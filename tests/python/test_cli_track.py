@@ -178,7 +178,7 @@ def test_apply_override_rejects_bad_items(item: str, message: str) -> None:
         (["--set", "jipda.p_detect=1.5"], "pedtrack track: error: p_detect must be in (0, 1]"),
         (["--set", "nope=1"], "pedtrack track: error: unknown configuration key 'nope'"),
         (["--tracker", "sort"], "pedtrack track: error: argument --tracker: invalid choice"),
-        (["--score-threshold", "nan"], "pedtrack track: error: score_threshold must be finite"),
+        (["--score-threshold", "nan"], "pedtrack track: error: score_threshold must be a number below +inf"),
     ],
 )
 def test_bad_settings_exit_2_before_anything_is_written(

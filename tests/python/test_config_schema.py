@@ -51,12 +51,12 @@ def other_value(value: Any) -> Any:
 def test_config_keys_are_the_fields_of_the_structs() -> None:
     keys = pt.config_keys()
     assert keys == list(leaves(pt.TrackerConfig()))
-    assert len(keys) == 38 and keys[0] == "method" and "jipda.p_detect" in keys
+    assert len(keys) == 47 and keys[0] == "method" and "jipda.p_detect" in keys
 
 
 @pytest.mark.parametrize("key", pt.config_keys())
 def test_get_and_set_agree_with_the_attributes(key: str) -> None:
-    config = pt.TrackerConfig.image_plane()
+    config = pt.TrackerConfig.mot15_frcnn()  # finite values everywhere (image_plane: -inf)
     assert config.get(key) == attr(config, key)
     assert type(config.get(key)) is type(attr(config, key))
     new = other_value(config.get(key))
@@ -66,7 +66,7 @@ def test_get_and_set_agree_with_the_attributes(key: str) -> None:
     assert attr(config, key) == new
     assert {k for k in after if after[k] != before[k]} == {key}  # exactly that field changed
     # the text form sets the same value
-    again = pt.TrackerConfig.image_plane()
+    again = pt.TrackerConfig.mot15_frcnn()
     text = new.name if hasattr(type(new), "__members__") else (
         ("true" if new else "false") if isinstance(new, bool) else repr(new))
     again.set(key, text)
@@ -80,7 +80,7 @@ def test_floats_are_set_exactly() -> None:
         assert config.kinematic.sigma_q == value
     config.set("detection.score_threshold", math.inf)
     assert config.detection.score_threshold == math.inf
-    with pytest.raises(ValueError, match=r"^score_threshold must be finite, got inf$"):
+    with pytest.raises(ValueError, match=r"^score_threshold must be a number below \+inf \(-inf keeps every detection\), got inf$"):
         config.validate()
     config.set("surveillance_area", 12)  # an int for a float field
     assert config.surveillance_area == 12.0
@@ -139,12 +139,12 @@ def test_set_does_not_validate_until_asked() -> None:
 
 
 def test_presets_come_from_one_table() -> None:
-    assert pt.preset_names() == ["image", "image-acf", "paper"] == list(pt.presets())
+    assert pt.preset_names() == ["image", "mot15-frcnn", "mot15-acf", "paper"] == list(pt.presets())
     assert leaves(pt.preset_config("image")) == leaves(pt.TrackerConfig.image_plane())
-    assert leaves(pt.preset_config("image-acf")) == leaves(pt.TrackerConfig.image_plane_acf())
+    assert leaves(pt.preset_config("mot15-acf")) == leaves(pt.TrackerConfig.mot15_acf())
     assert leaves(pt.preset_config("paper")) == leaves(pt.TrackerConfig())
     with pytest.raises(ValueError,
-                       match=r"^preset must be one of 'image', 'image-acf', 'paper', got 'x'$"):
+                       match=r"^preset must be one of 'image', 'mot15-frcnn', 'mot15-acf', 'paper', got 'x'$"):
         pt.preset_config("x")
 
 
@@ -229,7 +229,7 @@ def test_pedtrack_mot_help_lists_the_schema_help_and_presets() -> None:
     assert done.returncode == 0
     text = " ".join(done.stdout.split())
     assert "P_D: probability that an existing target is detected" in text
-    assert "--preset image|image-acf|paper=image" in text
+    assert "--preset image|mot15-frcnn|mot15-acf|paper=image" in text
     assert "--set KEY=VALUE" in text
     for name, description in pt.presets().items():
         assert f"{name}: {' '.join(description.split())}" in text

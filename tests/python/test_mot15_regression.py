@@ -1,6 +1,6 @@
 """Regression guard: tracking quality of the tuned image-plane presets on real MOT15 data.
 
-TUD-Campus with the public ACF detections (det/det.txt), TrackerConfig.image_plane_acf(), run by
+TUD-Campus with the public ACF detections (det/det.txt), TrackerConfig.mot15_acf(), run by
 track_sequence and scored by pedtrack_cpp.evaluation.evaluate (TrackEval). The floors are the
 numbers benchmarks/mot15.py measured for the committed presets (benchmarks/results/mot15.md)
 minus a 1-point margin: a change that makes the trackers worse on real data fails here.
@@ -28,7 +28,7 @@ MEASURED = {
 @pytest.mark.parametrize("method", ["jipda", "gnn"])
 def test_tud_campus_acf_scores_at_least_the_measured_numbers(method, data: Path, tmp_path):
     split = data / "MOT15" / "train"
-    config = pt.TrackerConfig.image_plane_acf()
+    config = pt.TrackerConfig.mot15_acf()
     config.method = pt.Method.__members__[method]
     r = pt.track_sequence(split / SEQ / "det" / "det.txt", split / SEQ / "seqinfo.ini", config)
     pt.write_results(tmp_path / f"{SEQ}.txt", r["frame"], r["ids"], r["boxes"], r["scores"])

@@ -242,7 +242,7 @@ def test_config_enums_accept_names_and_reject_unknown_ones():
     assert config.measurement.anchor == pt.Anchor.foot
     with pytest.raises(ValueError, match=r"^Method must be one of 'jipda', 'gnn', got 'mht'$"):
         pt.TrackerConfig(method="mht")
-    for image in (pt.TrackerConfig.image_plane(), pt.TrackerConfig.image_plane_acf()):
+    for image in (pt.TrackerConfig.image_plane(), pt.TrackerConfig.mot15_acf()):
         assert image.measurement.noise_scale == pt.NoiseScale.box_height
         assert image.measurement.anchor == pt.Anchor.foot
         image.validate()

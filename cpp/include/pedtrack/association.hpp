@@ -12,6 +12,8 @@
 // the i with the largest beta_ij if it beats beta_0j.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 #include <utility>
@@ -38,6 +40,10 @@ struct Association {
   /// n: probability that measurement i belongs to no track.
   VectorXd measurement_unassigned;
   StateUpdate update = StateUpdate::kPda;
+  /// Per track, empty for "all by `update`": kPdaUpdate for the PDA update, -1 for a hard miss
+  /// (prediction only), i >= 0 for a hard update with measurement i (most_likely_joint_event).
+  std::vector<Eigen::Index> hard_measurement;
+  static constexpr Eigen::Index kPdaUpdate = -2;
   std::vector<int> cluster_sizes;    ///< JIPDA: tracks per cluster
   int approximated_clusters = 0;     ///< JIPDA: clusters past the exactness bound
   std::size_t hypothesis_nodes = 0;  ///< JIPDA: size of the exact computation
@@ -66,6 +72,36 @@ inline Association association_from_jipda(JipdaAssociation&& a) {
   out.cluster_sizes = std::move(a.cluster_sizes);
   out.approximated_clusters = a.approximated_clusters;
   out.hypothesis_nodes = a.hypothesis_nodes;
+  return out;
+}
+
+/// The most likely joint association event of JIPDA (each track takes at most one measurement,
+/// each measurement at most one track) maximising
+///     prod_{j missed} (1 - P_D P_G r_j)  prod_{j -> i} P_D P_G r_j g_ij / lambda
+/// (the paper's eq:joint_event_prob), solved as a linear assignment of T tracks to the n
+/// measurements plus one "missed" column per track, with costs
+///     c_ij = -log(P_D P_G r_j g_ij / lambda),   c_j,miss(j) = -log(1 - P_D P_G r_j)
+/// (+inf for ungated pairs and other tracks' miss columns). Returns per track the measurement,
+/// or -1 for missed.
+inline std::vector<Eigen::Index> most_likely_joint_event(
+    const Eigen::Ref<const RowMatrixXd>& likelihood, const Eigen::Ref<const VectorXd>& existence,
+    double p_detect, double p_gate, double clutter_density) {
+  const Eigen::Index t = likelihood.rows(), n = likelihood.cols();
+  constexpr double kForbidden = std::numeric_limits<double>::infinity();
+  RowMatrixXd cost = RowMatrixXd::Constant(t, n + t, kForbidden);
+  for (Eigen::Index j = 0; j < t; ++j) {
+    const double pd = p_detect * p_gate * existence(j);
+    cost(j, n + j) = -std::log1p(-std::min(pd, 1.0 - 1e-300));
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (likelihood(j, i) > 0.0 && pd > 0.0)
+        cost(j, i) = -(std::log(pd) + std::log(likelihood(j, i)) - std::log(clutter_density));
+  }
+  const Assignment a = solve_assignment(cost);
+  std::vector<Eigen::Index> out(static_cast<std::size_t>(t), -1);
+  for (Eigen::Index j = 0; j < t; ++j) {
+    const int col = a.row_to_col[static_cast<std::size_t>(j)];
+    if (col >= 0 && col < n) out[static_cast<std::size_t>(j)] = col;
+  }
   return out;
 }
 

@@ -16,6 +16,7 @@
 
 #include "pedtrack/association.hpp"
 #include "pedtrack/config.hpp"
+#include "pedtrack/detector_model.hpp"
 #include "pedtrack/embedding_memory.hpp"
 #include "pedtrack/gating.hpp"
 #include "pedtrack/gnn.hpp"
@@ -29,7 +30,9 @@ namespace pedtrack {
 class JipdaAssociator {
  public:
   explicit JipdaAssociator(const TrackerConfig& c)
-      : appearance_(c.appearance), gate_(gate_threshold(c.jipda.p_gate, kMeasurementDim)) {
+      : appearance_(c.appearance), gate_(gate_threshold(c.jipda.p_gate, kMeasurementDim)),
+        hard_in_clusters_(c.jipda.hard_in_clusters), surveillance_area_(c.surveillance_area),
+        learning_(c.learning.score_evidence || c.learning.learn_rates) {
     options_.p_detect = c.jipda.p_detect;
     options_.p_gate = c.jipda.p_gate;
     options_.clutter_density = c.jipda.clutter_count / c.surveillance_area;
@@ -38,9 +41,12 @@ class JipdaAssociator {
 
   double gate() const noexcept { return gate_; }
 
+  /// `detector`: the learned detector model (P_D, clutter rate, score densities) and `ranks` the
+  /// score ranks u_i of the measurements, or nullptr to use the configured values.
   Association operator()(const std::vector<Track>& tracks,
                          const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
-                         const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m) const {
+                         const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
+                         const DetectorModel* detector, const VectorXd& ranks) const {
     const auto t = static_cast<Eigen::Index>(tracks.size());
     RowMatrixXd log_ratio;
     if (m.has_embeddings()) {
@@ -49,16 +55,40 @@ class JipdaAssociator {
       for (const auto& track : tracks) memories.push_back(&track.appearance);
       log_ratio = appearance_log_ratios(memories, m.embeddings, appearance_);
     }
+    JipdaAssociationOptions options = options_;
+    if (learning_ && detector != nullptr) {
+      if (log_ratio.size() == 0) log_ratio = RowMatrixXd::Zero(t, m.size());
+      for (Eigen::Index i = 0; i < m.size(); ++i)
+        log_ratio.col(i).array() += detector->log_score_ratio(ranks(i));
+      options.p_detect = detector->p_detect();
+      options.clutter_density = detector->clutter_count() / surveillance_area_;
+    }
     const RowMatrixXd likelihood =
-        gated_likelihoods(innovations, d2, gate_, options_.p_gate, log_ratio);
+        gated_likelihoods(innovations, d2, gate_, options.p_gate, log_ratio);
     VectorXd existence(t);
     for (Eigen::Index j = 0; j < t; ++j) existence(j) = tracks[static_cast<std::size_t>(j)].existence;
-    return association_from_jipda(jipda_association(likelihood, existence, options_));
+    JipdaAssociation jipda = jipda_association(likelihood, existence, options);
+    std::vector<Eigen::Index> hard;
+    if (hard_in_clusters_ && t > 0) {
+      const auto event = most_likely_joint_event(likelihood, existence, options.p_detect,
+                                                 options.p_gate, options.clutter_density);
+      hard.assign(static_cast<std::size_t>(t), Association::kPdaUpdate);
+      for (std::size_t j = 0; j < hard.size(); ++j) {
+        const int cluster = jipda.cluster_of_track[j];
+        if (jipda.cluster_sizes[static_cast<std::size_t>(cluster)] > 1) hard[j] = event[j];
+      }
+    }
+    Association out = association_from_jipda(std::move(jipda));
+    out.hard_measurement = std::move(hard);
+    return out;
   }
 
  private:
   AppearanceConfig appearance_;
   double gate_;
+  bool hard_in_clusters_;
+  double surveillance_area_;
+  bool learning_;
   JipdaAssociationOptions options_;
 };
 
@@ -72,7 +102,8 @@ class GnnAssociator {
 
   Association operator()(const std::vector<Track>& tracks,
                          const std::vector<Innovation<kStateDim, kMeasurementDim>>& /*innovations*/,
-                         const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m) const {
+                         const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
+                         const DetectorModel* /*detector*/, const VectorXd& /*ranks*/) const {
     RowMatrixXd appearance;
     if (m.has_embeddings()) {
       appearance.resize(d2.rows(), d2.cols());

@@ -101,6 +101,11 @@ struct JipdaConfig {
   /// propagation instead, and counted in JipdaAssociation::approximated_clusters. Reaching 2^18
   /// nodes costs up to about 70 ms (a dense 20 x 20 cluster, measured) and some tens of MB.
   std::size_t max_exact_nodes = std::size_t{1} << 18;
+  /// State update of tracks that share a cluster with another track: false, the paper's PDA
+  /// (every measurement weighted by beta_ij); true, a Kalman update with the measurement of the
+  /// most likely joint event (or none), which cannot pull close tracks together (coalescence,
+  /// Blom and Bloem, IEEE Trans. AC 45(2), 2000). Existence and the betas stay exact.
+  bool hard_in_clusters = false;
 
   void validate() const {
     detail::check_probability_open_closed("p_detect", p_detect);
@@ -119,7 +124,12 @@ struct DetectionConfig {
   /// detections do not), so any finite threshold is accepted.
   double score_threshold = 0.95;
 
-  void validate() const { detail::check_finite("score_threshold", score_threshold); }
+  /// -inf keeps every detection (the score is then evidence only, LearningConfig).
+  void validate() const {
+    PEDTRACK_CHECK(!std::isnan(score_threshold) && score_threshold < HUGE_VAL,
+                   "score_threshold must be a number below +inf (-inf keeps every detection), got ",
+                   score_threshold);
+  }
 };
 
 /// Which point of the box the kinematic state tracks.
@@ -244,6 +254,41 @@ struct AppearanceConfig {
   }
 };
 
+/// What JIPDA learns from the stream (pedtrack/detector_model.hpp): the detection score as
+/// evidence (target versus clutter score densities of the score's rank) instead of a hard
+/// threshold, and P_D, the clutter rate and the birth rate by online EM. Off in TrackerConfig{}
+/// (the paper's fixed values); on in the image-plane default TrackerConfig::image_plane().
+struct LearningConfig {
+  /// Use the score's rank as evidence: g_ij *= p_T(u_i) / p_C(u_i).
+  bool score_evidence = false;
+  /// Learn P_D, the clutter rate and the birth rate (jipda.p_detect and jipda.clutter_count are
+  /// then the priors' means).
+  bool learn_rates = false;
+  /// Bins of the score-rank histograms.
+  int score_bins = 10;
+  /// Detections whose scores define the rank (a sliding window).
+  int score_window = 2048;
+  /// Weight of the prior of P_D and of each score density [detections].
+  double prior_weight = 50.0;
+  /// Weight of the priors of the clutter and birth rates [frames].
+  double prior_frames = 50.0;
+  /// Time constant of the forgetting of the learned statistics [frames].
+  double memory_frames = 1000.0;
+  /// Prior mean of the number of new targets per frame.
+  double birth_rate = 0.1;
+
+  void validate() const {
+    PEDTRACK_CHECK(score_bins >= 1 && score_bins <= 1000,
+                   "learning.score_bins must be in [1, 1000], got ", score_bins);
+    PEDTRACK_CHECK(score_window >= 1, "learning.score_window must be >= 1, got ", score_window);
+    detail::check_positive("learning.prior_weight", prior_weight);
+    detail::check_positive("learning.prior_frames", prior_frames);
+    PEDTRACK_CHECK(memory_frames >= 1.0 && std::isfinite(memory_frames),
+                   "learning.memory_frames must be >= 1 and finite, got ", memory_frames);
+    detail::check_positive("learning.birth_rate", birth_rate);
+  }
+};
+
 /// Which tracks a sequence run writes to its result file (pedtrack/sequence.hpp).
 struct ReportConfig {
   /// Write only confirmed tracks.
@@ -265,7 +310,8 @@ enum class Method { kJipda, kGnn };
 
 /// Everything a Tracker needs. TrackerConfig{} is the paper's kinematic JIPDA on the ground
 /// plane (metres, seconds); TrackerConfig::image_plane() the same method in pixels with noise
-/// scaled by the box height, tuned on MOT15 (image_plane_acf() for MOT15's ACF detections).
+/// scaled by the box height, the score as evidence and the detector learned from the stream
+/// (mot15_frcnn() and mot15_acf(): the fixed values tuned in-sample on MOT15).
 struct TrackerConfig {
   Method method = Method::kJipda;
   KinematicConfig kinematic;
@@ -279,6 +325,8 @@ struct TrackerConfig {
   ReportConfig report;
   /// JIPDA only: appearance likelihood ratio of embeddings given to step() (off by default).
   AppearanceConfig appearance;
+  /// JIPDA only: score evidence and parameters learned from the stream (off by default).
+  LearningConfig learning;
   /// Surveillance area V in squared position units (clutter density lambda = clutter_count / V).
   /// For image-plane tracking this is the image area in pixels^2.
   double surveillance_area = 1920.0 * 1080.0;
@@ -296,18 +344,47 @@ struct TrackerConfig {
     gnn.validate();
     report.validate();
     appearance.validate();
+    learning.validate();
     detail::check_positive("surveillance_area", surveillance_area);
     detail::check_positive("default_dt", default_dt);
   }
 
+  /// The image-plane default, one configuration for every detector: JIPDA in pixels with noise
+  /// scaled by the box height (the kinematic values of mot15_frcnn()), every detection kept
+  /// (no score threshold), the score's rank as evidence and P_D, clutter and birth rates learned
+  /// from the stream (LearningConfig, pedtrack/detector_model.hpp), so no value depends on the
+  /// detector's score scale or miss rate. Held-out numbers: benchmarks/default_vs_peers.py.
+  static TrackerConfig image_plane() {
+    TrackerConfig c = mot15_frcnn();
+    // Detector-dependent values of mot15_frcnn() replaced by what is learned:
+    c.detection.score_threshold = -HUGE_VAL;  // every detection; the score is evidence
+    c.learning.score_evidence = true;
+    c.learning.learn_rates = true;
+    // jipda.p_detect 0.7 and clutter_count 4 stay as the priors' means (50 detections / frames of
+    // weight): changing the P_D prior from 0.7 to 0.9 left the demo's result unchanged.
+    // Chosen on the synthetic demo (pedestrians that turn: HOTA 78.5 -> 87.5, 7 -> 1 identity
+    // switches) and checked on MOT15 frcnn, where 0.99 .. 0.9999999 are within 0.5 HOTA
+    // (36.6 .. 37.1); MOT15 ACF, not looked at for the choice, is the held-out check.
+    c.jipda.p_gate = 0.99999;
+    // Chosen with the same rule (demo and frcnn; ACF held out): coast 2 frames in the report
+    // (demo HOTA 87.5 -> 88.3, frcnn HOTA 36.9 both, MOTA 41.6 -> 41.2).
+    c.report.max_misses = 2;
+    // Same rule: with P_D learned, mot15_frcnn()'s 0.03 deleted tracks during occlusions
+    // (demo HOTA 88.3 -> 88.6, identity switches 1 -> 0; frcnn HOTA 36.9 -> 37.6, MOTA
+    // 41.2 -> 39.7, IDF1 48.9 -> 48.8); the paper's 0.003 lost more MOTA on frcnn (37.1).
+    c.existence.w_delete = 0.01;
+    return c;
+  }
+
   /// Image-plane preset for probability-scored detectors (tuned on MOT15 train det/frcnn.txt,
   /// Faster R-CNN scores in [0.5, 1]): noise as multiples of each track's box height, the foot
-  /// point as the tracked point. Every value below was chosen by benchmarks/tune_mot15.py
+  /// point as the tracked point. In-sample for MOT15 frcnn; kept for reproducing the tuned
+  /// numbers and as the kinematic base of image_plane(). Every value below was chosen by benchmarks/tune_mot15.py
   /// (coordinate descent on IDF1 + MOTA over all 11 MOT15 train sequences, from the untuned
   /// start = the paper's metre values divided by kReferencePedestrianHeight); its
   /// leave-one-sequence-out held-out numbers are in benchmarks/results/tune_mot15.md. Fields not
   /// set here keep the paper's values (the tuning kept them too).
-  static TrackerConfig image_plane() {
+  static TrackerConfig mot15_frcnn() {
     TrackerConfig c;
     c.measurement.noise_scale = NoiseScale::kBoxHeight;
     c.measurement.anchor = Anchor::kFoot;  // tuned: foot beat centre
@@ -334,10 +411,10 @@ struct TrackerConfig {
   }
 
   /// Image-plane preset for the MOT15 public ACF detections (det/det.txt), whose scores are not
-  /// probabilities (about -1 .. 140): image_plane() with the detector-dependent fields re-tuned
-  /// by benchmarks/tune_mot15.py on the 8 MOT15 train sequences that have det.txt.
-  static TrackerConfig image_plane_acf() {
-    TrackerConfig c = image_plane();
+  /// probabilities (about -1 .. 140): mot15_frcnn() with the detector-dependent fields re-tuned
+  /// by benchmarks/tune_mot15.py on the 8 MOT15 train sequences that have det.txt (in-sample).
+  static TrackerConfig mot15_acf() {
+    TrackerConfig c = mot15_frcnn();
     c.detection.score_threshold = 30.0;  // tuned on ACF scores
     c.jipda.p_detect = 0.5;
     c.jipda.clutter_count = 1.0;
@@ -366,11 +443,14 @@ struct ConfigPreset {
 /// (pedtrack-mot --preset, pedtrack track --preset) read the names from here.
 inline constexpr ConfigPreset kConfigPresets[] = {
     {"image", &TrackerConfig::image_plane,
-     "TrackerConfig::image_plane(): pixels, noise scaled by the box height, tuned on MOT15 "
-     "frcnn.txt (probability scores)"},
-    {"image-acf", &TrackerConfig::image_plane_acf,
-     "TrackerConfig::image_plane_acf(): image_plane() re-tuned on MOT15's ACF det.txt (scores "
-     "are not probabilities)"},
+     "TrackerConfig::image_plane(), the default: pixels, every detection, score as evidence, "
+     "P_D and clutter learned from the stream (any detector)"},
+    {"mot15-frcnn", &TrackerConfig::mot15_frcnn,
+     "TrackerConfig::mot15_frcnn(): fixed values tuned in-sample on MOT15 frcnn.txt "
+     "(score threshold 0.9)"},
+    {"mot15-acf", &TrackerConfig::mot15_acf,
+     "TrackerConfig::mot15_acf(): mot15_frcnn() re-tuned in-sample on MOT15's ACF det.txt "
+     "(score threshold 30)"},
     {"paper", [] { return TrackerConfig{}; },
      "TrackerConfig{}: the paper's ground-plane values (metres, seconds)"},
 };

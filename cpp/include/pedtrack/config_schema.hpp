@@ -155,7 +155,8 @@ struct ConfigSection : SectionInfo {
 inline constexpr const char* kTrackerConfigDoc =
     "Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA on the ground\n"
     "plane (metres, seconds); TrackerConfig.image_plane() the same method in pixels with noise\n"
-    "scaled by the box height, tuned on MOT15 (image_plane_acf() for MOT15's ACF detections).";
+    "scaled by the box height, the score as evidence and the detector learned from the stream\n"
+    "(mot15_frcnn(), mot15_acf(): fixed values tuned in-sample on MOT15).";
 
 /// Calls f(ConfigSection<...>{key, type name, doc}) for every member struct, in config.hpp order.
 template <typename F>
@@ -187,6 +188,10 @@ void for_each_config_section(F&& f) {
       "appearance", "AppearanceConfig",
       "Appearance inside JIPDA: g_ij *= p(s_ij | kappa_same) / p(s_ij | kappa_other) with\n"
       "p(s | k) = k exp(k s) / (2 sinh k) on [-1, 1]; kappa_same = kappa_other is off."}});
+  f(ConfigSection<&C::learning>{{
+      "learning", "LearningConfig",
+      "What JIPDA learns from the stream: the score's rank as evidence (target versus clutter\n"
+      "score densities) and P_D, clutter and birth rates by online EM (detector_model.hpp)."}});
 }
 
 /// What the schema says about one field.
@@ -242,6 +247,7 @@ void for_each_config_field(F&& f) {
   using G = GnnConfig;
   using R = ReportConfig;
   using A = AppearanceConfig;
+  using L = LearningConfig;
   f(TopField<&C::method>{},
     FieldInfo{"method",
               "association method: jipda (exact JIPDA) or gnn (global nearest neighbour)",
@@ -280,6 +286,11 @@ void for_each_config_field(F&& f) {
     FieldInfo{"jipda.max_exact_nodes",
               "clusters whose hypothesis tree exceeds this many nodes are approximated by loopy "
               "belief propagation",
+              ""});
+  f(NestedField<&C::jipda, &J::hard_in_clusters>{},
+    FieldInfo{"jipda.hard_in_clusters",
+              "state update of tracks sharing a cluster: the most likely joint event's measurement "
+              "instead of PDA (true or false)",
               ""});
   f(NestedField<&C::detection, &DetectionConfig::score_threshold>{},
     FieldInfo{"detection.score_threshold",
@@ -356,6 +367,29 @@ void for_each_config_field(F&& f) {
               "JIPDA appearance: m of the memory update e <- normalise(e + (1 - m) sum_i "
               "beta_ij (e_i - e))",
               ""});
+  f(NestedField<&C::learning, &L::score_evidence>{},
+    FieldInfo{"learning.score_evidence",
+              "JIPDA: use the detection score's rank as evidence, g_ij *= p_T(u) / p_C(u) (true or "
+              "false)",
+              ""});
+  f(NestedField<&C::learning, &L::learn_rates>{},
+    FieldInfo{"learning.learn_rates",
+              "JIPDA: learn P_D, the clutter rate and the birth rate online (true or false)", ""});
+  f(NestedField<&C::learning, &L::score_bins>{},
+    FieldInfo{"learning.score_bins", "bins of the score-rank densities", ""});
+  f(NestedField<&C::learning, &L::score_window>{},
+    FieldInfo{"learning.score_window", "detections whose scores define a score's rank", ""});
+  f(NestedField<&C::learning, &L::prior_weight>{},
+    FieldInfo{"learning.prior_weight",
+              "weight of the priors of P_D and of the score densities [detections]", ""});
+  f(NestedField<&C::learning, &L::prior_frames>{},
+    FieldInfo{"learning.prior_frames", "weight of the priors of the clutter and birth rates [frames]",
+              ""});
+  f(NestedField<&C::learning, &L::memory_frames>{},
+    FieldInfo{"learning.memory_frames", "time constant of forgetting the learned statistics [frames]",
+              ""});
+  f(NestedField<&C::learning, &L::birth_rate>{},
+    FieldInfo{"learning.birth_rate", "prior mean of new targets per frame", ""});
   f(TopField<&C::surveillance_area>{},
     FieldInfo{"surveillance_area",
               "surveillance area V [unit^2]; a sequence run takes imWidth x imHeight of "

@@ -17,6 +17,7 @@
 //                      max_misses, tentative_max_misses of GnnConfig.
 
 #include <limits>
+#include <optional>
 
 #include "pedtrack/config.hpp"
 #include "pedtrack/track.hpp"
@@ -78,9 +79,10 @@ struct LifecycleRules {
   /// Whether a measurement with this probability of belonging to no track starts a track.
   bool should_birth(double unassigned) const { return unassigned > birth_threshold; }
 
-  /// Lifecycle fields of a newborn track (one hit).
-  void initiate(Track& track) const {
-    track.existence = w_init;
+  /// Lifecycle fields of a newborn track (one hit), with existence w_init or `existence`
+  /// (the learned probability that the detection is a new target, detector_model.hpp).
+  void initiate(Track& track, std::optional<double> existence = std::nullopt) const {
+    track.existence = existence ? *existence : w_init;
     track.hits = 1;
     track.misses = 0;
     confirm(track);

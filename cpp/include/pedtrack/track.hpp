@@ -51,6 +51,7 @@ struct Measurements {
   RowMatrixXd z;                   ///< n x 2 tracked points (box anchor, or the given position)
   RowMatrixXd sizes;               ///< n x 2 box (width, height)
   RowMatrixXd embeddings;          ///< n x D unit-norm embeddings, n x 0 without embeddings
+  VectorXd scores;                 ///< n detector scores
 
   Eigen::Index size() const noexcept { return z.rows(); }
   bool has_embeddings() const noexcept { return embeddings.cols() > 0; }
@@ -65,8 +66,10 @@ struct Measurements {
     const bool has_positions = f.positions.cols() > 0;
     z.resize(n, kMeasurementDim);
     sizes.resize(n, 2);
+    scores.resize(n);
     for (Eigen::Index k = 0; k < n; ++k) {
       const auto i = rows[static_cast<std::size_t>(k)];
+      scores(k) = f.scores(i);
       z.row(k) = has_positions ? Eigen::RowVector2d(f.positions.row(i))
                                : box_anchor(f.boxes.row(i), anchor).transpose();
       sizes.row(k) = box_size(f.boxes.row(i)).transpose();

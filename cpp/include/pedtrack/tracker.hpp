@@ -8,6 +8,7 @@
 //   associate      JipdaAssociator | GnnAssociator -> Association   associator.hpp
 //   update         update_track (PDA or hard, appearance memory)    update.hpp
 //   lifecycle      LifecycleRules: hit/miss, confirm, birth, delete lifecycle.hpp
+//   learn          DetectorModel: score ranks, P_D, clutter, births   detector_model.hpp
 //   report         FrameResult                                      frame.hpp
 //
 // Per frame (JIPDA, the paper's Sec. V):
@@ -59,6 +60,7 @@
 #include "pedtrack/association.hpp"
 #include "pedtrack/camera_motion.hpp"
 #include "pedtrack/config.hpp"
+#include "pedtrack/detector_model.hpp"
 #include "pedtrack/frame.hpp"
 #include "pedtrack/gating.hpp"
 #include "pedtrack/lifecycle.hpp"
@@ -75,7 +77,10 @@ class Tracker {
         model_(config_),
         associator_(make_associator(config_)),
         lifecycle_(LifecycleRules::from_config(config_)),
-        memory_(memory_rules(config_)) {}
+        memory_(memory_rules(config_)),
+        learning_(config_.method == Method::kJipda &&
+                  (config_.learning.score_evidence || config_.learning.learn_rates)),
+        detector_(config_.learning, config_.jipda) {}
 
   const TrackerConfig& config() const noexcept { return config_; }
   const std::vector<Track>& tracks() const noexcept { return tracks_; }
@@ -85,8 +90,12 @@ class Tracker {
   /// Time stamp of the last frame stepped (none before the first).
   std::optional<double> last_timestamp() const noexcept { return last_timestamp_; }
 
-  /// Forget every track, restart ids at 1 and the frame count at 0.
+  /// What JIPDA has learned about the detector (LearningConfig).
+  const DetectorModel& detector_model() const noexcept { return detector_; }
+
+  /// Forget every track and everything learned, restart ids at 1 and the frame count at 0.
   void reset() {
+    detector_ = DetectorModel(config_.learning, config_.jipda);
     tracks_.clear();
     next_id_ = 1;
     frame_ = 0;
@@ -116,17 +125,22 @@ class Tracker {
     const double dt = last_timestamp_ ? t - *last_timestamp_ : 0.0;
     if (f.embeddings.cols() > 0) embedding_dim_ = f.embeddings.cols();
     measurements_.assign(f, config_.detection.score_threshold, config_.measurement.anchor);
+    if (learning_) ranks_ = detector_.rank_frame(measurements_.scores);
 
     predict(dt);
     gate();
     const Association association = std::visit(
         [&](const auto& associate) {
-          return associate(tracks_, kinematic_innovations_, d2_, measurements_);
+          return associate(tracks_, kinematic_innovations_, d2_, measurements_,
+                           learning_ ? &detector_ : nullptr, ranks_);
         },
         associator_);
     update(association, f);
     FrameResult result;
+    const double expected_targets = learn_expected_targets(association);
     lifecycle(association, f, result);
+    if (learning_)
+      detector_.learn({ranks_, association.measurement_unassigned, expected_targets});
     report(association, t, f.positions.cols() > 0, result);
     last_timestamp_ = t;
     ++frame_;
@@ -171,6 +185,12 @@ class Tracker {
     }
   }
 
+  /// P_G sum_j r_j^+ over the tracks of the association: the expected detectable targets.
+  double learn_expected_targets(const Association& association) const {
+    if (!learning_) return 0.0;
+    return config_.jipda.p_gate * association.existence.sum();
+  }
+
   /// Births from the unassigned measurements, then deletions.
   void lifecycle(const Association& association, const FrameView& f, FrameResult& result) {
     for (Eigen::Index k = 0; k < measurements_.size(); ++k) {
@@ -180,7 +200,11 @@ class Tracker {
       const auto row = measurements_.rows[static_cast<std::size_t>(k)];
       track.last_box = f.boxes.row(row);
       track.detection = row;
-      lifecycle_.initiate(track);
+      if (learning_ && config_.learning.score_evidence) {
+        lifecycle_.initiate(track, detector_.new_target_probability(ranks_(k)));
+      } else {
+        lifecycle_.initiate(track);
+      }
       if (measurements_.has_embeddings())
         track.appearance.remember(measurements_.embeddings.row(k), memory_);
       result.births.push_back(track.id);
@@ -240,6 +264,9 @@ class Tracker {
   Associator associator_;
   LifecycleRules lifecycle_;
   MemoryRules memory_;
+  bool learning_;
+  DetectorModel detector_;
+  VectorXd ranks_;  ///< score ranks u_i of this frame's measurements (learning only)
   std::vector<Track> tracks_;
   std::int64_t next_id_ = 1;
   std::int64_t frame_ = 0;

@@ -7,6 +7,8 @@
 //                       beta-weighted update (AppearanceMemory::blend).
 //   StateUpdate::kHard  Kalman update (Joseph form) with the best measurement, if any; the memory
 //                       takes its embedding (AppearanceMemory::remember).
+//   hard_measurement    per track, overrides both: a hard update with the given measurement
+//                       (JIPDA's most likely joint event for tracks sharing a cluster).
 // In both, the track records the best measurement (Association::best_measurement) as the
 // detection that updated it, and its box as the last associated box.
 
@@ -26,8 +28,12 @@ inline bool update_track(Track& track, const TrackInnovation& inn, const Measure
                          const Association& association, Eigen::Index j, const TrackModel& model,
                          const MemoryRules& memory, const FrameView& f) {
   const auto n = m.size();
-  const Eigen::Index best = association.best_measurement(j);
-  if (association.update == StateUpdate::kPda) {
+  const Eigen::Index hard = association.hard_measurement.empty()
+                                ? Association::kPdaUpdate
+                                : association.hard_measurement[static_cast<std::size_t>(j)];
+  const bool pda = association.update == StateUpdate::kPda && hard == Association::kPdaUpdate;
+  const Eigen::Index best = hard == Association::kPdaUpdate ? association.best_measurement(j) : hard;
+  if (pda) {
     const auto beta = association.beta.row(j).tail(n);
     track.state = pda_update<kStateDim, kMeasurementDim>(track.state, inn.kinematic, m.z,
                                                          beta.transpose());

@@ -91,7 +91,7 @@ std::string type_label() {
   }
 }
 
-/// "image|image-acf|paper": the preset names, as the type of --preset.
+/// "image|mot15-acf|paper": the preset names, as the type of --preset.
 std::string preset_label() {
   std::string out;
   for (const auto& preset : kConfigPresets)

@@ -65,11 +65,14 @@ void bind_config(py::module_& m) {
     }
   });
   tc.def_static("image_plane", &TrackerConfig::image_plane,
-                "Image-plane preset tuned on MOT15 det/frcnn.txt (probability scores):\n"
-                "box-height-scaled noise, foot point (see config.hpp).");
-  tc.def_static("image_plane_acf", &TrackerConfig::image_plane_acf,
-                "image_plane() with the detector-dependent fields tuned on MOT15's ACF\n"
-                "detections det/det.txt (scores are not probabilities).");
+                "The image-plane default for any detector: every detection kept, the score's\n"
+                "rank as evidence, P_D and clutter learned from the stream (see config.hpp).");
+  tc.def_static("mot15_frcnn", &TrackerConfig::mot15_frcnn,
+                "Fixed values tuned in-sample on MOT15 det/frcnn.txt (probability scores,\n"
+                "threshold 0.9): box-height-scaled noise, foot point (see config.hpp).");
+  tc.def_static("mot15_acf", &TrackerConfig::mot15_acf,
+                "mot15_frcnn() with the detector-dependent fields tuned in-sample on MOT15's\n"
+                "ACF detections det/det.txt (scores are not probabilities).");
   tc.def_readonly_static("reference_pedestrian_height",
                          &TrackerConfig::kReferencePedestrianHeight);
   tc.def(

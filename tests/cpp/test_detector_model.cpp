@@ -1,0 +1,146 @@
+// pedtrack/detector_model.hpp: the rank transform against a brute-force mid-rank and its
+// invariance to increasing transforms; the online EM against synthetic streams drawn from known
+// target and clutter score distributions with the true origins as the E-step's evidence; and
+// finite, in-range estimates on adversarial streams.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "pedtrack/detector_model.hpp"
+
+using namespace pedtrack;
+
+namespace {
+
+LearningConfig learning() {
+  LearningConfig c;
+  c.score_evidence = true;
+  c.learn_rates = true;
+  return c;
+}
+
+}  // namespace
+
+TEST(ScoreRanks, MidRankOfTheWindowAndInvariantToIncreasingTransforms) {
+  std::mt19937 rng(1);
+  std::uniform_int_distribution<int> level(0, 40);  // ties on purpose
+  ScoreRanks a(50), b(50);
+  std::vector<double> window;
+  for (int k = 0; k < 300; ++k) {
+    const double s = level(rng) / 40.0;
+    a.add(s);
+    b.add(100.0 * s - 50.0);
+    window.push_back(s);
+    if (window.size() > 50) window.erase(window.begin());
+    const double probe = level(rng) / 40.0;
+    double less = 0.0, equal = 0.0;
+    for (const double w : window) {
+      less += w < probe;
+      equal += w == probe;
+    }
+    const double expected = (less + 0.5 * (equal + 1.0)) / (static_cast<double>(window.size()) + 1.0);
+    EXPECT_DOUBLE_EQ(a.rank(probe), expected);
+    EXPECT_EQ(a.rank(probe), b.rank(100.0 * probe - 50.0));
+    EXPECT_EQ(a.rank(probe), b.rank(100.0 * probe - 50.0));
+  }
+  EXPECT_EQ(a.size(), 50u);
+}
+
+TEST(DetectorModel, RecoversDetectionProbabilityClutterRateAndScoreDensities) {
+  // Truth: 8 targets, P_D = 0.75, 5 clutter detections per frame; target scores N(2, 1),
+  // clutter scores N(0, 1) (any scale: only ranks matter).
+  std::mt19937 rng(3);
+  const double p_detect = 0.75, clutter_rate = 5.0;
+  const int targets = 8, frames = 3000;
+  LearningConfig c = learning();
+  c.memory_frames = 100000.0;  // a stationary stream: keep everything
+  DetectorModel model(c, JipdaConfig{});
+  std::bernoulli_distribution detected(p_detect);
+  std::poisson_distribution<int> clutter(clutter_rate);
+  std::normal_distribution<double> target_score(2.0, 1.0), clutter_score(0.0, 1.0);
+  // Brute-force histograms of the ranks by true origin (the oracle of the densities).
+  const int bins = c.score_bins;
+  std::vector<double> target_hist(bins, 0.0), clutter_hist(bins, 0.0);
+  for (int f = 0; f < frames; ++f) {
+    std::vector<double> scores, origin;  // origin 1: target
+    for (int t = 0; t < targets; ++t)
+      if (detected(rng)) {
+        scores.push_back(target_score(rng));
+        origin.push_back(1.0);
+      }
+    for (int k = clutter(rng); k > 0; --k) {
+      scores.push_back(clutter_score(rng));
+      origin.push_back(0.0);
+    }
+    const VectorXd s = Eigen::Map<VectorXd>(scores.data(), static_cast<Eigen::Index>(scores.size()));
+    const VectorXd u = model.rank_frame(s);
+    VectorXd unassigned(u.size());
+    for (Eigen::Index i = 0; i < u.size(); ++i) {
+      unassigned(i) = 1.0 - origin[static_cast<std::size_t>(i)];
+      if (f >= frames / 2) {
+        const int b = std::min(bins - 1, static_cast<int>(u(i) * bins));
+        (origin[static_cast<std::size_t>(i)] > 0 ? target_hist : clutter_hist)[b] += 1.0;
+      }
+    }
+    model.learn({u, unassigned, 0.99 * targets});
+  }
+  EXPECT_NEAR(model.p_detect() * 0.99, p_detect, 0.02);
+  // Clutter and new targets share the unassigned mass; with no births the split should give
+  // nearly all of it to clutter. The priors (15 clutter and 0.1 births per frame, 50 frames of
+  // weight) pull the estimate by (15 + 0.1 - 5) * 50 / 3050 = 0.17 after 3000 frames.
+  EXPECT_NEAR(model.clutter_count() + model.birth_count(), clutter_rate + 0.17, 0.1);
+  EXPECT_LT(model.birth_count(), 0.5);
+  double t_total = 0.0, c_total = 0.0;
+  for (int b = 0; b < bins; ++b) {
+    t_total += target_hist[b];
+    c_total += clutter_hist[b];
+  }
+  for (int b = 0; b < bins; ++b) {
+    const double u = (b + 0.5) / bins;
+    EXPECT_NEAR(model.target_density(u), bins * target_hist[b] / t_total, 0.25) << b;
+    EXPECT_NEAR(model.clutter_density(u), bins * clutter_hist[b] / c_total, 0.25) << b;
+  }
+  // Evidence points the right way: high ranks favour targets.
+  EXPECT_GT(model.log_score_ratio(0.95), 1.0);
+  EXPECT_LT(model.log_score_ratio(0.05), -1.0);
+}
+
+TEST(DetectorModel, StaysFiniteAndInRangeOnAdversarialStreams) {
+  const std::vector<int> counts = {0, 1, 30};
+  for (int scenario = 0; scenario < 3; ++scenario) {
+    DetectorModel model(learning(), JipdaConfig{});
+    for (int f = 0; f < 1000; ++f) {
+      const int n = scenario == 0 ? 0 : 25;  // 0: no detections at all
+      VectorXd s = VectorXd::Constant(n, scenario == 2 ? 0.5 : 0.0);  // 2: every score equal
+      if (scenario == 1)
+        for (int i = 0; i < n; ++i) s(i) = (f * 7 + i * 13) % 101;  // 1: all clutter
+      const VectorXd u = model.rank_frame(s);
+      const VectorXd unassigned = VectorXd::Ones(n);
+      model.learn({u, unassigned, scenario == 1 ? 0.0 : 3.0});
+    }
+    EXPECT_GE(model.p_detect(), DetectorModel::kMinDetect);
+    EXPECT_LE(model.p_detect(), DetectorModel::kMaxDetect);
+    EXPECT_TRUE(std::isfinite(model.clutter_count()) && model.clutter_count() > 0.0);
+    EXPECT_TRUE(std::isfinite(model.birth_count()) && model.birth_count() > 0.0);
+    for (int b = 0; b < 10; ++b) {
+      const double u = (b + 0.5) / 10.0;
+      EXPECT_TRUE(std::isfinite(model.log_score_ratio(u))) << scenario;
+      const double q = model.new_target_probability(u);
+      EXPECT_TRUE(q > 0.0 && q < 1.0) << scenario;
+    }
+  }
+}
+
+TEST(DetectorModel, OffMeansTheConfiguredValues) {
+  JipdaConfig prior;
+  prior.p_detect = 0.6;
+  prior.clutter_count = 3.0;
+  DetectorModel model(LearningConfig{}, prior);
+  const VectorXd u = model.rank_frame(VectorXd::Constant(4, 1.0));
+  model.learn({u, VectorXd::Ones(4), 2.0});
+  EXPECT_EQ(model.p_detect(), 0.6);
+  EXPECT_EQ(model.clutter_count(), 3.0);
+  EXPECT_EQ(model.log_score_ratio(0.9), 0.0);
+}
