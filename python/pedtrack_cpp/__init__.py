@@ -45,6 +45,7 @@ from ._core import (
     preset_config,
     preset_names,
     presets,
+    read_camera_motion,
     read_detections,
     read_ground_truth,
     read_results,
@@ -56,6 +57,7 @@ from ._core import (
     Tracker,
     TrackerConfig,
     validation_matrix,
+    write_camera_motion,
     write_results,
     __version__,
 )
@@ -99,6 +101,7 @@ __all__ = [
     "preset_config",
     "preset_names",
     "presets",
+    "read_camera_motion",
     "read_detections",
     "read_ground_truth",
     "read_results",
@@ -110,6 +113,7 @@ __all__ = [
     "Tracker",
     "TrackerConfig",
     "validation_matrix",
+    "write_camera_motion",
     "write_results",
     "__version__",
 ]

@@ -42,7 +42,7 @@ from typing import Any, Callable, NamedTuple
 import numpy as np
 
 from ._optional import MODELS_HINT, optional_import
-from ._core import SequenceRunner, TrackerConfig, read_seqinfo
+from ._core import SequenceRunner, TrackerConfig, read_seqinfo, write_camera_motion
 
 __all__ = [
     "METHODS",
@@ -355,6 +355,7 @@ def track_sequence_with_images(
     max_frames: int | None = None,
     progress: bool = False,
     embedder: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+    camera_motion_out: str | os.PathLike[str] | None = None,
 ) -> dict[str, Any]:
     """Track a MOTChallenge sequence like ``pedtrack_cpp.track_sequence``, optionally with camera
     motion compensation estimated from the frames and embeddings computed from them.
@@ -376,6 +377,11 @@ def track_sequence_with_images(
     y2)`` and returns (N, D) appearance embeddings of all the frame's detections, passed to the
     tracker (GNN appearance association, or appearance inside JIPDA): e.g. the
     correspondence embedding, ``lambda f, b: embed_boxes(net, f, b, bgr=True)``.
+    ``camera_motion_out``, when given, is the camera-motion file written after the run
+    (``write_camera_motion``): one line per frame that was given a motion (with ``cmc``, every
+    frame from 2 on, a failed estimate as the identity it applied; without, none), so
+    ``pedtrack-mot --camera-motion FILE`` or ``SequenceRunner.step`` with
+    ``read_camera_motion(FILE, ...)`` replays the run without the frames.
 
     Returns ``track_sequence``'s dict (frame, ids, boxes (R, 4) left, top, width, height,
     scores, stats); with ``cmc`` also ``camera_motion``: ``{"affines": (F, 2, 3) float64,
@@ -424,6 +430,10 @@ def track_sequence_with_images(
                 motion = estimate.affine
             previous, previous_mask = image, image_mask
         runner.step(camera_motion=motion, embeddings=embeddings)
+    if camera_motion_out is not None:
+        applied = np.zeros(frames, bool)
+        applied[1:] = cmc
+        write_camera_motion(Path(camera_motion_out), affines, applied)
     result: dict[str, Any] = runner.results()
     if cmc:
         result["camera_motion"] = {"affines": affines, "ok": oks}

@@ -12,6 +12,7 @@
 #include "pedtrack/frame.hpp"
 #include "pedtrack/gating.hpp"
 #include "pedtrack/gnn.hpp"
+#include "pedtrack/io/camera_motion_file.hpp"
 #include "pedtrack/io/mot.hpp"
 #include "pedtrack/jipda.hpp"
 #include "pedtrack/kalman.hpp"

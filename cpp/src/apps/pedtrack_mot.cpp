@@ -4,8 +4,11 @@
 //
 // INPUT is a sequence folder (<seq>/det/det.txt and <seq>/seqinfo.ini) or a detection file (its
 // seqinfo.ini is --seqinfo, by default <seq>/seqinfo.ini two folders up from det/det.txt).
-// The run is pedtrack::track_sequence with pedtrack::config_for_sequence, the same code the
-// Python binding pedtrack_cpp.track_sequence calls, so both write identical files.
+// The run steps pedtrack::SequenceRunner over every frame with pedtrack::config_for_sequence, the
+// loop the Python binding pedtrack_cpp.track_sequence runs, so both write identical files.
+// --camera-motion FILE (pedtrack/io/camera_motion_file.hpp: lines frame,a11,a12,tx,a21,a22,ty)
+// gives the runner the image motion into each frame that has a line, as pedtrack_cpp.camera
+// does with the motion it estimates from the frames; without it no frame gets a motion.
 //
 // Configuration: --preset picks the starting TrackerConfig (image: TrackerConfig::image_plane(),
 // the default, for image-plane MOT data; paper: TrackerConfig{}, the paper's metre values), then
@@ -39,6 +42,7 @@
 #include "pedtrack/config.hpp"
 #include "pedtrack/config_schema.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/io/camera_motion_file.hpp"
 #include "pedtrack/io/mot.hpp"
 #include "pedtrack/sequence.hpp"
 #include "pedtrack/version.hpp"
@@ -140,6 +144,7 @@ struct Inputs {
   std::string seqinfo;
   std::string det = "det.txt";
   std::string output;
+  std::string camera_motion;  ///< --camera-motion FILE, empty: no camera motion
   std::string preset = "image";
   bool print_config = false;
   std::vector<std::string> set;  ///< --set KEY=VALUE, applied after the field options
@@ -243,6 +248,12 @@ int run(int argc, char** argv) {
                  "result file to write (replaced atomically; its folder is created)")
       ->type_name("FILE")
       ->group("Input and output");
+  app.add_option("--camera-motion", in.camera_motion,
+                 "camera motion file: lines frame,a11,a12,tx,a21,a22,ty, the affine [A | t] "
+                 "mapping the previous frame's pixels p to A p + t in this frame (frames without "
+                 "a line: no motion; for image-plane tracking)")
+      ->type_name("FILE")
+      ->group("Input and output");
   app.add_option("--preset", in.preset, preset_help())
       ->check(CLI::IsMember(preset_names()).description(""))
       ->type_name(preset_label())
@@ -309,10 +320,15 @@ int run(int argc, char** argv) {
       return 0;
     }
     if (in.output.empty()) return fail("--output FILE is required; see --help");
-    const auto detections = io::read_detections(det);
-    SequenceStats stats;
-    const auto results = track_sequence(detections, info->seq_length, info->frame_rate, config,
-                                        det.string(), &stats);
+    auto detections = io::read_detections(det);
+    io::CameraMotionTable motion;
+    if (!in.camera_motion.empty())
+      motion = io::read_camera_motion(in.camera_motion, info->seq_length);
+    SequenceRunner runner(std::move(detections), info->seq_length, info->frame_rate, config,
+                          det.string());
+    while (!runner.done()) runner.step(motion.at(runner.frames_done() + 1));
+    const SequenceStats stats = runner.stats();
+    const auto results = runner.take_results();
     const fs::path output(in.output);
     if (output.has_parent_path()) fs::create_directories(output.parent_path());
     io::write_results(output, results);

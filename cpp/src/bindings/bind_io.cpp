@@ -1,15 +1,18 @@
-// Bindings of pedtrack/io/mot.hpp. Tables come back as dicts of new NumPy arrays (int columns
-// copied into int64, matrices moved out of the C++ table without a copy). Paths may be str or
-// os.PathLike. ParseError -> ValueError, IoError -> OSError (registered in module.cpp).
+// Bindings of pedtrack/io/mot.hpp and pedtrack/io/camera_motion_file.hpp. Tables come back as
+// dicts of new NumPy arrays (int columns copied into int64, matrices moved out of the C++ table
+// without a copy); camera motion as one new (F, 2, 3) array. Paths may be str or os.PathLike.
+// ParseError -> ValueError, IoError -> OSError (registered in module.cpp).
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <vector>
 
 #include "common.hpp"
+#include "pedtrack/io/camera_motion_file.hpp"
 #include "pedtrack/io/mot.hpp"
 
 namespace py = pybind11;
@@ -51,6 +54,57 @@ py::array_t<std::int64_t> ranges_array(const std::vector<io::FrameRange>& ranges
     view(static_cast<py::ssize_t>(f), 1) = ranges[f].end;
   }
   return out;
+}
+
+/// The per-frame camera motion as (F, 2, 3) float64, NaN for a frame without one (a copy).
+py::array_t<double> motion_array(const io::CameraMotionTable& table) {
+  const auto frames = static_cast<py::ssize_t>(table.num_frames());
+  py::array_t<double> out({frames, py::ssize_t{2}, py::ssize_t{3}});
+  auto view = out.mutable_unchecked<3>();
+  for (py::ssize_t f = 0; f < frames; ++f) {
+    const auto& motion = table.motion[static_cast<std::size_t>(f)];
+    for (py::ssize_t r = 0; r < 2; ++r)
+      for (py::ssize_t c = 0; c < 3; ++c)
+        view(f, r, c) = motion ? (*motion)(r, c) : std::numeric_limits<double>::quiet_NaN();
+  }
+  return out;
+}
+
+/// The table of rows k of `affines` (F, 2, 3) for frame k + 1 where ok[k], or, without `ok`,
+/// where the row is not all NaN.
+io::CameraMotionTable motion_table(const DoubleArray& affines, const py::object& ok) {
+  check_shape(affines, "affines", {-1, 2, 3}, "(F, 2, 3)");
+  const auto frames = affines.shape(0);
+  std::vector<bool> keep(static_cast<std::size_t>(frames), true);
+  if (!ok.is_none()) {
+    const auto any = py::array::ensure(ok);
+    PEDTRACK_CHECK(any, "ok must be a 1-D boolean array");
+    const auto kind = any.dtype().kind();
+    PEDTRACK_CHECK(kind == 'b' || kind == 'i' || kind == 'u', "ok must be a boolean array, got ",
+                   "dtype ", std::string(py::str(any.dtype())));
+    PEDTRACK_CHECK(any.ndim() == 1 && any.shape(0) == frames, "ok must have shape (", frames,
+                   ",) like affines, got ", any.ndim() == 1 ? "length " : "ndim ",
+                   any.ndim() == 1 ? any.shape(0) : any.ndim());
+    const auto flags = py::array_t<bool, py::array::forcecast>::ensure(any);
+    const auto view = flags.unchecked<1>();
+    for (py::ssize_t k = 0; k < frames; ++k) keep[static_cast<std::size_t>(k)] = view(k);
+  }
+  const auto view = affines.unchecked<3>();
+  io::CameraMotionTable table;
+  table.motion.resize(static_cast<std::size_t>(frames));
+  for (py::ssize_t k = 0; k < frames; ++k) {
+    Affine a;
+    bool all_nan = true;
+    for (py::ssize_t r = 0; r < 2; ++r) {
+      for (py::ssize_t c = 0; c < 3; ++c) {
+        a(r, c) = view(k, r, c);
+        all_nan = all_nan && std::isnan(a(r, c));
+      }
+    }
+    if (ok.is_none() ? !all_nan : keep[static_cast<std::size_t>(k)])
+      table.motion[static_cast<std::size_t>(k)] = a;
+  }
+  return table;
 }
 
 }  // namespace
@@ -164,4 +218,34 @@ void bind_io(py::module_& m) {
       "For frames 1..num_frames (default: the last frame), the [begin, end) rows of each frame\n"
       "in the ascending frame column: int64 (num_frames, 2), row f - 1 for frame f, begin == end\n"
       "for a frame without rows.");
+
+  m.def(
+      "read_camera_motion",
+      [](const std::filesystem::path& path, int num_frames) {
+        return motion_array(io::read_camera_motion(path, num_frames));
+      },
+      py::arg("path"), py::arg("num_frames"),
+      "Read a camera-motion file (lines frame, a11, a12, tx, a21, a22, ty; '#' comments and a\n"
+      "header allowed) for a sequence of num_frames frames (seqLength, >= 1).\n\n"
+      "Returns float64 (num_frames, 2, 3): row f - 1 the affine [A | t] mapping frame f - 1\n"
+      "pixels p to frame f pixels A p + t, all NaN for a frame without a line (always frame 1).\n"
+      "Raises ValueError '<path>:<line>: ...' for a bad line (7 fields; frame an integer in\n"
+      "[2, num_frames], given once; finite values; A invertible) and OSError when the file\n"
+      "cannot be opened.");
+
+  m.def(
+      "write_camera_motion",
+      [](const std::filesystem::path& path, const DoubleArray& affines, const py::object& ok) {
+        io::write_camera_motion(path, motion_table(affines, ok));
+      },
+      py::arg("path"), py::arg("affines"), py::arg("ok") = py::none(),
+      "Write a camera-motion file atomically (a header line, then frame, a11, a12, tx, a21, a22,\n"
+      "ty for each frame with a motion, ascending; shortest round-trip numbers, so\n"
+      "read_camera_motion gives back the same doubles).\n\n"
+      "affines: float64 (F, 2, 3), row k the motion [A | t] into frame k + 1 (p' = A p + t from\n"
+      "frame k pixels). ok: bool (F,), the rows to write (a frame without a row gets no motion);\n"
+      "None writes every row that is not all NaN (what read_camera_motion returns). Row 0\n"
+      "(frame 1) must not be written. Raises ValueError, naming the frame, for a written row\n"
+      "that is not finite or whose A is not invertible (nothing is written), and OSError when\n"
+      "the file cannot be written.");
 }

@@ -2,10 +2,12 @@
 // Comma-separated text: the tokenizer and field parsers under pedtrack/io's readers.
 //
 // Accepted layout: fields separated by commas, spaces and tabs around a field ignored, LF or CRLF
-// line endings, an optional UTF-8 byte order mark, an optional header on line 1 (a line none of
-// whose fields is a number), and empty lines only at the end. Numbers are read locale-free
-// (std::from_chars where the standard library has it). Every rejected value raises ParseError
-// naming the file, the line, the field's position and name, and the text found.
+// line endings, an optional UTF-8 byte order mark, an optional header as the first line (a line
+// none of whose fields is a number), and empty lines only at the end. A reader may also allow
+// comment lines (first non-blank character the comment character, e.g. '#') anywhere; the header
+// is then the first line that is not a comment. Numbers are read locale-free (std::from_chars
+// where the standard library has it). Every rejected value raises ParseError naming the file, the
+// line, the field's position and name, and the text found.
 
 #include <cctype>
 #include <charconv>
@@ -171,26 +173,33 @@ inline bool is_header(std::string_view line, const std::vector<std::string_view>
 }
 
 /// Calls on_row(line_number, fields) for every data line of comma-separated `in` (see the
-/// layout at the top). `path` names the input in error messages.
+/// layout at the top). `path` names the input in error messages. `comment`, unless '\0', is the
+/// character that starts a comment line.
 template <typename OnRow>
-void for_each_csv_row(std::istream& in, const std::string& path, OnRow&& on_row) {
+void for_each_csv_row(std::istream& in, const std::string& path, OnRow&& on_row,
+                      char comment = '\0') {
   std::string text;
   std::vector<std::string_view> fields;
   long number = 0;
   long first_empty = 0;  // the first empty line after the last data line, 0 if none
+  bool first_content = true;  // no header or data line seen yet
   while (std::getline(in, text)) {
     ++number;
     std::string_view line(text);
     if (number == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
-    if (trim(line).empty()) {
+    const auto content = trim(line);
+    if (content.empty()) {
       if (first_empty == 0) first_empty = number;
       continue;
     }
+    if (comment != '\0' && content.front() == comment) continue;
     if (first_empty != 0)
       throw ParseError(path, first_empty,
                        "empty line before more data (only trailing empty lines are allowed)");
     split_fields(line, fields);
-    if (number == 1 && is_header(line, fields)) continue;
+    const bool header = first_content && is_header(line, fields);
+    first_content = false;
+    if (header) continue;
     on_row(number, static_cast<const std::vector<std::string_view>&>(fields));
   }
   if (in.bad()) throw IoError("error while reading '" + path + "'");
