@@ -46,6 +46,7 @@ from ._core import (
     preset_config,
     preset_names,
     presets,
+    read_camera_motion,
     read_detections,
     read_ground_truth,
     read_results,
@@ -57,6 +58,7 @@ from ._core import (
     Tracker,
     TrackerConfig,
     validation_matrix,
+    write_camera_motion,
     write_results,
     __version__,
 )
@@ -101,6 +103,7 @@ __all__ = [
     "preset_config",
     "preset_names",
     "presets",
+    "read_camera_motion",
     "read_detections",
     "read_ground_truth",
     "read_results",
@@ -112,6 +115,7 @@ __all__ = [
     "Tracker",
     "TrackerConfig",
     "validation_matrix",
+    "write_camera_motion",
     "write_results",
     "__version__",
 ]
