@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_camera_motion', 'write_results']
 class IoError(OSError):
     pass
 class Method:
@@ -1263,6 +1263,17 @@ def presets() -> dict:
     """
     {name: one-line description} of every preset, in order.
     """
+def read_camera_motion(path: os.PathLike | str | bytes, num_frames: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Read a camera-motion file (lines frame, a11, a12, tx, a21, a22, ty; '#' comments and a
+    header allowed) for a sequence of num_frames frames (seqLength, >= 1).
+    
+    Returns float64 (num_frames, 2, 3): row f - 1 the affine [A | t] mapping frame f - 1
+    pixels p to frame f pixels A p + t, all NaN for a frame without a line (always frame 1).
+    Raises ValueError '<path>:<line>: ...' for a bad line (7 fields; frame an integer in
+    [2, num_frames], given once; finite values; A invertible) and OSError when the file
+    cannot be opened.
+    """
 def read_detections(path: os.PathLike | str | bytes) -> dict:
     """
     Read a MOTChallenge detection file (frame, id, left, top, width, height, score[, x, y, z]).
@@ -1307,6 +1318,19 @@ def validation_matrix(d2: typing.Annotated[numpy.typing.ArrayLike, numpy.float64
     """
     Validation matrix: d2 (tracks, measurements) float64 squared Mahalanobis distances ->
     bool array of the same shape, True where d2 <= threshold (nan is outside).
+    """
+def write_camera_motion(path: os.PathLike | str | bytes, affines: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ok: typing.Any = None) -> None:
+    """
+    Write a camera-motion file atomically (a header line, then frame, a11, a12, tx, a21, a22,
+    ty for each frame with a motion, ascending; shortest round-trip numbers, so
+    read_camera_motion gives back the same doubles).
+    
+    affines: float64 (F, 2, 3), row k the motion [A | t] into frame k + 1 (p' = A p + t from
+    frame k pixels). ok: bool (F,), the rows to write (a frame without a row gets no motion);
+    None writes every row that is not all NaN (what read_camera_motion returns). Row 0
+    (frame 1) must not be written. Raises ValueError, naming the frame, for a written row
+    that is not finite or whose A is not invertible (nothing is written), and OSError when
+    the file cannot be written.
     """
 def write_results(path: os.PathLike | str | bytes, frame: typing.Any, ids: typing.Any, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
     """
