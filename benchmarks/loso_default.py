@@ -49,6 +49,7 @@ def main(argv: list[str] | None = None) -> int:
         root = Path(tmp)
         for n, values in enumerate(combos):  # every combination on every sequence, once
             c = config(values)
+            (root / str(n)).mkdir()
             for seq in seqs:
                 r = pt.track_sequence(mc.detection_path(split, seq, args.detector),
                                       mc.seqinfo(split, seq), c)
