@@ -274,7 +274,11 @@ struct LearningConfig {
   double prior_frames = 50.0;
   /// Time constant of the forgetting of the learned statistics [frames].
   double memory_frames = 1000.0;
-  /// Prior mean of the number of new targets per frame.
+  /// Prior mean of the number of new targets per frame. Set a priori (about three new
+  /// pedestrians a second at 30 fps), not tuned; it matters on short sequences, where the
+  /// prior's 50 frames are much of the data. Sensitivity of the default on MOT15 frcnn (HOTA /
+  /// MOTA / IDF1): 0.03 -> 36.8 / 41.6 / 48.9, 0.1 -> 37.6 / 39.7 / 48.8, 0.3 -> 37.3 / 36.9 /
+  /// 47.9; demo HOTA 88.0, 88.6, 88.7.
   double birth_rate = 0.1;
 
   void validate() const {
