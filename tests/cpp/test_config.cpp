@@ -51,8 +51,22 @@ TEST(Config, MessagesNameFieldAndValue) {
   EXPECT_THROW_MSG(d.validate(), InvalidArgument, "score_threshold must be a number below +inf (-inf keeps every detection), got inf");
 }
 
-TEST(Config, ImagePlanePresetsAreValidAndShareTheMotionModel) {
-  const TrackerConfig image = TrackerConfig::image_plane();
+TEST(Config, TheDefaultLearnsTheDetectorOnTheTunedMotionModel) {
+  const TrackerConfig d = TrackerConfig::image_plane();
+  const TrackerConfig tuned = TrackerConfig::mot15_frcnn();
+  EXPECT_NO_THROW(d.validate());
+  EXPECT_TRUE(d.learning.score_evidence && d.learning.learn_rates);
+  EXPECT_FALSE(tuned.learning.score_evidence || tuned.learning.learn_rates);
+  EXPECT_EQ(d.detection.score_threshold, -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(d.kinematic.sigma_q, tuned.kinematic.sigma_q);
+  EXPECT_EQ(d.kinematic.sigma_r, tuned.kinematic.sigma_r);
+  EXPECT_EQ(d.measurement.anchor, tuned.measurement.anchor);
+  EXPECT_EQ(d.size.sigma_q, tuned.size.sigma_q);
+  EXPECT_FALSE(TrackerConfig{}.learning.score_evidence);  // the paper's configuration
+}
+
+TEST(Config, TunedPresetsAreValidAndShareTheMotionModel) {
+  const TrackerConfig image = TrackerConfig::mot15_frcnn();
   const TrackerConfig acf = TrackerConfig::mot15_acf();
   EXPECT_NO_THROW(image.validate());
   EXPECT_NO_THROW(acf.validate());

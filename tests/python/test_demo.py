@@ -64,12 +64,12 @@ def test_jipda_tracks_the_default_scene(tmp_path: Path) -> None:
 
 
 def test_jipda_matches_or_beats_gnn_on_the_demo(tmp_path: Path) -> None:
-    """The method the product is named for, at the default configuration, on its showcase: IDF1
-    at least the kinematic GNN's on the same detections, HOTA within 0.1 (measured: JIPDA 88.57 /
-    99.29, GNN 88.61 / 99.24; before the learned detector model JIPDA had 77.5 / 79.1)."""
+    """The method the product is named for, at the default configuration, on its showcase:
+    HOTA and IDF1 at least the kinematic GNN's on the same detections (measured: JIPDA 88.66 /
+    99.35, GNN 88.61 / 99.24; before the learned detector model JIPDA had 77.5 / 79.1)."""
     metrics = run_demo(tmp_path, draw=False)
+    assert metrics["jipda"]["HOTA"] >= metrics["gnn"]["HOTA"], metrics
     assert metrics["jipda"]["IDF1"] >= metrics["gnn"]["IDF1"], metrics
-    assert metrics["jipda"]["HOTA"] >= metrics["gnn"]["HOTA"] - 0.1, metrics
 
 
 def test_a_missing_extra_is_reported_before_anything_is_written(

@@ -377,6 +377,12 @@ struct TrackerConfig {
     // (demo HOTA 88.3 -> 88.6, identity switches 1 -> 0; frcnn HOTA 36.9 -> 37.6, MOTA
     // 41.2 -> 39.7, IDF1 48.9 -> 48.8); the paper's 0.003 lost more MOTA on frcnn (37.1).
     c.existence.w_delete = 0.01;
+    // With P_D, clutter and the birth existence learned, the existence is a calibrated
+    // probability: confirm and report a track once it more likely exists than not (the MAP
+    // decision, not a tuned value). Against mot15_frcnn()'s 0.85 / 0.8: demo HOTA 88.57 -> 88.66
+    // (now above the kinematic GNN's 88.61), frcnn HOTA 37.6 -> 37.7, MOTA 39.7 -> 39.5.
+    c.existence.w_confirm = 0.5;
+    c.report.min_existence = 0.5;
     return c;
   }
 
