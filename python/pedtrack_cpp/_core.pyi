@@ -1079,7 +1079,9 @@ class Tracker:
         """
     @property
     def config(self) -> TrackerConfig:
-        ...
+        """
+        the tracker's TrackerConfig (a copy: changing it does not change the tracker)
+        """
     @property
     def frame(self) -> int:
         """

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -156,14 +157,35 @@ def _embedder(checkpoint: str) -> Any:
     return lambda frame, boxes: embed_boxes(net, frame, boxes, bgr=True)
 
 
+def _same_file(a: Path, b: Path) -> bool:
+    """Whether ``a`` and ``b`` name one file: ``os.path.samefile`` when both exist, else their
+    resolved paths compared."""
+    if a.exists() and b.exists():
+        return os.path.samefile(a, b)
+    return a.resolve() == b.resolve()
+
+
+def _check_output_is_no_input(output: Path, inputs: dict[str, Path]) -> None:
+    """Raise ValueError when ``output`` is one of ``inputs`` (writing it would destroy it)."""
+    for what, path in inputs.items():
+        if _same_file(output, path):
+            raise ValueError(f"output '{output}' is the same file as the {what} '{path}'; "
+                             "refusing to overwrite an input")
+
+
 def _run_track(args: argparse.Namespace) -> int:
     from ._core import track_sequence
-    from .mot import write_sequence_results
+    from .mot import results_path, write_sequence_results
 
     _tracking_config(args)  # reject bad settings before any sequence is tracked
     sequences = _sequence_dirs(Path(args.input).resolve())
     embedder = _embedder(args.embedding) if args.embedding else None
     out = Path(args.out)
+    for seq_dir in sequences:  # before anything is written
+        _check_output_is_no_input(results_path(out, seq_dir.name), {
+            "detection file": seq_dir / "det" / args.det,
+            "seqinfo.ini": seq_dir / "seqinfo.ini",
+        })
     bar = _progress(sequences)
     for seq_dir in bar:
         det, seqinfo = seq_dir / "det" / args.det, seq_dir / "seqinfo.ini"

@@ -416,3 +416,89 @@ TEST_F(MotFiles, MalformedSeqinfoNamesTheKey) {
     EXPECT_THROW_MSG(read_seqinfo(path), ParseError, path + ":" + what);
   }
 }
+
+// ---- Lines that are neither a header nor a row; long fields in messages ------------------------
+
+TEST_F(MotFiles, ALoneLineThatIsNoHeaderIsAnError) {
+  const struct {
+    const char* name;
+    std::string text;
+    std::string quoted;
+  } cases[] = {
+      {"json.txt", "{\"frame\": 1, \"id\": -1}\n", "{\"frame\": 1, \"id\": -1}"},
+      {"array.txt", "[1, -1, 5, 6, 7, 8, 1]\n", "[1"},
+      {"word.txt", "hello\n", "hello"},
+      {"binary.txt", std::string("PK\x03\x04\0\0abc\n", 10), "PK\\x03\\x04\\x00\\x00abc"},
+      {"latin1.txt", "fr\xE9" "me,id,left,top,width,height,score\n",
+       "fr\xE9" "me,id,left,top,width,height,score"},
+  };
+  for (const auto& c : cases) {
+    const auto path = file(c.name, c.text);
+    // "[1, -1, ..." reads as a data line whose first field is not a frame.
+    const std::string what =
+        std::string(c.name) == "array.txt"
+            ? ":1: field 1 (frame) must be an integer >= 1, got '[1'"
+            : ":1: line 1 is not a header and not a detection row: '" + c.quoted + "'";
+    EXPECT_THROW_MSG(read_detections(path), ParseError, path + what);
+  }
+  const auto json = file("results.json", "{\"a\": 1}\n");
+  EXPECT_THROW_MSG(read_results(json), ParseError,
+                   json + ":1: line 1 is not a header and not a result row: '{\"a\": 1}'");
+  EXPECT_THROW_MSG(read_ground_truth(json), ParseError,
+                   json + ":1: line 1 is not a header and not a ground-truth row: '{\"a\": 1}'");
+  // A JSON opening line is no header even with rows after it.
+  const auto multi = file("multi.txt", "{\n1,-1,5,6,7,8,1\n");
+  EXPECT_THROW_MSG(read_detections(multi), ParseError,
+                   multi + ":1: line 1 is not a header and not a detection row: '{'");
+  // Headers with the fields of a row stay valid, alone or before rows.
+  EXPECT_EQ(read_detections(file("h7.txt", "frame,id,left,top,width,height,score\n")).size(), 0);
+  EXPECT_EQ(read_results(file("h10.txt", "frame,id,l,t,w,h,conf,x,y,z\n")).size(), 0);
+  EXPECT_EQ(read_ground_truth(file("h9.txt", "frame,id,l,t,w,h,consider,class,vis\n")).size(),
+            0);
+  EXPECT_EQ(read_detections(file("hr.txt", "f, i\n1,-1,5,6,7,8,1\n")).size(), 1);
+}
+
+TEST_F(MotFiles, ErrorMessagesQuoteAtMost64CharactersOfAField) {
+  const std::string huge(1000000, '7');
+  const auto path = file("det.txt", "1,-1," + huge + "x,6,7,8,1\n");
+  const std::string expected = path + ":1: field 3 (left) must be a finite number, got '" +
+                               std::string(64, '7') + "... (999937 more)'";
+  EXPECT_THROW_MSG(read_detections(path), ParseError, expected);
+  const auto ini = file("seqinfo.ini", "[Sequence]\n" + huge + "\n");
+  EXPECT_THROW_MSG(read_seqinfo(ini), ParseError,
+                   ini + ":2: expected key=value, got '" + std::string(64, '7') +
+                       "... (999936 more)'");
+  EXPECT_EQ(pedtrack::detail::excerpt("short"), "short");
+  EXPECT_EQ(pedtrack::detail::excerpt(std::string(64, 'a')), std::string(64, 'a'));
+  EXPECT_EQ(pedtrack::detail::excerpt(std::string(65, 'a')), std::string(64, 'a') + "... (1 more)");
+}
+
+// ---- The atomic writer refuses special files ----------------------------------------------------
+
+TEST_F(MotFiles, WritingOverASymlinkOrFifoIsRefused) {
+  const auto target = file("target.txt", "kept\n");
+  const auto link = dir_ / "link.txt";
+  fs::create_symlink(target, link);
+  EXPECT_THROW_MSG(write_results(link, {1}, {1}, RowMatrixXd::Ones(1, 4), VectorXd::Ones(1)),
+                   IoError,
+                   "cannot write '" + link.string() +
+                       "': it is a symbolic link, not a regular file");
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_EQ(slurp(target), "kept\n");
+  const auto fifo = dir_ / "fifo.txt";
+  ASSERT_EQ(std::system(("mkfifo '" + fifo.string() + "'").c_str()), 0);
+  EXPECT_THROW_MSG(write_results(fifo, {1}, {1}, RowMatrixXd::Ones(1, 4), VectorXd::Ones(1)),
+                   IoError, "cannot write '" + fifo.string() + "': it is a FIFO, not a regular file");
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  const auto folder = dir_ / "folder.txt";
+  fs::create_directories(folder);
+  EXPECT_THROW_MSG(write_results(folder, {1}, {1}, RowMatrixXd::Ones(1, 4), VectorXd::Ones(1)),
+                   IoError,
+                   "cannot write '" + folder.string() + "': it is a directory, not a regular file");
+  std::size_t entries = 0;
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    (void)entry;
+    ++entries;
+  }
+  EXPECT_EQ(entries, 4u);  // no temporary file left behind
+}

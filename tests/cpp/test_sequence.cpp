@@ -178,3 +178,33 @@ TEST(SequenceRunner, TableChecksNameTheFileAndLine) {
   EXPECT_THROW_MSG(SequenceRunner(walkers(), 10, 0.0, TrackerConfig{}), InvalidArgument,
                    "frame_rate must be positive and finite, got 0");
 }
+
+TEST(SequenceRunner, HugeBoxesNameTheFileAndLine) {
+  auto table = walkers();
+  table.boxes(2, 3) = 1e300;
+  EXPECT_THROW_MSG(SequenceRunner(table, 10, 10.0, TrackerConfig{}, "walkers.txt"), ParseError,
+                   "walkers.txt:3: box corners must be within +-1e+09 px (kMaxBoxCoordinate), "
+                   "got left " + detail::format_double(table.boxes(2, 0)) + ", top " +
+                       detail::format_double(table.boxes(2, 1)) + ", width " +
+                       detail::format_double(table.boxes(2, 2)) + ", height 1e+300");
+  table = walkers();
+  table.boxes(0, 0) = -2e9;
+  EXPECT_THROW(SequenceRunner(table, 10, 10.0, TrackerConfig{}, "walkers.txt"), ParseError);
+  table.boxes(0, 0) = -1e8;  // within the bound: tracked
+  EXPECT_NO_THROW(track_sequence(table, 10, 10.0, TrackerConfig{}));
+}
+
+TEST(ValidateFrame, RejectsCoordinatesBeyondTheBoundAndKeepsTheTrackerUsable) {
+  Tracker tracker(TrackerConfig::image_plane());
+  RowMatrixXd huge(1, 4);
+  huge << 0.0, 0.0, 10.0, 1e156;
+  const VectorXd score = VectorXd::Ones(1);
+  EXPECT_THROW_MSG(tracker.step(FrameView{huge, score, RowMatrixXd(0, 0), RowMatrixXd(0, 0), {}}),
+                   InvalidArgument,
+                   "boxes[0] coordinates must be within +-1e+09 (kMaxBoxCoordinate), got (0, 0, "
+                   "10, 1e+156)");
+  RowMatrixXd ok(1, 4);
+  ok << 0.0, 0.0, 10.0, kMaxBoxCoordinate;
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NO_THROW(tracker.step(FrameView{ok, score, RowMatrixXd(0, 0), RowMatrixXd(0, 0), {}}));
+}

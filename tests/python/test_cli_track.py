@@ -269,3 +269,20 @@ def test_track_with_a_missing_embedding_checkpoint_exits_2(
                      "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert f"{missing}: embedding checkpoint not found" in err and err.count("\n") == 1
+
+
+def test_an_output_that_is_the_detection_file_exits_2_and_keeps_it(
+    synthetic_split: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    seq = synthetic_split / "walk"
+    (seq / "det" / "walk.txt").write_bytes((seq / "det" / "det.txt").read_bytes())
+    det = seq / "det" / "walk.txt"
+    before = det.read_bytes()
+    assert cli.main(["track", str(seq), "--det", "walk.txt", "--out", str(seq / "det")]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert one_line(captured.err) == (
+        f"pedtrack track: error: output '{seq / 'det' / 'walk.txt'}' is the same file as the "
+        f"detection file '{det}'; refusing to overwrite an input"
+    )
+    assert det.read_bytes() == before

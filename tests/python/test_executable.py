@@ -261,3 +261,95 @@ def test_a_missing_seqinfo_is_named(tmp_path: Path) -> None:
     done = run(det, "--seqinfo", seqinfo, "-o", tmp_path / "out.txt")
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "out.txt").is_file()
+
+
+def _tiny_sequence(root: Path) -> Path:
+    """<root>/S with seqinfo.ini (2 frames) and det/det.txt."""
+    seq = root / "S"
+    (seq / "det").mkdir(parents=True)
+    (seq / "seqinfo.ini").write_text("[Sequence]\nname=S\nimDir=img1\nframeRate=10\n"
+                                     "seqLength=2\nimWidth=640\nimHeight=480\nimExt=.jpg\n")
+    (seq / "det" / "det.txt").write_text("1,-1,10,10,20,40,1\n2,-1,11,10,20,40,1\n")
+    return seq
+
+
+@pytest.mark.parametrize("which", ["det", "seqinfo", "config", "camera-motion", "hard link"])
+def test_an_output_that_is_an_input_exits_2_and_keeps_the_input(
+    tmp_path: Path, which: str
+) -> None:
+    seq = _tiny_sequence(tmp_path)
+    det, seqinfo = seq / "det" / "det.txt", seq / "seqinfo.ini"
+    config = tmp_path / "c.toml"
+    config.write_text("[jipda]\np_detect = 0.8\n")
+    motion = tmp_path / "motion.txt"
+    motion.write_text("frame,a11,a12,tx,a21,a22,ty\n")
+    extra: list[Any] = ["--config", config, "--camera-motion", motion]
+    target, what = {
+        "det": (det, "detection file"),
+        "seqinfo": (seqinfo, "seqinfo.ini"),
+        "config": (config, "--config file"),
+        "camera-motion": (motion, "--camera-motion file"),
+        "hard link": (det, "detection file"),
+    }[which]
+    output: Path = target
+    if which == "hard link":
+        output = tmp_path / "link.txt"
+        os.link(det, output)
+    else:  # the same file by another spelling
+        output = Path(os.path.relpath(target, Path.cwd()))
+    before = {p: p.read_bytes() for p in (det, seqinfo, config, motion)}
+    done = run(seq, "-o", output, *extra)
+    assert done.returncode == 2 and done.stdout == ""
+    assert one_line(done.stderr) == (
+        f"pedtrack-mot: error: output '{output}' is the same file as the {what} "
+        f"'{det if which == 'hard link' else target}'; refusing to overwrite an input"
+    )
+    assert {p: p.read_bytes() for p in before} == before
+
+
+@pytest.mark.parametrize("kind", ["fifo", "symlink", "character device"])
+def test_an_output_that_is_no_regular_file_exits_2_and_stays(tmp_path: Path, kind: str) -> None:
+    seq = _tiny_sequence(tmp_path)
+    if kind == "fifo":
+        output = tmp_path / "out.fifo"
+        os.mkfifo(output)
+        name = "a FIFO"
+    elif kind == "symlink":
+        output = tmp_path / "out.txt"
+        (tmp_path / "real.txt").write_text("kept\n")
+        output.symlink_to(tmp_path / "real.txt")
+        name = "a symbolic link"
+    else:
+        output = Path("/dev/null")
+        name = "a character device"
+    done = run(seq, "-o", output)
+    assert done.returncode == 2, done.stderr
+    assert one_line(done.stderr) == (
+        f"pedtrack-mot: error: cannot write '{output}': it is {name}, not a regular file"
+    )
+    if kind == "fifo":
+        assert output.is_fifo()
+    elif kind == "symlink":
+        assert output.is_symlink() and (tmp_path / "real.txt").read_text() == "kept\n"
+    else:
+        assert output.is_char_device()
+
+
+def test_a_huge_box_and_a_json_file_name_file_and_line(tmp_path: Path) -> None:
+    seq = _tiny_sequence(tmp_path)
+    det = seq / "det" / "det.txt"
+    det.write_text("1,-1,10,10,20,1e300,1\n")
+    done = run(seq, "-o", tmp_path / "out.txt")
+    assert done.returncode == 2
+    assert one_line(done.stderr) == (
+        f"pedtrack-mot: error: {det}:1: box corners must be within +-1e+09 px "
+        "(kMaxBoxCoordinate), got left 10, top 10, width 20, height 1e+300"
+    )
+    det.write_text('{"frame": 1}\n')
+    done = run(seq, "-o", tmp_path / "out.txt")
+    assert done.returncode == 2
+    assert one_line(done.stderr) == (
+        f"pedtrack-mot: error: {det}:1: line 1 is not a header and not a detection row: "
+        "'{\"frame\": 1}'"
+    )
+    assert not (tmp_path / "out.txt").exists()

@@ -249,3 +249,36 @@ def test_find_sequences_and_paths(tmp_path: Path) -> None:
 def test_find_sequences_in_the_mot15_train_split(data: Path) -> None:
     names = mot.find_sequences(data / "MOT15/train")
     assert len(names) == 11 and "TUD-Campus" in names
+
+
+@pytest.mark.parametrize(
+    ("text", "quoted"),
+    [('{"frame": 1, "id": -1}\n', '{"frame": 1, "id": -1}'), ("hello\n", "hello"),
+     ("\x7fELF\x02\x01\n", "\\x7fELF\\x02\\x01")],
+)
+def test_a_file_that_is_neither_header_nor_rows_is_an_error(
+    tmp_path: Path, text: str, quoted: str
+) -> None:
+    path = tmp_path / "det.txt"
+    path.write_text(text)
+    message = f"{path}:1: line 1 is not a header and not a detection row: '{quoted}'"
+    with pytest.raises(ValueError) as err:
+        pedtrack_cpp.read_detections(path)
+    assert str(err.value) == message
+    assert len(pedtrack_cpp.read_detections(_write(tmp_path, "frame,id,l,t,w,h,s\n"))["frame"]) == 0
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "header.txt"
+    path.write_text(text)
+    return path
+
+
+def test_a_1_mb_field_is_quoted_in_64_characters(tmp_path: Path) -> None:
+    path = tmp_path / "det.txt"
+    path.write_text("1,-1,5,6,7,8," + "x" * 1_000_000 + "\n")
+    with pytest.raises(ValueError) as err:
+        pedtrack_cpp.read_detections(path)
+    assert str(err.value) == (
+        f"{path}:1: field 7 (score) must be a finite number, got '{'x' * 64}... (999936 more)'"
+    )

@@ -307,3 +307,30 @@ def test_gnn_kinematic_only_tracks_without_embeddings():
         res = step(tracker, [[1 + 0.04 * k, 2.0], [8.0, 3 - 0.04 * k]], k * DT)
     assert sorted(res.ids) == [1, 2] and res.confirmed.all()
     assert np.isnan(res.existence).all()
+
+
+def test_config_is_a_copy_so_changing_it_cannot_bypass_validation():
+    config = pt.TrackerConfig.image_plane()
+    config.method = pt.Method.GNN
+    tracker = pt.Tracker(config)
+    size = tracker.config.gnn.gallery_size
+    assert size > 0
+    tracker.config.gnn.gallery_size = 0  # changes a copy
+    copy = tracker.config
+    copy.gnn.gallery_size = 0
+    assert tracker.config.gnn.gallery_size == size
+    assert "a copy" in pt.Tracker.config.__doc__
+    boxes = np.array([[10.0, 10.0, 30.0, 50.0]])
+    for _ in range(3):
+        result = tracker.step(boxes, np.ones(1), embeddings=np.ones((1, 4)))
+    assert len(result) == 1
+
+
+def test_boxes_beyond_the_coordinate_bound_are_rejected():
+    tracker = pt.Tracker(pt.TrackerConfig.image_plane())
+    with pytest.raises(ValueError, match=r"^boxes\[0\] coordinates must be within \+-1e\+09 "
+                                         r"\(kMaxBoxCoordinate\), got \(0, 0, 10, 1e\+156\)$"):
+        tracker.step(np.array([[0.0, 0.0, 10.0, 1e156]]), np.ones(1))
+    for _ in range(2):
+        tracker.step(np.array([[0.0, 0.0, 10.0, 20.0]]), np.ones(1))
+    assert tracker.frame == 2

@@ -27,6 +27,13 @@ inline constexpr int kX2 = 2;
 inline constexpr int kY2 = 3;
 }  // namespace box
 
+/// The largest magnitude of a box coordinate [px, or position units]: 1e9. The process and
+/// measurement noise of a track scale with its box height, and its covariance holds their
+/// squares, which are multiplied again in the gain and the Mahalanobis distance; below 1e9 every
+/// such product stays far inside a double's range (about 1e308), above it (e.g. heights of
+/// 1e156) it overflows to inf or NaN and poisons every later frame.
+inline constexpr double kMaxBoxCoordinate = 1e9;
+
 /// The tracked point of a box.
 inline Vector<2> box_anchor(const Eigen::Ref<const Eigen::RowVector4d>& b, Anchor anchor) {
   const double cx = 0.5 * (b(box::kX1) + b(box::kX2));
@@ -69,6 +76,9 @@ inline void validate_frame(const FrameView& f, Eigen::Index embedding_dim,
     const auto b = f.boxes.row(i);
     PEDTRACK_CHECK(b.allFinite(), "boxes[", i, "] must be finite, got (", b(0), ", ", b(1), ", ",
                    b(2), ", ", b(3), ")");
+    PEDTRACK_CHECK(b.cwiseAbs().maxCoeff() <= kMaxBoxCoordinate, "boxes[", i,
+                   "] coordinates must be within +-", kMaxBoxCoordinate,
+                   " (kMaxBoxCoordinate), got (", b(0), ", ", b(1), ", ", b(2), ", ", b(3), ")");
     PEDTRACK_CHECK(b(box::kX2) > b(box::kX1) && b(box::kY2) > b(box::kY1), "boxes[", i,
                    "] must have x2 > x1 and y2 > y1 (positive width and height), got (", b(0),
                    ", ", b(1), ", ", b(2), ", ", b(3), ")");

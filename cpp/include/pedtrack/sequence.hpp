@@ -139,8 +139,19 @@ class SequenceRunner {
 
  private:
   void check_table(int num_frames) const {
-    // Zero-size boxes are legal in the file format but cannot be tracked: name the line.
+    // Zero-size boxes are legal in the file format but cannot be tracked, nor can boxes beyond
+    // kMaxBoxCoordinate (validate_frame's bound): name the line.
     for (Eigen::Index r = 0; r < detections_.size(); ++r) {
+      const auto b = detections_.boxes.row(r);
+      const double x2 = b(0) + b(2);
+      const double y2 = b(1) + b(3);
+      if (!(std::abs(b(0)) <= kMaxBoxCoordinate && std::abs(b(1)) <= kMaxBoxCoordinate &&
+            std::abs(x2) <= kMaxBoxCoordinate && std::abs(y2) <= kMaxBoxCoordinate)) {
+        throw ParseError(source_, line_of(r),
+                         detail::concat("box corners must be within +-", kMaxBoxCoordinate,
+                                        " px (kMaxBoxCoordinate), got left ", b(0), ", top ",
+                                        b(1), ", width ", b(2), ", height ", b(3)));
+      }
       if (!(detections_.boxes(r, 2) > 0.0 && detections_.boxes(r, 3) > 0.0)) {
         throw ParseError(source_, line_of(r),
                          detail::concat("box width and height must be > 0 to be tracked, got ",

@@ -41,6 +41,7 @@
 
 #include "pedtrack/config.hpp"
 #include "pedtrack/config_schema.hpp"
+#include "pedtrack/detail/csv.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/io/camera_motion_file.hpp"
 #include "pedtrack/io/mot.hpp"
@@ -67,7 +68,8 @@ CLI::Validator enum_transform() {
             return std::string();
           }
         }
-        return "must be one of " + enum_names_joined<E>(", ") + ", got '" + text + "'";
+        return "must be one of " + enum_names_joined<E>(", ") + ", got '" +
+               pedtrack::detail::excerpt(text) + "'";
       },
       "");
 }
@@ -170,7 +172,7 @@ std::vector<CLI::Option*> add_field_options(CLI::App& app, TrackerConfig& given,
                 [](std::string& text) {
                   const auto first = text.find_first_not_of(" \t");
                   return first != std::string::npos && text[first] == '-'
-                             ? "must be >= 0, got '" + text + "'"
+                             ? "must be >= 0, got '" + pedtrack::detail::excerpt(text) + "'"
                              : std::string();
                 },
                 ""));
@@ -192,6 +194,29 @@ int fail(const std::string& message) {
     if (c == '\n') c = ' ';
   std::cerr << kProgram << ": error: " << line << "\n";
   return 2;
+}
+
+/// Whether `a` and `b` name the same file: std::filesystem::equivalent when both exist (hard
+/// links, symbolic links, "./x" and "x"), else their weakly canonical paths compared.
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) {
+    const bool same = fs::equivalent(a, b, ec);
+    if (!ec) return same;
+  }
+  const auto ca = fs::weakly_canonical(a, ec);
+  if (ec) return false;
+  const auto cb = fs::weakly_canonical(b, ec);
+  return !ec && ca == cb;
+}
+
+/// Refuses an output that is one of the inputs: writing it would destroy that input.
+void check_output_is_no_input(const fs::path& output,
+                              const std::vector<std::pair<const char*, fs::path>>& inputs) {
+  for (const auto& [what, input] : inputs)
+    if (!input.empty() && same_file(output, input))
+      throw IoError("output '" + output.string() + "' is the same file as the " + what + " '" +
+                    input.string() + "'; refusing to overwrite an input");
 }
 
 /// The detection file and seqinfo.ini of INPUT (a sequence folder or a detection file).
@@ -311,7 +336,7 @@ int run(int argc, char** argv) {
     for (const auto& item : in.set) {
       const auto eq = item.find('=');
       if (eq == std::string::npos || eq == 0)
-        return fail("--set expects KEY=VALUE, got '" + item + "'");
+        return fail("--set expects KEY=VALUE, got '" + pedtrack::detail::excerpt(item) + "'");
       set_field(config, item.substr(0, eq), item.substr(eq + 1));
     }
     config.validate();
@@ -320,6 +345,14 @@ int run(int argc, char** argv) {
       return 0;
     }
     if (in.output.empty()) return fail("--output FILE is required; see --help");
+    const auto* config_option = app.get_config_ptr();
+    const fs::path config_file = config_option != nullptr && config_option->count() > 0
+                                     ? fs::path(config_option->as<std::string>())
+                                     : fs::path();
+    check_output_is_no_input(in.output, {{"detection file", det},
+                                         {"seqinfo.ini", seqinfo},
+                                         {"--config file", config_file},
+                                         {"--camera-motion file", fs::path(in.camera_motion)}});
     auto detections = io::read_detections(det);
     io::CameraMotionTable motion;
     if (!in.camera_motion.empty())

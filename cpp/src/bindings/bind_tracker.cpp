@@ -66,7 +66,9 @@ void bind_tracker(py::module_& m) {
   py::class_<Tracker>(m, "Tracker",
                       "Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.")
       .def(py::init<const TrackerConfig&>(), py::arg_v("config", TrackerConfig{}, "TrackerConfig()"))
-      .def_property_readonly("config", &Tracker::config)
+      .def_property_readonly(
+          "config", [](const Tracker& t) { return TrackerConfig(t.config()); },
+          "the tracker's TrackerConfig (a copy: changing it does not change the tracker)")
       .def_property_readonly("frame", &Tracker::frame, "frames stepped since start or reset()")
       .def_property_readonly("num_tracks", [](const Tracker& t) { return t.tracks().size(); })
       .def("reset", &Tracker::reset, "Forget all tracks; ids restart at 1.")

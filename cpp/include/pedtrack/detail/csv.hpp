@@ -7,8 +7,15 @@
 // comment lines (first non-blank character the comment character, e.g. '#') anywhere; the header
 // is then the first line that is not a comment. Numbers are read locale-free (std::from_chars
 // where the standard library has it). Every rejected value raises ParseError naming the file, the
-// line, the field's position and name, and the text found.
+// line, the field's position and name, and the text found (an excerpt: see excerpt()).
+//
+// A header must look like one: text without control bytes or malformed UTF-8, not opening with
+// '{' or '[' (JSON), and, in a file with no data line after it, with one of the field counts a
+// data line may have. Anything else that is neither a header nor a data line (a one-line JSON
+// object, a binary file, a single word) raises ParseError "line <n> is not a header and not a
+// <row>: '<text>'" rather than reading as an empty file.
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <clocale>
@@ -33,6 +40,31 @@ inline std::string_view trim(std::string_view s) {
   if (first == std::string_view::npos) return {};
   const auto last = s.find_last_not_of(blanks);
   return s.substr(first, last - first + 1);
+}
+
+/// The most characters of input text an error message quotes.
+inline constexpr std::size_t kMaxQuoted = 64;
+
+/// Input text for an error message: at most kMaxQuoted bytes of `text`, then "... (N more)" for
+/// the N bytes left out, so a huge field never becomes a huge message. Control bytes and DEL are
+/// written as \xNN to keep the message on one line.
+inline std::string excerpt(std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  const auto shown = std::min(text.size(), kMaxQuoted);
+  std::string out;
+  out.reserve(shown + 24);
+  for (std::size_t i = 0; i < shown; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c == 0x7F) {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xF];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (shown < text.size()) out += "... (" + std::to_string(text.size() - shown) + " more)";
+  return out;
 }
 
 /// Splits `line` at commas into trimmed fields (an empty line gives one empty field).
@@ -81,7 +113,7 @@ class FieldReader {
                          const std::string& requirement) const {
     throw ParseError(path_, line_,
                      concat("field ", index + 1, " (", name, ") must be ", requirement, ", got '",
-                            fields_[index], "'"));
+                            excerpt(fields_[index]), "'"));
   }
 
   double finite(std::size_t index, const char* name) const {
@@ -172,17 +204,57 @@ inline bool is_header(std::string_view line, const std::vector<std::string_view>
   return true;
 }
 
+/// True when `text` is printable text: no control byte but tab, no DEL, well-formed UTF-8 lead
+/// and continuation bytes (overlong forms are not checked: this tells text from binary data).
+inline bool is_text(std::string_view text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7F) return false;
+      continue;
+    }
+    const std::size_t extra = c >= 0xC2 && c <= 0xDF ? 1 : c >= 0xE0 && c <= 0xEF ? 2
+                              : c >= 0xF0 && c <= 0xF4 ? 3 : 0;
+    if (extra == 0 || i + extra >= text.size()) return false;
+    for (std::size_t k = 1; k <= extra; ++k)
+      if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return false;
+    i += extra;
+  }
+  return true;
+}
+
+/// True when a line that is_header() takes for a header also looks like one (see the top).
+inline bool looks_like_header(std::string_view line) {
+  const auto text = trim(line);
+  return !text.empty() && text.front() != '{' && text.front() != '[' && is_text(text);
+}
+
+/// What a reader expects of its data lines, for telling a header from garbage.
+struct RowKind {
+  const char* name = "data row";       ///< "detection row", for messages
+  std::vector<std::size_t> counts{};   ///< field counts a data line may have (empty: any)
+};
+
 /// Calls on_row(line_number, fields) for every data line of comma-separated `in` (see the
 /// layout at the top). `path` names the input in error messages. `comment`, unless '\0', is the
-/// character that starts a comment line.
+/// character that starts a comment line. `kind` names the data lines and their field counts.
 template <typename OnRow>
 void for_each_csv_row(std::istream& in, const std::string& path, OnRow&& on_row,
-                      char comment = '\0') {
+                      char comment = '\0', const RowKind& kind = RowKind{}) {
   std::string text;
   std::vector<std::string_view> fields;
   long number = 0;
   long first_empty = 0;  // the first empty line after the last data line, 0 if none
   bool first_content = true;  // no header or data line seen yet
+  bool any_row = false;
+  long header_line = 0;
+  std::size_t header_count = 0;
+  std::string header_text;
+  const auto not_a_header = [&](long at, std::string_view line) {
+    return ParseError(path, at,
+                      concat("line ", at, " is not a header and not a ", kind.name, ": '",
+                             excerpt(trim(line)), "'"));
+  };
   while (std::getline(in, text)) {
     ++number;
     std::string_view line(text);
@@ -199,10 +271,21 @@ void for_each_csv_row(std::istream& in, const std::string& path, OnRow&& on_row,
     split_fields(line, fields);
     const bool header = first_content && is_header(line, fields);
     first_content = false;
-    if (header) continue;
+    if (header) {
+      if (!looks_like_header(line)) throw not_a_header(number, line);
+      header_line = number;
+      header_count = fields.size();
+      header_text = std::string(line);
+      continue;
+    }
+    any_row = true;
     on_row(number, static_cast<const std::vector<std::string_view>&>(fields));
   }
   if (in.bad()) throw IoError("error while reading '" + path + "'");
+  // A lone "header" is only one when it has the fields of a data line; rows confirm it otherwise.
+  if (header_line != 0 && !any_row && !kind.counts.empty() &&
+      std::find(kind.counts.begin(), kind.counts.end(), header_count) == kind.counts.end())
+    throw not_a_header(header_line, header_text);
 }
 
 }  // namespace pedtrack::detail

@@ -96,7 +96,7 @@ inline CameraMotionTable parse_camera_motion(std::istream& in, const std::string
         first_line[index] = line;
         table.motion[index] = affine;
       },
-      '#');
+      '#', pedtrack::detail::RowKind{"camera-motion row", {7}});
   return table;
 }
 

@@ -158,9 +158,9 @@ struct BoxRows {
 };
 
 /// Reads frame, id, left, top, width, height, score[, x, y, z]. `min_id` is the smallest id
-/// accepted and `max_frame` the largest frame (0: no limit).
+/// accepted and `max_frame` the largest frame (0: no limit); `row_name` names a line in errors.
 inline BoxRows parse_box_rows(std::istream& in, const std::string& path, long min_id,
-                              int max_frame) {
+                              int max_frame, const char* row_name) {
   BoxRows rows;
   long first_line = 0;
   const std::string frame_rule =
@@ -189,7 +189,8 @@ inline BoxRows parse_box_rows(std::istream& in, const std::string& path, long mi
           rows.world.push_back(f.finite(9, "z"));
         }
         rows.line.push_back(line);
-      });
+      },
+      '\0', pedtrack::detail::RowKind{row_name, {7, 10}});
   return rows;
 }
 
@@ -198,9 +199,33 @@ inline std::string format_number(double value) {
   return pedtrack::detail::format_double(value == 0.0 ? 0.0 : value);
 }
 
-/// Writes `text` to a temporary file next to `path`, then renames it over `path`.
+/// What a non-regular file is, for messages ("a symbolic link", "a FIFO", ...).
+inline const char* file_kind(std::filesystem::file_type type) {
+  using std::filesystem::file_type;
+  switch (type) {
+    case file_type::symlink: return "a symbolic link";
+    case file_type::fifo: return "a FIFO";
+    case file_type::character: return "a character device";
+    case file_type::block: return "a block device";
+    case file_type::socket: return "a socket";
+    case file_type::directory: return "a directory";
+    default: return "a file of unknown type";
+  }
+}
+
+/// Writes `text` to a temporary file next to `path`, then renames it over `path`. An existing
+/// `path` must be a regular file: renaming over a symbolic link, FIFO, device, socket or folder
+/// would replace it by a regular file, so that throws IoError naming the path and its kind.
 inline void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
   namespace fs = std::filesystem;
+  {
+    std::error_code status_error;
+    const auto type = fs::symlink_status(path, status_error).type();
+    if (type != fs::file_type::not_found && type != fs::file_type::none &&
+        type != fs::file_type::regular)
+      throw IoError("cannot write '" + path.string() + "': it is " + file_kind(type) +
+                    ", not a regular file");
+  }
   static std::atomic<unsigned long> counter{0};
   std::random_device random;
   const std::string suffix = pedtrack::detail::concat(
@@ -235,7 +260,8 @@ inline void write_file_atomically(const std::filesystem::path& path, const std::
 /// Parses a detection file's text; `path` names it in error messages.
 inline DetectionTable parse_detections(std::istream& in, const std::string& path) {
   const auto rows =
-      detail::parse_box_rows(in, path, std::numeric_limits<int>::min(), /*max_frame=*/0);
+      detail::parse_box_rows(in, path, std::numeric_limits<int>::min(), /*max_frame=*/0,
+                             "detection row");
   const auto order = detail::stable_frame_order(rows.frame);
   DetectionTable table;
   table.frame = detail::permuted(rows.frame, order);
@@ -258,7 +284,7 @@ inline DetectionTable read_detections(const std::filesystem::path& path) {
 /// `num_frames` > 0, frames must be <= num_frames (the sequence length).
 inline ResultTable parse_results(std::istream& in, const std::string& path, int num_frames = 0) {
   PEDTRACK_CHECK(num_frames >= 0, "num_frames must be >= 0, got ", num_frames);
-  const auto rows = detail::parse_box_rows(in, path, /*min_id=*/1, num_frames);
+  const auto rows = detail::parse_box_rows(in, path, /*min_id=*/1, num_frames, "result row");
   // (frame, id) -> line of its first row
   std::unordered_map<long long, long> seen;
   seen.reserve(rows.frame.size());
@@ -387,7 +413,8 @@ inline GroundTruthTable parse_ground_truth(std::istream& in, const std::string& 
           visibility.push_back(f.in_range(8, "visibility", 0.0, 1.0, "a number in [0, 1]"));
         }
         lines.push_back(line);
-      });
+      },
+      '\0', pedtrack::detail::RowKind{"ground-truth row", {9, 10}});
   const auto order = detail::stable_frame_order(frame);
   GroundTruthTable table;
   table.frame = detail::permuted(frame, order);
@@ -440,8 +467,8 @@ inline SequenceInfo parse_seqinfo(std::istream& in, const std::string& path) {
     if (line.empty() || line.front() == ';' || line.front() == '#') continue;
     if (line.front() == '[') {
       if (line.back() != ']')
-        throw ParseError(path, number, concat("expected a section header [name], got '", line,
-                                              "'"));
+        throw ParseError(path, number, concat("expected a section header [name], got '",
+                                              pedtrack::detail::excerpt(line), "'"));
       in_section = lower(trim(line.substr(1, line.size() - 2))) == "sequence";
       if (in_section && section_line != 0)
         throw ParseError(path, number, concat("duplicate section [Sequence] (first on line ",
@@ -452,7 +479,8 @@ inline SequenceInfo parse_seqinfo(std::istream& in, const std::string& path) {
     if (!in_section) continue;
     const auto eq = line.find('=');
     if (eq == std::string_view::npos)
-      throw ParseError(path, number, concat("expected key=value, got '", line, "'"));
+      throw ParseError(path, number, concat("expected key=value, got '",
+                                                    pedtrack::detail::excerpt(line), "'"));
     const auto key = lower(trim(line.substr(0, eq)));
     const auto value = trim(line.substr(eq + 1));
     for (int k = 0; k < 7; ++k) {
@@ -481,7 +509,7 @@ inline SequenceInfo parse_seqinfo(std::istream& in, const std::string& path) {
         std::floor(v) != v || v < 1.0 || v > std::numeric_limits<int>::max())
       throw ParseError(path, entries[k].line,
                        concat("key '", kKeys[k], "' must be an integer >= 1, got '",
-                              entries[k].value, "'"));
+                              pedtrack::detail::excerpt(entries[k].value), "'"));
     return static_cast<int>(v);
   };
   SequenceInfo info;
@@ -492,7 +520,7 @@ inline SequenceInfo parse_seqinfo(std::istream& in, const std::string& path) {
       rate <= 0.0)
     throw ParseError(path, entries[2].line,
                      concat("key 'frameRate' must be a finite number > 0, got '",
-                            entries[2].value, "'"));
+                            pedtrack::detail::excerpt(entries[2].value), "'"));
   info.frame_rate = rate;
   info.seq_length = integer_value(3);
   info.im_width = integer_value(4);
