@@ -3,6 +3,7 @@
 #include "pedtrack/io/mot.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -470,7 +471,8 @@ TEST_F(MotFiles, ErrorMessagesQuoteAtMost64CharactersOfAField) {
                        "... (999936 more)'");
   EXPECT_EQ(pedtrack::detail::excerpt("short"), "short");
   EXPECT_EQ(pedtrack::detail::excerpt(std::string(64, 'a')), std::string(64, 'a'));
-  EXPECT_EQ(pedtrack::detail::excerpt(std::string(65, 'a')), std::string(64, 'a') + "... (1 more)");
+  EXPECT_EQ(pedtrack::detail::excerpt(std::string(65, 'a')),
+            std::string(64, 'a') + "... (1 more)");
 }
 
 // ---- The atomic writer refuses special files ----------------------------------------------------
@@ -486,9 +488,10 @@ TEST_F(MotFiles, WritingOverASymlinkOrFifoIsRefused) {
   EXPECT_TRUE(fs::is_symlink(link));
   EXPECT_EQ(slurp(target), "kept\n");
   const auto fifo = dir_ / "fifo.txt";
-  ASSERT_EQ(std::system(("mkfifo '" + fifo.string() + "'").c_str()), 0);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   EXPECT_THROW_MSG(write_results(fifo, {1}, {1}, RowMatrixXd::Ones(1, 4), VectorXd::Ones(1)),
-                   IoError, "cannot write '" + fifo.string() + "': it is a FIFO, not a regular file");
+                   IoError,
+                   "cannot write '" + fifo.string() + "': it is a FIFO, not a regular file");
   EXPECT_TRUE(fs::is_fifo(fifo));
   const auto folder = dir_ / "folder.txt";
   fs::create_directories(folder);

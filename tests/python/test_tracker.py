@@ -311,7 +311,7 @@ def test_gnn_kinematic_only_tracks_without_embeddings():
 
 def test_config_is_a_copy_so_changing_it_cannot_bypass_validation():
     config = pt.TrackerConfig.image_plane()
-    config.method = pt.Method.GNN
+    config.method = pt.Method.gnn
     tracker = pt.Tracker(config)
     size = tracker.config.gnn.gallery_size
     assert size > 0
