@@ -307,21 +307,21 @@ def test_an_output_that_is_an_input_exits_2_and_keeps_the_input(
     assert {p: p.read_bytes() for p in before} == before
 
 
-@pytest.mark.parametrize("kind", ["fifo", "symlink", "character device"])
+@pytest.mark.parametrize("kind", ["fifo", "symlink", "directory"])
 def test_an_output_that_is_no_regular_file_exits_2_and_stays(tmp_path: Path, kind: str) -> None:
+    # Only files under tmp_path: a writer without the check would replace the target.
     seq = _tiny_sequence(tmp_path)
+    output = tmp_path / "out.txt"
     if kind == "fifo":
-        output = tmp_path / "out.fifo"
         os.mkfifo(output)
         name = "a FIFO"
     elif kind == "symlink":
-        output = tmp_path / "out.txt"
         (tmp_path / "real.txt").write_text("kept\n")
         output.symlink_to(tmp_path / "real.txt")
         name = "a symbolic link"
     else:
-        output = Path("/dev/null")
-        name = "a character device"
+        (output / "inside").mkdir(parents=True)
+        name = "a directory"
     done = run(seq, "-o", output)
     assert done.returncode == 2, done.stderr
     assert one_line(done.stderr) == (
@@ -332,7 +332,10 @@ def test_an_output_that_is_no_regular_file_exits_2_and_stays(tmp_path: Path, kin
     elif kind == "symlink":
         assert output.is_symlink() and (tmp_path / "real.txt").read_text() == "kept\n"
     else:
-        assert output.is_char_device()
+        assert (output / "inside").is_dir()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["S", "out.txt", *(["real.txt"] if kind == "symlink" else [])]
+    )  # no temporary file left
 
 
 def test_a_huge_box_and_a_json_file_name_file_and_line(tmp_path: Path) -> None:
