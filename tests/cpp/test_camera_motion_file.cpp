@@ -13,6 +13,7 @@
 #include <string>
 
 #include "eigen_matchers.hpp"
+#include "temp_dir.hpp"
 #include "pedtrack/sequence.hpp"
 
 namespace fs = std::filesystem;
@@ -40,31 +41,7 @@ bool same_bits(const Affine& a, const Affine& b) {
   return true;
 }
 
-class CameraMotionFile : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::random_device random;
-    dir_ = fs::temp_directory_path() / ("pedtrack_test_cmc_" + std::to_string(random()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string file(const std::string& name, const std::string& text) {
-    const auto path = dir_ / name;
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    return path.string();
-  }
-  std::string slurp(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream out;
-    out << in.rdbuf();
-    return out.str();
-  }
-  fs::path dir_;
-};
+class CameraMotionFile : public pedtrack::testing::TempDirTest {};
 
 }  // namespace
 

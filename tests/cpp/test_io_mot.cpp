@@ -13,6 +13,7 @@
 #include <string>
 
 #include "eigen_matchers.hpp"
+#include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace pedtrack;
@@ -20,32 +21,7 @@ using namespace pedtrack::io;
 
 namespace {
 
-class MotFiles : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::random_device random;
-    dir_ = fs::temp_directory_path() / ("pedtrack_test_io_" + std::to_string(random()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  /// Writes `text` byte for byte to dir/name and returns the path as a string.
-  std::string file(const std::string& name, const std::string& text) {
-    const auto path = dir_ / name;
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    return path.string();
-  }
-  std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream out;
-    out << in.rdbuf();
-    return out.str();
-  }
-  fs::path dir_;
-};
+class MotFiles : public pedtrack::testing::TempDirTest {};
 
 }  // namespace
 
