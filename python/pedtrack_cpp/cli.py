@@ -239,7 +239,7 @@ def _add_track(subparsers: Any) -> None:
     tracker.add_argument("--tracker", choices=tuple(Method.__members__),
                          help="association method (default: the preset's; image: "
                          f"{image.method.name})")
-    tracker.add_argument("--preset", choices=tuple(presets()), default="image",
+    tracker.add_argument("--preset", choices=tuple(presets()), default=next(iter(presets())),
                          help=f"starting configuration (default: %(default)s); {preset_help}")
     tracker.add_argument("--score-threshold", type=float, metavar="X",
                          help="discard detections scoring below X (detection.score_threshold; "

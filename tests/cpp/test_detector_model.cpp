@@ -43,7 +43,6 @@ TEST(ScoreRanks, MidRankOfTheWindowAndInvariantToIncreasingTransforms) {
     const double expected = (less + 0.5 * (equal + 1.0)) / (static_cast<double>(window.size()) + 1.0);
     EXPECT_DOUBLE_EQ(a.rank(probe), expected);
     EXPECT_EQ(a.rank(probe), b.rank(100.0 * probe - 50.0));
-    EXPECT_EQ(a.rank(probe), b.rank(100.0 * probe - 50.0));
   }
   EXPECT_EQ(a.size(), 50u);
 }

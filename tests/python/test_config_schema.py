@@ -17,17 +17,7 @@ import pytest
 import pedtrack_cpp as pt
 from pedtrack_cpp import cli
 
-
-def leaves(config: Any, prefix: str = "") -> dict[str, Any]:
-    """{"jipda.p_detect": 0.99, ...}: every field, walked via the classes' _fields."""
-    out: dict[str, Any] = {}
-    for name in type(config)._fields:
-        value = getattr(config, name)
-        if hasattr(type(value), "_fields"):
-            out.update(leaves(value, f"{prefix}{name}."))
-        else:
-            out[prefix + name] = value
-    return out
+from _config_walk import leaves  # noqa: E402
 
 
 def attr(config: Any, key: str) -> Any:

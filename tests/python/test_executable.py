@@ -20,6 +20,8 @@ import pytest
 import pedtrack_cpp as pt
 from pedtrack_cpp import cli
 
+from _config_walk import leaves  # noqa: E402
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
@@ -49,18 +51,6 @@ def one_line(text: str) -> str:
     lines = text.splitlines()
     assert len(lines) == 1, text
     return lines[0]
-
-
-def leaves(config: Any, prefix: str = "") -> dict[str, Any]:
-    """{"jipda.p_detect": 0.99, ...} for every field of a bound config, walked via _fields."""
-    out: dict[str, Any] = {}
-    for name in type(config)._fields:
-        value = getattr(config, name)
-        if hasattr(type(value), "_fields"):
-            out.update(leaves(value, f"{prefix}{name}."))
-        else:
-            out[prefix + name] = value
-    return out
 
 
 def as_text(value: Any) -> str:

@@ -449,7 +449,8 @@ struct ConfigPreset {
   const char* description;    ///< one line for help texts
 };
 
-/// Every named preset, in the order help texts list them. preset_config() and the command lines
+/// Every named preset, in the order help texts list them; the first is the command lines'
+/// default. preset_config() and the command lines
 /// (pedtrack-mot --preset, pedtrack track --preset) read the names from here.
 inline constexpr ConfigPreset kConfigPresets[] = {
     {"image", &TrackerConfig::image_plane,

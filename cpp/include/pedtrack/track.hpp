@@ -136,13 +136,13 @@ class TrackModel {
   }
 
   /// Kalman update with measurement k (state and size; Joseph form).
-  void update_hard(Track& track, const TrackInnovation& inn, const Measurements& m,
-                   Eigen::Index k) const {
+  void update_hard(Track& track, const Innovation<kStateDim, kMeasurementDim>& kinematic,
+                   const Innovation<2, 2>& size, const Measurements& m, Eigen::Index k) const {
     const Measurement z = m.z.row(k).transpose();
-    track.state = update<kStateDim, kMeasurementDim>(track.state, inn.kinematic, h_,
+    track.state = update<kStateDim, kMeasurementDim>(track.state, kinematic, h_,
                                                      measurement_noise(track), z)
                       .posterior;
-    track.size = update<2, 2>(track.size, inn.size, Matrix<2, 2>::Identity(), size_noise(track),
+    track.size = update<2, 2>(track.size, size, Matrix<2, 2>::Identity(), size_noise(track),
                               Vector<2>(m.sizes.row(k).transpose()))
                      .posterior;
   }

@@ -177,7 +177,7 @@ class Tracker {
   void update(const Association& association, const FrameView& f) {
     for (std::size_t j = 0; j < tracks_.size(); ++j) {
       Track& track = tracks_[j];
-      const bool hit = update_track(track, {kinematic_innovations_[j], size_innovations_[j]},
+      const bool hit = update_track(track, kinematic_innovations_[j], size_innovations_[j],
                                     measurements_, association, static_cast<Eigen::Index>(j),
                                     model_, memory_, f);
       LifecycleRules::record(track, hit);

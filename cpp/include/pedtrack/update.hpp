@@ -24,7 +24,8 @@ namespace pedtrack {
 
 /// Updates track j of `association` with the frame's measurements. Returns whether a
 /// measurement updated it (a hit). `f` is the frame the measurements came from (for the box).
-inline bool update_track(Track& track, const TrackInnovation& inn, const Measurements& m,
+inline bool update_track(Track& track, const Innovation<kStateDim, kMeasurementDim>& kinematic,
+                         const Innovation<2, 2>& size, const Measurements& m,
                          const Association& association, Eigen::Index j, const TrackModel& model,
                          const MemoryRules& memory, const FrameView& f) {
   const auto n = m.size();
@@ -35,12 +36,12 @@ inline bool update_track(Track& track, const TrackInnovation& inn, const Measure
   const Eigen::Index best = hard == Association::kPdaUpdate ? association.best_measurement(j) : hard;
   if (pda) {
     const auto beta = association.beta.row(j).tail(n);
-    track.state = pda_update<kStateDim, kMeasurementDim>(track.state, inn.kinematic, m.z,
+    track.state = pda_update<kStateDim, kMeasurementDim>(track.state, kinematic, m.z,
                                                          beta.transpose());
-    track.size = pda_update<2, 2>(track.size, inn.size, m.sizes, beta.transpose());
+    track.size = pda_update<2, 2>(track.size, size, m.sizes, beta.transpose());
     if (m.has_embeddings()) track.appearance.blend(m.embeddings, beta.transpose(), memory.momentum);
   } else if (best >= 0) {
-    model.update_hard(track, inn, m, best);
+    model.update_hard(track, kinematic, size, m, best);
     if (m.has_embeddings()) track.appearance.remember(m.embeddings.row(best), memory);
   }
   track.existence = association.existence(j);

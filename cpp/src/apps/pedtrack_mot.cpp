@@ -147,7 +147,7 @@ struct Inputs {
   std::string det = "det.txt";
   std::string output;
   std::string camera_motion;  ///< --camera-motion FILE, empty: no camera motion
-  std::string preset = "image";
+  std::string preset = kConfigPresets[0].name;  ///< the first preset is the default
   bool print_config = false;
   std::vector<std::string> set;  ///< --set KEY=VALUE, applied after the field options
 };
