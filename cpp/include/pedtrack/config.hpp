@@ -379,7 +379,8 @@ struct TrackerConfig {
     c.existence.w_delete = 0.01;
     // With P_D, clutter and the birth existence learned, the existence is a calibrated
     // probability: confirm and report a track once it more likely exists than not (the MAP
-    // decision, not a tuned value). Against mot15_frcnn()'s 0.85 / 0.8: demo HOTA 88.57 -> 88.66
+    // decision; adopted after checking it on the demo and frcnn, so in-sample there, and not
+    // re-chosen by benchmarks/loso_default.py). Against mot15_frcnn()'s 0.85 / 0.8: demo HOTA 88.57 -> 88.66
     // (now above the kinematic GNN's 88.61), frcnn HOTA 37.6 -> 37.7, MOTA 39.7 -> 39.5.
     c.existence.w_confirm = 0.5;
     c.report.min_existence = 0.5;
