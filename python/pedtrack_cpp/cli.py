@@ -177,6 +177,11 @@ def _run_track(args: argparse.Namespace) -> int:
     from ._core import track_sequence
     from .mot import results_path, write_sequence_results
 
+    from .pipeline_cli import run as run_pipeline, wants_pipeline
+
+    if wants_pipeline(args):  # a video, images, a camera, the detector or --video
+        return run_pipeline(args, _tracking_config)
+    args.det = args.det or "det.txt"
     _tracking_config(args)  # reject bad settings before any sequence is tracked
     sequences = _sequence_dirs(Path(args.input).resolve())
     embedder = _embedder(args.embedding) if args.embedding else None
@@ -210,6 +215,10 @@ def _run_track(args: argparse.Namespace) -> int:
                    f"{stats['used_detections']} of {stats['detections']} detections used, "
                    f"{stats['births']} tracks born")  # fmt: skip
         (bar.write if hasattr(bar, "write") else print)(message)
+    if args.eval:
+        from .pipeline import evaluate_sequences
+
+        sys.stdout.write(evaluate_sequences(sequences, out) or "--eval: no sequence has gt\n")
     return 0
 
 
@@ -229,10 +238,13 @@ def _add_track(subparsers: Any) -> None:
         "executable, which writes identical files.",
     )
     inputs = parser.add_argument_group("inputs and outputs")
-    inputs.add_argument("input", metavar="SEQ_DIR_OR_SPLIT_DIR",
-                        help="a sequence folder (with seqinfo.ini) or a split folder of them")
-    inputs.add_argument("--det", default="det.txt", metavar="FILE_NAME",
-                        help="detection file name in <seq>/det/ (default: %(default)s)")
+    inputs.add_argument("input", metavar="SOURCE",
+                        help="a sequence folder (with seqinfo.ini), a split folder of them, a "
+                        "video file, a folder of images, a camera index or a stream URL")
+    inputs.add_argument("--det", metavar="FILE",
+                        help="detections: a file name in <seq>/det/ for MOTChallenge folders "
+                        "(default det.txt), a MOTChallenge detection file aligned to the frames "
+                        "for other sources (default: run --detector)")
     inputs.add_argument("--out", default="results", metavar="DIR",
                         help="results folder, created if needed (default: %(default)s)")
     tracker = parser.add_argument_group("tracker")
@@ -258,6 +270,9 @@ def _add_track(subparsers: Any) -> None:
                         "best.pt): appearance embeddings of the detections for GNN (the paper's "
                         "appearance tracker) or JIPDA with appearance.kappa_same > 0; needs "
                         "pedtrack-cpp[models]")
+    from .pipeline_cli import add_arguments as add_source_arguments
+
+    add_source_arguments(parser)
     parser.set_defaults(run=_run_track)
 
 

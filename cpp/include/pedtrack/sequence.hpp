@@ -10,6 +10,11 @@
 // it, feeding per frame what they computed (an affine camera motion, embeddings), so they write
 // identical files for identical inputs. It owns the input checks, the report filtering and the
 // statistics.
+//
+// An *open* runner (SequenceRunner::open) has no detection table and no length: each frame's
+// detections are handed to step_detections() as they arrive (video, camera, stream, a detector
+// run frame by frame), converted and time-stamped exactly as the table's rows are, so a video
+// fed the rows of a detection file reports the rows of the sequence run.
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -45,6 +50,17 @@ struct SequenceStats {
   long approximated_clusters = 0;
 };
 
+/// (n x 4) left, top, width, height -> x1, y1, x2, y2 with x2 = left + width, y2 = top + height
+/// (the one conversion of detection rows, for table and open runners alike).
+inline RowMatrixXd ltwh_to_xyxy(const Eigen::Ref<const RowMatrixXd>& ltwh) {
+  RowMatrixXd boxes(ltwh.rows(), 4);
+  for (Eigen::Index i = 0; i < ltwh.rows(); ++i) {
+    const auto row = ltwh.row(i);
+    boxes.row(i) << row(0), row(1), row(0) + row(2), row(1) + row(3);
+  }
+  return boxes;
+}
+
 /// Whether ReportConfig writes track j of a frame's result.
 inline bool reported(const FrameResult& res, std::size_t j, const ReportConfig& report,
                      bool jipda) {
@@ -70,38 +86,56 @@ class SequenceRunner {
     stats_.detections = static_cast<long>(detections_.size());
   }
 
-  /// Frames of the sequence (seqLength).
-  int num_frames() const noexcept { return static_cast<int>(ranges_.size()); }
+  /// An open runner: no table, no length; every frame's detections come with
+  /// step_detections(). Frame k (1-based) has time stamp (k - 1) / frame_rate.
+  static SequenceRunner open(double frame_rate, const TrackerConfig& config,
+                             std::string source = "frames") {
+    SequenceRunner runner(io::DetectionTable{}, 0, frame_rate, config, std::move(source));
+    runner.open_ = true;
+    return runner;
+  }
+
+  /// Frames of the sequence (seqLength); for an open runner the frames stepped so far.
+  int num_frames() const noexcept {
+    return open_ ? frames_done() : static_cast<int>(ranges_.size());
+  }
   /// Frames stepped so far; the next frame to step is number frames_done() + 1.
   int frames_done() const noexcept { return stats_.frames; }
-  bool done() const noexcept { return frames_done() >= num_frames(); }
+  /// Every frame stepped (never for an open runner).
+  bool done() const noexcept { return !open_ && frames_done() >= num_frames(); }
+  /// Whether the runner is open (SequenceRunner::open): frames come with step_detections().
+  bool is_open() const noexcept { return open_; }
+  /// Rows reported so far.
+  std::size_t rows() const noexcept { return scores_.size(); }
   const TrackerConfig& config() const noexcept { return config_; }
   const Tracker& tracker() const noexcept { return tracker_; }
   const SequenceStats& stats() const noexcept { return stats_; }
   /// The rows reported so far (frame, id, left, top, width, height, confidence): a copy.
-  io::ResultTable results() const {
+  /// From row `first_row` on (rows reported by later frames; 0: all).
+  io::ResultTable results(std::size_t first_row = 0) const {
+    PEDTRACK_CHECK(first_row <= rows(), "first_row must be <= the rows reported (", rows(),
+                   "), got ", first_row);
     io::ResultTable out;
-    out.frame = out_.frame;
-    out.id = out_.id;
-    fill_matrices(out);
+    const auto first = static_cast<std::ptrdiff_t>(first_row);
+    out.frame.assign(out_.frame.begin() + first, out_.frame.end());
+    out.id.assign(out_.id.begin() + first, out_.id.end());
+    const auto n = static_cast<Eigen::Index>(rows() - first_row);
+    out.boxes = Eigen::Map<const RowMatrixXd>(flat_boxes_.data() + 4 * first_row, n, 4);
+    out.scores = Eigen::Map<const VectorXd>(scores_.data() + first_row, n);
     return out;
   }
 
   /// The next frame's detections: boxes (n x 4, x1, y1, x2, y2) and scores (n), in file order.
   /// Throws InvalidArgument when every frame has been stepped.
   std::pair<RowMatrixXd, VectorXd> next_detections() const {
+    PEDTRACK_CHECK(!open_, "an open runner has no detection table; pass each frame's "
+                   "detections to step_detections()");
     PEDTRACK_CHECK(!done(), "every frame of the sequence (", num_frames(),
                    ") has been stepped already");
     const auto range = ranges_[static_cast<std::size_t>(frames_done())];
     const Eigen::Index n = range.size();
-    RowMatrixXd boxes(n, 4);
-    VectorXd scores(n);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const auto row = detections_.boxes.row(range.begin + i);
-      boxes.row(i) << row(0), row(1), row(0) + row(2), row(1) + row(3);
-      scores(i) = detections_.scores(range.begin + i);
-    }
-    return {std::move(boxes), std::move(scores)};
+    return {ltwh_to_xyxy(detections_.boxes.middleRows(range.begin, n)),
+            detections_.scores.segment(range.begin, n)};
   }
 
   /// Steps the next frame. `camera_motion`, when given, maps the tracks from the previous
@@ -111,6 +145,32 @@ class SequenceRunner {
   const FrameResult& step(const std::optional<Affine>& camera_motion = std::nullopt,
                           const Eigen::Ref<const RowMatrixXd>& embeddings = RowMatrixXd(0, 0)) {
     auto [boxes, scores] = next_detections();
+    return step_boxes(boxes, scores, camera_motion, embeddings);
+  }
+
+  /// Steps the next frame of an open runner with its detections: `ltwh` (n x 4) left, top,
+  /// width, height [px] (as detection-file rows; width, height > 0) and `scores` (n); the rest
+  /// as step(). Throws InvalidArgument (nothing stepped) on bad inputs or for a table runner.
+  const FrameResult& step_detections(const Eigen::Ref<const RowMatrixXd>& ltwh,
+                                     const Eigen::Ref<const VectorXd>& scores,
+                                     const std::optional<Affine>& camera_motion = std::nullopt,
+                                     const Eigen::Ref<const RowMatrixXd>& embeddings =
+                                         RowMatrixXd(0, 0)) {
+    PEDTRACK_CHECK(open_, "step_detections() is for open runners (SequenceRunner::open); this "
+                   "runner steps its detection table with step()");
+    PEDTRACK_CHECK(ltwh.cols() == 4 || (ltwh.rows() == 0 && ltwh.cols() == 0),
+                   "boxes must have shape (N, 4) left, top, width, height, got (", ltwh.rows(),
+                   ", ", ltwh.cols(), ")");
+    const RowMatrixXd boxes = ltwh.rows() == 0 ? RowMatrixXd(0, 4) : ltwh_to_xyxy(ltwh);
+    const FrameResult& res = step_boxes(boxes, scores, camera_motion, embeddings);
+    stats_.detections += static_cast<long>(boxes.rows());
+    return res;
+  }
+
+ private:
+  const FrameResult& step_boxes(const RowMatrixXd& boxes, const VectorXd& scores,
+                                const std::optional<Affine>& camera_motion,
+                                const Eigen::Ref<const RowMatrixXd>& embeddings) {
     if (camera_motion) validate_camera_motion(*camera_motion);
     const RowMatrixXd none(0, 0);
     const FrameView view{boxes, scores, embeddings, none, frames_done() / frame_rate_};
@@ -122,6 +182,7 @@ class SequenceRunner {
     return last_;
   }
 
+ public:
   /// Steps every remaining frame with no per-frame inputs.
   void run() {
     while (!done()) step();
@@ -205,6 +266,7 @@ class SequenceRunner {
   io::ResultTable out_;
   std::vector<double> flat_boxes_;
   std::vector<double> scores_;
+  bool open_ = false;
 };
 
 /// Tracks a whole sequence. `num_frames` is the sequence length (seqinfo's seqLength); frames of

@@ -209,6 +209,21 @@ void bind_io(py::module_& m) {
       "written) and OSError when the file cannot be written (e.g. the folder does not exist).");
 
   m.def(
+      "format_results",
+      [](const py::object& frame, const py::object& ids, const DoubleArray& boxes,
+         const DoubleArray& scores) {
+        const auto f = int_vector(frame, "frame");
+        const auto i = int_vector(ids, "ids");
+        check_shape(boxes, "boxes", {-1, 4}, "(N, 4)");
+        check_shape(scores, "scores", {-1}, "(N,)");
+        return io::format_results(f, i, as_matrix(boxes), as_vector(scores));
+      },
+      py::arg("frame"), py::arg("ids"), py::arg("boxes"), py::arg("scores"),
+      "The text write_results() writes for these rows, with the same checks: one line per row.\n"
+      "Rows are formatted one by one, so the texts of consecutive frames concatenate to the\n"
+      "file of all of them (the incremental writer of live sources appends them).");
+
+  m.def(
       "frame_ranges",
       [](const py::object& frame, std::optional<int> num_frames) {
         const auto f = int_vector(frame, "frame");

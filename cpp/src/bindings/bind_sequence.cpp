@@ -15,6 +15,7 @@ namespace py = pybind11;
 using namespace pedtrack;
 
 using pedtrack::bindings::as_matrix;
+using pedtrack::bindings::as_vector;
 using pedtrack::bindings::DoubleArray;
 using pedtrack::bindings::int64_array;
 
@@ -95,7 +96,16 @@ void bind_sequence(py::module_& m) {
            py::arg("area_from_seqinfo") = true,
            "Read and check the detection file (ValueError naming the file and line) and the\n"
            "seqinfo.ini; with area_from_seqinfo the config gets config_for_sequence().")
-      .def_property_readonly("num_frames", &SequenceRunner::num_frames, "seqLength")
+      .def_static("open", &SequenceRunner::open, py::arg("frame_rate"), py::arg("config"),
+                  py::arg("source") = "frames",
+                  "An open runner: no detection table and no length; each frame's detections\n"
+                  "come with step_detections() (video, camera, stream, a detector). Frame k has\n"
+                  "time stamp (k - 1) / frame_rate; source names the input in errors.")
+      .def_property_readonly("num_frames", &SequenceRunner::num_frames,
+                             "seqLength (an open runner: the frames stepped so far)")
+      .def_property_readonly("is_open", &SequenceRunner::is_open,
+                             "whether frames come with step_detections() (SequenceRunner.open)")
+      .def_property_readonly("rows", &SequenceRunner::rows, "rows reported so far")
       .def_property_readonly("frames_done", &SequenceRunner::frames_done,
                              "frames stepped; the next frame is number frames_done + 1")
       .def_property_readonly("done", &SequenceRunner::done)
@@ -131,6 +141,37 @@ void bind_sequence(py::module_& m) {
           "(n, D), one row per detection of next_detections(). Returns the FrameResult.\n"
           "Raises ValueError (nothing stepped) on bad inputs or when done.")
       .def(
+          "step_detections",
+          [](SequenceRunner& r, const DoubleArray& boxes, const DoubleArray& scores,
+             const std::optional<DoubleArray>& camera_motion,
+             const std::optional<DoubleArray>& embeddings) {
+            PEDTRACK_CHECK(boxes.ndim() == 2 || (boxes.ndim() == 1 && boxes.size() == 0),
+                           "boxes must be an (N, 4) array, got an array with ", boxes.ndim(),
+                           " dimensions");
+            PEDTRACK_CHECK(scores.ndim() == 1, "scores must be an (N,) array, got an array with ",
+                           scores.ndim(), " dimensions");
+            std::optional<Affine> affine;
+            if (camera_motion) affine = pedtrack::bindings::as_affine(*camera_motion);
+            if (embeddings) {
+              PEDTRACK_CHECK(embeddings->ndim() == 2,
+                             "embeddings must be a 2-D array, got an array with ",
+                             embeddings->ndim(), " dimensions");
+            }
+            const RowMatrixXd none(0, 0);
+            const RowMatrixXd b = boxes.ndim() == 2 ? RowMatrixXd(as_matrix(boxes)) : none;
+            const VectorXd s = as_vector(scores);
+            const auto view = embeddings ? Eigen::Ref<const RowMatrixXd>(as_matrix(*embeddings))
+                                         : Eigen::Ref<const RowMatrixXd>(none);
+            py::gil_scoped_release release;
+            return r.step_detections(b, s, affine, view);
+          },
+          py::arg("boxes"), py::arg("scores"), py::arg("camera_motion") = py::none(),
+          py::arg("embeddings") = py::none(),
+          "Step the next frame of an open runner with its detections: boxes (n, 4) left, top,\n"
+          "width, height [px] (detection-file rows), scores (n,); camera_motion and embeddings\n"
+          "as step(). Returns the FrameResult. Raises ValueError (nothing stepped) on bad\n"
+          "inputs or for a runner with a detection table.")
+      .def(
           "run",
           [](SequenceRunner& r) {
             py::gil_scoped_release release;
@@ -139,8 +180,10 @@ void bind_sequence(py::module_& m) {
           "Step every remaining frame with no per-frame inputs.")
       .def(
           "results",
-          [](const SequenceRunner& r) {
-            return results_dict(r.results(), r.stats());
+          [](const SequenceRunner& r, std::size_t first_row) {
+            return results_dict(r.results(first_row), r.stats());
           },
-          "The rows reported so far and the statistics, as track_sequence() returns them.");
+          py::arg("first_row") = 0,
+          "The rows reported so far (from row first_row on: the rows of later frames) and the\n"
+          "statistics, as track_sequence() returns them.");
 }
