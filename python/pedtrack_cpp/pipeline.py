@@ -80,7 +80,9 @@ def _architecture_error(what: str, source: Any, err: Exception) -> ValueError:
     text = " ".join(str(err).split())
     if len(text) > 300:
         text = text[:300] + " ..."
-    return ValueError(f"{what} weights '{source}' do not fit the architecture: {text}")
+    return ValueError(f"{what} weights '{source}' do not fit the architecture (Mask R-CNN "
+                      f"ResNet-50 FPN for the detector, the correspondence net for the "
+                      f"embedding): {text}")
 
 
 @dataclass
@@ -91,7 +93,8 @@ class DetectorSpec:
     checkpoint, or None (random initialisation: plumbing tests only; never cached).
     ``min_size``/``max_size``: the network's input size (shorter / longer side; torchvision's
     defaults 800 / 1333). ``score_threshold``: detections kept (default the models' ``detect``
-    default, ``DetectionConfig().score_threshold``)."""
+    default, ``DetectionConfig().score_threshold``). The detections of a file or cached input
+    are cached only when the weights are a file (or torchvision's cached COCO file)."""
 
     weights: Any = "coco"
     download: bool = False
@@ -100,6 +103,8 @@ class DetectorSpec:
     min_size: int = 800
     max_size: int = 1333
     batch_size: int = DETECT_BATCH_FALLBACK
+    #: most detections per frame (torchvision's box_detections_per_img, default 100)
+    max_detections: int = 100
     model: Any = field(default=None, repr=False)
 
     def build(self) -> None:
@@ -110,7 +115,8 @@ class DetectorSpec:
         self.device = resolve_device(self.device)
         try:
             self.model = build_detector(weights=self.weights, allow_download=self.download,
-                                        min_size=self.min_size, max_size=self.max_size)
+                                        min_size=self.min_size, max_size=self.max_size,
+                                        box_detections_per_img=self.max_detections)
         except FileNotFoundError as err:
             if self.weights == "coco":
                 from torchvision.models.detection import MaskRCNN_ResNet50_FPN_Weights
@@ -123,7 +129,7 @@ class DetectorSpec:
                     f"{hub_cache_path(enum)}; rerun with --download to fetch it ({enum.url}), "
                     "or pass --weights PATH (a state dict or pedtrack checkpoint)") from err
             raise
-        except (RuntimeError, KeyError) as err:  # load_state_dict(strict=True) on other shapes
+        except (RuntimeError, KeyError, ValueError) as err:  # strict loading, head slicing
             raise _architecture_error("detector", self.weights, err) from err
         self.model.eval().to(self.device)
 
@@ -136,13 +142,22 @@ class DetectorSpec:
 
             from .models.weights import hub_cache_path
 
+            path = hub_cache_path(MaskRCNN_ResNet50_FPN_Weights.COCO_V1)
+            if not path.is_file():
+                return None  # not there yet (build() says how to get it, or downloads it)
             weights = {"torchvision": "MaskRCNN_ResNet50_FPN_Weights.COCO_V1",
-                       "sha256": file_digest(hub_cache_path(MaskRCNN_ResNet50_FPN_Weights.COCO_V1))}
+                       "sha256": file_digest(path)}
         else:
+            if not Path(self.weights).is_file():
+                return None  # build() names the missing file
             weights = {"sha256": file_digest(self.weights)}
+        from .models.detector import default_score_threshold
+
+        threshold = (default_score_threshold() if self.score_threshold is None
+                     else self.score_threshold)
         return {"detector": "maskrcnn_resnet50_fpn/2-class", "weights": weights,
-                "score_threshold": float(self.score_threshold), "min_size": self.min_size,
-                "max_size": self.max_size}
+                "score_threshold": float(threshold), "min_size": self.min_size,
+                "max_size": self.max_size, "max_detections": self.max_detections}
 
     def detect(self, frames: list[np.ndarray]) -> list[FrameDetections]:
         from .models.detector import detect
@@ -178,7 +193,7 @@ class EmbedderSpec:
         if self.net is None:
             try:
                 self.net = embedding_from_checkpoint(self.checkpoint)
-            except (RuntimeError, KeyError) as err:
+            except (RuntimeError, KeyError, ValueError) as err:
                 raise _architecture_error("embedding", self.checkpoint, err) from err
         self.net.eval().to(self.device)
 
@@ -362,9 +377,11 @@ def track_source(
                                                              cached_embs["embeddings"])
     need_detector = detector is not None and det_list is None
     need_embedder = embedder is not None and emb_list is None
-    # Frames without pixels: every cached (or file) input is there and the count is known.
+    # Frames without pixels: every cached (or file) input is there and the count is known
+    # (a video is decoded all the same: its container's frame count is only a claim).
     count = len(det_list) if det_list is not None else (
-        source.length if detections is not None else None)
+        source.length if detections is not None and source.kind in ("sequence", "images")
+        else None)
     need_pixels = (need_detector or need_embedder or video is not None or cmc is not None
                    or count is None)
     if need_detector and detector.model is None:
