@@ -1106,14 +1106,22 @@ class SequenceRunner:
         Read and check the detection file (ValueError naming the file and line) and the
         seqinfo.ini; with area_from_seqinfo the config gets config_for_sequence().
         """
+    @staticmethod
+    def open(frame_rate: typing.SupportsFloat | typing.SupportsIndex, config: TrackerConfig, source: str = 'frames') -> SequenceRunner:
+        """
+        An open runner: no detection table and no length; each frame's detections
+        come with step_detections() (video, camera, stream, a detector). Frame k has
+        time stamp (k - 1) / frame_rate; source names the input in errors.
+        """
     def next_detections(self) -> tuple[typing.Any, typing.Any]:
         """
         The next frame's detections: boxes (n, 4) float64 x1, y1, x2, y2 pixels and scores
         (n,), in file order (copies).
         """
-    def results(self) -> dict:
+    def results(self, first_row: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
         """
-        The rows reported so far and the statistics, as track_sequence() returns them.
+        The rows reported so far (from row first_row on: the rows of later frames) and the
+        statistics, as track_sequence() returns them.
         """
     def run(self) -> None:
         """
@@ -1125,6 +1133,13 @@ class SequenceRunner:
         the previous frame to this one, applied to the tracks before the step; embeddings:
         (n, D), one row per detection of next_detections(). Returns the FrameResult.
         Raises ValueError (nothing stepped) on bad inputs or when done.
+        """
+    def step_detections(self, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], camera_motion: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, embeddings: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> FrameResult:
+        """
+        Step the next frame of an open runner with its detections: boxes (n, 4) left, top,
+        width, height [px] (detection-file rows), scores (n,); camera_motion and embeddings
+        as step(). Returns the FrameResult. Raises ValueError (nothing stepped) on bad
+        inputs or for a runner with a detection table.
         """
     @property
     def config(self) -> TrackerConfig:
@@ -1140,9 +1155,19 @@ class SequenceRunner:
         frames stepped; the next frame is number frames_done + 1
         """
     @property
+    def is_open(self) -> bool:
+        """
+        whether frames come with step_detections() (SequenceRunner.open)
+        """
+    @property
     def num_frames(self) -> int:
         """
-        seqLength
+        seqLength (an open runner: the frames stepped so far)
+        """
+    @property
+    def rows(self) -> int:
+        """
+        rows reported so far
         """
 def appearance_kappa_from_mean(mean_similarity: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
@@ -1200,6 +1225,12 @@ def fit_appearance_kappa(similarities: typing.Annotated[numpy.typing.ArrayLike, 
     s (n,) in [-1, 1]: the root of coth(k) - 1/k = mean(s). Fit kappa_same on pairs of one
     identity and kappa_other on pairs of different identities. Raises ValueError on values
     outside [-1, 1], an empty array, or all values equal to 1 (or -1).
+    """
+def format_results(frame: typing.Any, ids: typing.Any, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> str:
+    """
+    The text write_results() writes for these rows, with the same checks: one line per row.
+    Rows are formatted one by one, so the texts of consecutive frames concatenate to the
+    file of all of them (the incremental writer of live sources appends them).
     """
 def frame_ranges(frame: typing.Any, num_frames: typing.SupportsInt | typing.SupportsIndex | None = None) -> numpy.typing.NDArray[numpy.int64]:
     """

@@ -341,3 +341,50 @@ def test_weights_of_another_architecture_are_rejected(data, tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and len(err.strip().splitlines()) == 1
     assert "resnet.pt" in err and "architecture" in err
+
+
+# ---- the open SequenceRunner and format_results (the bindings the pipeline stands on) -------
+
+
+def test_open_runner_fed_the_table_reports_the_sequence_rows(data, tmp_path):
+    seq = adl6(data)
+    det, seqinfo = seq / "det" / "frcnn.txt", seq / "seqinfo.ini"
+    config = pt.config_for_sequence(pt.preset_config("image"), seqinfo)
+    reference = pt.track_sequence(det, seqinfo, config, area_from_seqinfo=False)
+    table = pt.read_detections(det)
+    info = pt.read_seqinfo(seqinfo)
+    runner = pt.SequenceRunner.open(info["frame_rate"], config)
+    assert runner.is_open and not runner.done
+    text, first = "", 0
+    for a, b in pt.frame_ranges(table["frame"], info["seq_length"]):
+        runner.step_detections(table["boxes"][a:b], table["scores"][a:b])
+        rows = runner.results(first)
+        text += pt.format_results(rows["frame"], rows["ids"], rows["boxes"], rows["scores"])
+        first = runner.rows
+    result = runner.results()
+    for key in ("frame", "ids", "boxes", "scores"):
+        np.testing.assert_array_equal(result[key], reference[key])
+    assert result["stats"] == reference["stats"]
+    assert runner.num_frames == info["seq_length"]
+    pt.write_results(tmp_path / "ref.txt", reference["frame"], reference["ids"],
+                     reference["boxes"], reference["scores"])
+    assert text == (tmp_path / "ref.txt").read_text()  # per-frame texts concatenate to the file
+
+
+def test_open_runner_rejects_bad_frames_and_table_calls(data):
+    seq = adl6(data)
+    runner = pt.SequenceRunner.open(30.0, pt.preset_config("image"))
+    with pytest.raises(ValueError, match="open runner"):
+        runner.next_detections()
+    with pytest.raises(ValueError, match="positive width"):
+        runner.step_detections(np.array([[10.0, 10.0, 0.0, 5.0]]), np.array([0.9]))
+    assert runner.frames_done == 0  # nothing stepped
+    runner.step_detections(np.zeros((0, 4)), np.zeros(0))
+    assert runner.frames_done == 1 and runner.rows == 0
+    with pytest.raises(ValueError, match="first_row"):
+        runner.results(5)
+    table = pt.SequenceRunner(seq / "det" / "frcnn.txt", seq / "seqinfo.ini",
+                              pt.preset_config("image"))
+    assert not table.is_open
+    with pytest.raises(ValueError, match="step_detections"):
+        table.step_detections(np.zeros((0, 4)), np.zeros(0))
