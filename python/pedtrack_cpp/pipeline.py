@@ -287,14 +287,16 @@ class _Timer:
         return now
 
 
-def format_timing(frames: int, seconds: dict[str, float], skipped: set[str] = frozenset()
-                  ) -> str:
-    """The per-stage report: seconds and frames/s of each stage, and of the whole run."""
+def format_timing(frames: int, seconds: dict[str, float], skipped: set[str] = frozenset(),
+                  unused: set[str] = frozenset()) -> str:
+    """The per-stage report: seconds and frames/s of each stage, and of the whole run;
+    ``skipped`` stages were served by the cache, ``unused`` ones had nothing to do."""
     lines = [f"{'stage':<8}{'seconds':>10}{'frames/s':>12}"]
     for stage in STAGES:
         s = seconds.get(stage, 0.0)
-        if stage in skipped:
-            lines.append(f"{stage:<8}{'-':>10}{'(cached)' if stage != 'read' else '(not needed)':>12}")
+        if stage in skipped or stage in unused:
+            why = "not used" if stage in unused else ("cached" if stage != "read" else "not needed")
+            lines.append(f"{stage:<8}{'-':>10}{'(' + why + ')':>12}")
             continue
         rate = f"{frames / s:.1f}" if s > 0 else "-"
         lines.append(f"{stage:<8}{s:>10.3f}{rate:>12}")
@@ -348,7 +350,7 @@ def track_source(
     the image area as surveillance area and 1 / fps as time step (as ``config_for_sequence``).
 
     Returns ``track_sequence``'s dict plus ``frames``, ``timing`` (seconds per stage),
-    ``skipped`` (stages served by the cache), ``path`` (the results file) and ``video``.
+    ``skipped`` (stages served by the cache), ``unused`` (no detector / embedder), ``path`` (the results file) and ``video``.
     Raises ``RunFailed`` (a ValueError) naming the kept part files when bad input stops the run
     after frames were written; bad input found before is a ValueError / OSError.
     """
@@ -521,7 +523,10 @@ def track_source(
         cache.save("embeddings", emb_key, {"counts": counts, "embeddings": rows})
     timer.add("write", t)
     result: dict[str, Any] = runner.results()
+    unused = {stage for stage, spec in (("detect", detector), ("embed", embedder))
+              if spec is None}
     result.update(frames=frame_no, timing=timer.seconds, skipped=set(timer.skipped),
+                  unused=unused,
                   path=path, video=kept_video, kind=source.kind)
     return result
 

@@ -142,7 +142,8 @@ def run(args: argparse.Namespace, tracking_config: Callable[..., Any]) -> int:
     if result["video"] is not None:
         print(f"wrote {result['video']}: {result['frames']} frames, {source.width} x "
               f"{source.height}")
-    sys.stdout.write(format_timing(result["frames"], result["timing"], result["skipped"]))
+    sys.stdout.write(format_timing(result["frames"], result["timing"], result["skipped"],
+                                   result["unused"]))
     if args.eval:
         if source.kind != "sequence":
             raise ValueError("--eval needs a MOTChallenge sequence with gt/gt.txt as SOURCE")
