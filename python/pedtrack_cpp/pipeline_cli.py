@@ -97,6 +97,11 @@ def run(args: argparse.Namespace, tracking_config: Callable[..., Any]) -> int:
         raise ValueError(f"--batch-size must be >= 1, got {args.batch_size}")
     if args.detector_size < 32:
         raise ValueError(f"--detector-size must be >= 32 pixels, got {args.detector_size}")
+    from .sources import is_mot_folder
+
+    if is_mot_folder(args.input) and not (Path(args.input) / "seqinfo.ini").is_file():
+        raise ValueError(f"'{args.input}' is a split folder: --detector and --video take one "
+                         "sequence folder (or a video, images, a camera)")
     source = open_source(args.input, fps=args.fps)
     if source.kind == "sequence":
         seqinfo = Path(source.seq_dir) / "seqinfo.ini"

@@ -203,14 +203,16 @@ def open_source(spec: str | os.PathLike[str], *, fps: float | None = None) -> So
         files = sorted(p for p in path.iterdir()
                        if p.is_file() and p.suffix.lower() in IMAGE_EXTENSIONS)
         if not files:
-            raise SourceError(f"'{path}' is a folder without seqinfo.ini and without images "
+            raise SourceError(f"'{path}' is neither a sequence folder (no seqinfo.ini) nor a "
+                              "split folder with sequences nor a folder of images "
                               f"({', '.join(IMAGE_EXTENSIONS)})")
         return _image_files_source(path.resolve().name, "images", files,
                                    float(fps) if fps is not None else DEFAULT_FPS,
                                    f"image folder '{path}'")
     if not path.exists():
-        raise SourceError(f"'{path}' does not exist (expected a video file, a folder of images, "
-                          "a sequence folder, a camera index or a stream URL)")
+        raise SourceError(f"'{path}' is not a directory nor a file: it does not exist "
+                          "(expected a sequence or split folder, a video file, a folder of "
+                          "images, a camera index or a stream URL)")
     return _capture_source(os.fspath(path), path.stem, "video", fps,
                            {"kind": "video", **_stat_identity(path)})
 

@@ -105,7 +105,7 @@ def test_video_with_det_gives_the_sequence_rows_and_an_overlay(data, adl_video, 
     assert diff[edge].mean() > 20 > diff[inside].mean()
 
 
-def test_sequence_source_with_overlay_matches_the_cpp_run(data, tmp_path):
+def test_sequence_source_with_overlay_matches_the_cpp_run(data, tmp_path, capsys):
     """A sequence folder through the pipeline (--video) writes the C++ run's file."""
     seq = adl6(data)
     short = tmp_path / "ADL-Rundle-6"
@@ -114,9 +114,15 @@ def test_sequence_source_with_overlay_matches_the_cpp_run(data, tmp_path):
     text = (seq / "seqinfo.ini").read_text().replace("seqLength=525", f"seqLength={FRAMES}")
     (short / "seqinfo.ini").write_text(text)
     head_detections(seq / "det" / "frcnn.txt", FRAMES, short / "det" / "frcnn.txt")
+    (short / "gt").mkdir()
+    head_detections(seq / "gt" / "gt.txt", FRAMES, short / "gt" / "gt.txt")
     rc = main(["track", str(short), "--det", "frcnn.txt", "--out", str(tmp_path / "video"),
-               "--video", str(tmp_path / "ov.avi"), "--no-cache"])
+               "--video", str(tmp_path / "ov.avi"), "--no-cache", "--eval"])
     assert rc == 0
+    from pedtrack_cpp.evaluation import evaluate, format_table
+
+    table = format_table(evaluate(tmp_path, tmp_path / "video", sequences=["ADL-Rundle-6"]))
+    assert table in capsys.readouterr().out  # --eval prints pedtrack eval's table
     rc = main(["track", str(short), "--det", "frcnn.txt", "--out", str(tmp_path / "cpp")])
     assert rc == 0
     assert ((tmp_path / "video" / "ADL-Rundle-6.txt").read_text()
