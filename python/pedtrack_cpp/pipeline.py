@@ -442,7 +442,8 @@ def track_source(
             t = time.perf_counter()
             if need_detector:
                 batch_dets = detector.detect(batch)
-                new_dets.extend(batch_dets)
+                if det_key is not None:  # kept for the cache only (not for live streams)
+                    new_dets.extend(batch_dets)
                 t = timer.add("detect", t)
             elif det_list is not None:
                 if frame_no + len(batch) > len(det_list):
@@ -458,7 +459,8 @@ def track_source(
                 if embedder is not None:
                     if need_embedder:
                         emb = np.asarray(embedder.embed(image, det), np.float32)
-                        new_embs.append(emb)
+                        if emb_key is not None:
+                            new_embs.append(emb)
                         t = timer.add("embed", t)
                     else:
                         emb = emb_list[frame_no - 1]
@@ -511,13 +513,13 @@ def track_source(
     kept_video = overlay.close(True) if overlay is not None else None
     path = writer.commit()
     t = time.perf_counter()
-    if need_detector:
+    if need_detector and det_key is not None:
         cache.save("detections", det_key, {
             "counts": join_frames([d.boxes for d in new_dets], (4,), np.float64)[0],
             "boxes": join_frames([d.boxes for d in new_dets], (4,), np.float64)[1],
             "scores": join_frames([d.scores for d in new_dets], (), np.float64)[1],
             "masks": join_frames([d.masks for d in new_dets], (28, 28), np.float16)[1]})
-    if need_embedder and new_embs:
+    if need_embedder and emb_key is not None and new_embs:
         dim = new_embs[0].shape[1]
         counts, rows = join_frames(new_embs, (dim,), np.float32)
         cache.save("embeddings", emb_key, {"counts": counts, "embeddings": rows})
