@@ -139,7 +139,7 @@ def run(args: argparse.Namespace, tracking_config: Callable[..., Any]) -> int:
         cmc=None if args.cmc == "off" else args.cmc, video=args.video,
         show_detections=args.show_detections,
         cache=FrameCache(None if args.no_cache else args.cache), progress=True,
-        area_from_source=seqinfo is None)
+        area_from_source=seqinfo is None or args.fps is not None)
     stats = result["stats"]
     print(f"wrote {result['path']}: {len(result['frame'])} rows, {result['frames']} frames, "
           f"{stats['used_detections']} of {stats['detections']} detections used, "

@@ -208,3 +208,46 @@ TEST(ValidateFrame, RejectsCoordinatesBeyondTheBoundAndKeepsTheTrackerUsable) {
   for (int k = 0; k < 3; ++k)
     EXPECT_NO_THROW(tracker.step(FrameView{ok, score, RowMatrixXd(0, 0), RowMatrixXd(0, 0), {}}));
 }
+
+TEST(SequenceRunner, AnOpenRunnerFedEachFramesRowsEqualsTheReferenceLoop) {
+  // The open runner (no table: video, camera, detector) gets each frame's ltwh rows as they
+  // arrive; it must report the rows of the reference loop and count the same statistics.
+  const auto table = walkers();
+  const auto ranges = io::frame_ranges(table.frame, 10);
+  for (const Method m : {Method::kJipda, Method::kGnn}) {
+    const TrackerConfig c = config(m);
+    SequenceRunner open = SequenceRunner::open(10.0, c, "camera");
+    EXPECT_TRUE(open.is_open());
+    std::size_t first = 0;
+    io::ResultTable pieces;
+    for (const auto& range : ranges) {
+      const RowMatrixXd ltwh = table.boxes.middleRows(range.begin, range.size());
+      const VectorXd scores = table.scores.segment(range.begin, range.size());
+      open.step_detections(ltwh, scores);
+      const auto rows = open.results(first);  // this frame's reported rows
+      pieces.frame.insert(pieces.frame.end(), rows.frame.begin(), rows.frame.end());
+      first = open.rows();
+    }
+    EXPECT_FALSE(open.done());
+    EXPECT_EQ(open.num_frames(), 10);
+    const auto want = reference(table, 10, 10.0, c);
+    expect_same(open.results(), want);
+    EXPECT_EQ(pieces.frame, want.frame);
+    EXPECT_EQ(open.stats().detections, table.size());
+    EXPECT_EQ(open.stats().used_detections, table.size());
+  }
+}
+
+TEST(SequenceRunner, AnOpenRunnerRejectsTableCallsAndBadRowsWithoutStepping) {
+  SequenceRunner open = SequenceRunner::open(10.0, config(Method::kJipda));
+  EXPECT_THROW(open.next_detections(), InvalidArgument);
+  EXPECT_THROW(open.step(), InvalidArgument);
+  RowMatrixXd flat(1, 4);
+  flat << 10.0, 10.0, 0.0, 5.0;  // zero width
+  EXPECT_THROW(open.step_detections(flat, VectorXd::Constant(1, 0.9)), InvalidArgument);
+  EXPECT_EQ(open.frames_done(), 0);
+  EXPECT_THROW(open.results(1), InvalidArgument);
+  SequenceRunner table(walkers(), 10, 10.0, config(Method::kJipda));
+  EXPECT_FALSE(table.is_open());
+  EXPECT_THROW(table.step_detections(RowMatrixXd(0, 4), VectorXd(0)), InvalidArgument);
+}
