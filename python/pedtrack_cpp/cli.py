@@ -8,7 +8,8 @@ The built-in registrars are listed in ``_REGISTRARS``; the optional modules in
 built, and skipped silently when they do not exist.
 
 Commands: ``eval`` (TrackEval metrics of result files), ``track`` (MOTChallenge sequences through
-the C++ sequence runner, the same run as the ``pedtrack-mot`` executable) and ``demo`` (a
+the C++ sequence runner, the same run as the ``pedtrack-mot`` executable; videos, image folders,
+cameras, the detector and overlay videos through ``pedtrack_cpp.pipeline_cli``) and ``demo`` (a
 synthetic scene tracked by JIPDA and GNN, evaluated and drawn; see ``pedtrack_cpp.demo``).
 
 Exit codes: 0 on success, 2 for a usage error or bad input (a ``ValueError`` or ``OSError`` from
