@@ -394,3 +394,20 @@ def test_open_runner_rejects_bad_frames_and_table_calls(data):
     assert not table.is_open
     with pytest.raises(ValueError, match="step_detections"):
         table.step_detections(np.zeros((0, 4)), np.zeros(0))
+
+
+def test_embedding_checkpoint_of_another_architecture_is_rejected(data, tmp_path, capsys):
+    import torch
+
+    folder = mini_frames(data, tmp_path / "mini", size=(64, 36), frames=2)
+    det = tmp_path / "det.txt"
+    det.write_text("1,-1,10,5,8,20,0.9\n2,-1,11,5,8,20,0.9\n")
+    wrong = tmp_path / "linear.pt"
+    torch.save({"model": torch.nn.Linear(3, 2).state_dict(), "config": {}}, wrong)
+    out = tmp_path / "res"
+    rc = main(["track", str(folder), "--det", str(det), "--tracker", "gnn", "--embedding",
+               str(wrong), "--out", str(out), "--no-cache", "--device", "cpu"])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+    assert "linear.pt" in err and "architecture" in err
+    assert not (out / "mini.txt").exists()
