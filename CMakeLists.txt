@@ -98,7 +98,8 @@ if(PEDTRACK_BUILD_PYTHON)
     jipda
     kalman
     tracker       # uses TrackerConfig
-    sequence)     # uses TrackerConfig
+    ground_plane  # uses TrackerConfig (config_for_ground_plane)
+    sequence)     # uses TrackerConfig, GroundPlane, FootPointNoise
   file(GLOB _pedtrack_bind_found CONFIGURE_DEPENDS
     RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings
     ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings/bind_*.cpp)

@@ -52,6 +52,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _run_eval(args: argparse.Namespace) -> int:
+    if args.ground_plane:
+        from .ground_plane_cli import run_ground_eval
+
+        return run_ground_eval(args)
     from .evaluation import evaluate, format_table, write_report
 
     report = evaluate(
@@ -94,6 +98,9 @@ def _add_eval(subparsers: Any) -> None:
     output = parser.add_argument_group("output")
     output.add_argument("--out", metavar="DIR",
                         help="also write DIR/metrics.csv and DIR/metrics.json")
+    from .ground_plane_cli import add_ground_eval_flags
+
+    add_ground_eval_flags(parser)
     parser.set_defaults(run=_run_eval)
 
 
@@ -117,7 +124,11 @@ def _tracking_config(args: argparse.Namespace, seqinfo: Any = None) -> Any:
     from ._core import config_for_sequence, preset_config
 
     config = preset_config(args.preset)
-    if seqinfo is not None:
+    if seqinfo is not None and getattr(args, "calibration_data", None) is not None:
+        from ._core import config_for_ground_plane
+
+        config = config_for_ground_plane(config, seqinfo, args.calibration_data)
+    elif seqinfo is not None:
         config = config_for_sequence(config, seqinfo)
     if args.tracker is not None:
         config.set("method", args.tracker)
@@ -177,6 +188,9 @@ def _run_track(args: argparse.Namespace) -> int:
     from ._core import track_sequence
     from .mot import results_path, write_sequence_results
 
+    from .ground_plane_cli import prepare_ground_track
+
+    prepare_ground_track(args)  # --calibration: read it, default preset 'ground'
     _tracking_config(args)  # reject bad settings before any sequence is tracked
     sequences = _sequence_dirs(Path(args.input).resolve())
     embedder = _embedder(args.embedding) if args.embedding else None
@@ -193,7 +207,12 @@ def _run_track(args: argparse.Namespace) -> int:
             if not path.is_file():
                 raise FileNotFoundError(f"sequence '{seq_dir.name}': '{path}' does not exist")
         config = _tracking_config(args, seqinfo)
-        if args.cmc != "off" or embedder is not None:
+        if args.calibration_data is not None:
+            from .ground_plane import track_sequence_ground
+
+            result = track_sequence_ground(det, seqinfo, config, args.calibration_data,
+                                           configured=True)
+        elif args.cmc != "off" or embedder is not None:
             from .camera import track_sequence_with_images
 
             result = track_sequence_with_images(
@@ -204,7 +223,8 @@ def _run_track(args: argparse.Namespace) -> int:
         else:
             result = track_sequence(det, seqinfo, config, area_from_seqinfo=False)
         path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
-                                      result["boxes"], result["scores"])  # fmt: skip
+                                      result["boxes"], result["scores"],
+                                      result.get("world"))  # fmt: skip
         stats = result["stats"]
         message = (f"wrote {path}: {len(result['frame'])} rows, {stats['frames']} frames, "
                    f"{stats['used_detections']} of {stats['detections']} detections used, "
@@ -239,8 +259,9 @@ def _add_track(subparsers: Any) -> None:
     tracker.add_argument("--tracker", choices=tuple(Method.__members__),
                          help="association method (default: the preset's; image: "
                          f"{image.method.name})")
-    tracker.add_argument("--preset", choices=tuple(presets()), default=next(iter(presets())),
-                         help=f"starting configuration (default: %(default)s); {preset_help}")
+    tracker.add_argument("--preset", choices=tuple(presets()),
+                         help=f"starting configuration (default: {next(iter(presets()))}; "
+                         f"ground with --calibration); {preset_help}")
     tracker.add_argument("--score-threshold", type=float, metavar="X",
                          help="discard detections scoring below X (detection.score_threshold; "
                          f"default: the preset's; image: {image.detection.score_threshold!r})")
@@ -258,6 +279,9 @@ def _add_track(subparsers: Any) -> None:
                         "best.pt): appearance embeddings of the detections for GNN (the paper's "
                         "appearance tracker) or JIPDA with appearance.kappa_same > 0; needs "
                         "pedtrack-cpp[models]")
+    from .ground_plane_cli import add_ground_track_flags
+
+    add_ground_track_flags(parser)
     parser.set_defaults(run=_run_track)
 
 
@@ -299,7 +323,13 @@ def _add_demo(subparsers: Any) -> None:
     parser.set_defaults(run=_run_demo)
 
 
-_REGISTRARS: tuple[Registrar, ...] = (_add_eval, _add_track, _add_demo)
+def _add_calibrate(subparsers: Any) -> None:
+    from .ground_plane_cli import add_calibrate
+
+    add_calibrate(subparsers)
+
+
+_REGISTRARS: tuple[Registrar, ...] = (_add_eval, _add_track, _add_demo, _add_calibrate)
 
 
 def _optional_registrars() -> list[Registrar]:

@@ -93,15 +93,17 @@ def write_sequence_results(
     ids: Any,
     boxes: Any,
     scores: Any,
+    world: Any = None,
 ) -> Path:
     """Write ``<results_dir>/<sequence>.txt`` (creating ``results_dir``) and return its path.
 
     ``frame``, ``ids``: integer (N,); ``boxes``: float64 (N, 4) left, top, width, height [px];
-    ``scores``: (N,). The file is replaced atomically; see ``write_results``.
+    ``scores``: (N,); ``world``: (N, 2) ground x, y [m] for columns 8-9, or None. The file is
+    replaced atomically; see ``write_results``.
     """
     path = results_path(results_dir, sequence)
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_results(path, frame, ids, boxes, scores)
+    write_results(path, frame, ids, boxes, scores, world)
     return path
 
 

@@ -242,7 +242,7 @@ TEST(ConfigSchema, TomlReadsBackLineByLine) {
 }
 
 TEST(ConfigSchema, PresetsComeFromTheTable) {
-  EXPECT_EQ(preset_names(), (std::vector<std::string>{"image", "mot15-frcnn", "mot15-acf", "paper"}));
+  EXPECT_EQ(preset_names(), (std::vector<std::string>{"image", "mot15-frcnn", "mot15-acf", "paper", "ground"}));
   EXPECT_EQ(to_toml(preset_config("image")), to_toml(TrackerConfig::image_plane()));
   EXPECT_EQ(to_toml(preset_config("mot15-acf")), to_toml(TrackerConfig::mot15_acf()));
   EXPECT_EQ(to_toml(preset_config("paper")), to_toml(TrackerConfig{}));

@@ -129,12 +129,12 @@ def test_set_does_not_validate_until_asked() -> None:
 
 
 def test_presets_come_from_one_table() -> None:
-    assert pt.preset_names() == ["image", "mot15-frcnn", "mot15-acf", "paper"] == list(pt.presets())
+    assert pt.preset_names() == ["image", "mot15-frcnn", "mot15-acf", "paper", "ground"] == list(pt.presets())
     assert leaves(pt.preset_config("image")) == leaves(pt.TrackerConfig.image_plane())
     assert leaves(pt.preset_config("mot15-acf")) == leaves(pt.TrackerConfig.mot15_acf())
     assert leaves(pt.preset_config("paper")) == leaves(pt.TrackerConfig())
     with pytest.raises(ValueError,
-                       match=r"^preset must be one of 'image', 'mot15-frcnn', 'mot15-acf', 'paper', got 'x'$"):
+                       match=r"^preset must be one of 'image', 'mot15-frcnn', 'mot15-acf', 'paper', 'ground', got 'x'$"):
         pt.preset_config("x")
 
 
@@ -219,7 +219,7 @@ def test_pedtrack_mot_help_lists_the_schema_help_and_presets() -> None:
     assert done.returncode == 0
     text = " ".join(done.stdout.split())
     assert "P_D: probability that an existing target is detected" in text
-    assert "--preset image|mot15-frcnn|mot15-acf|paper=image" in text
+    assert "--preset image|mot15-frcnn|mot15-acf|paper|ground=image" in text
     assert "--set KEY=VALUE" in text
     for name, description in pt.presets().items():
         assert f"{name}: {' '.join(description.split())}" in text

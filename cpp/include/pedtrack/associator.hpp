@@ -43,10 +43,12 @@ class JipdaAssociator {
 
   /// `detector`: the learned detector model (P_D, clutter rate, score densities) and `ranks` the
   /// score ranks u_i of the measurements, or nullptr to use the configured values.
+  /// `pair_log_det`: log|S_ij| with per-measurement noise (T x n), or nullptr.
   Association operator()(const std::vector<Track>& tracks,
                          const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
                          const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
-                         const DetectorModel* detector, const VectorXd& ranks) const {
+                         const DetectorModel* detector, const VectorXd& ranks,
+                         const RowMatrixXd* pair_log_det = nullptr) const {
     const auto t = static_cast<Eigen::Index>(tracks.size());
     RowMatrixXd log_ratio;
     if (m.has_embeddings()) {
@@ -64,7 +66,7 @@ class JipdaAssociator {
       options.clutter_density = detector->clutter_count() / surveillance_area_;
     }
     const RowMatrixXd likelihood =
-        gated_likelihoods(innovations, d2, gate_, options.p_gate, log_ratio);
+        gated_likelihoods(innovations, d2, gate_, options.p_gate, log_ratio, pair_log_det);
     VectorXd existence(t);
     for (Eigen::Index j = 0; j < t; ++j) existence(j) = tracks[static_cast<std::size_t>(j)].existence;
     JipdaAssociation jipda = jipda_association(likelihood, existence, options);
@@ -103,7 +105,8 @@ class GnnAssociator {
   Association operator()(const std::vector<Track>& tracks,
                          const std::vector<Innovation<kStateDim, kMeasurementDim>>& /*innovations*/,
                          const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
-                         const DetectorModel* /*detector*/, const VectorXd& /*ranks*/) const {
+                         const DetectorModel* /*detector*/, const VectorXd& /*ranks*/,
+                         const RowMatrixXd* /*pair_log_det*/ = nullptr) const {
     RowMatrixXd appearance;
     if (m.has_embeddings()) {
       appearance.resize(d2.rows(), d2.cols());

@@ -387,6 +387,20 @@ struct TrackerConfig {
     return c;
   }
 
+  /// The ground-plane default (metres, seconds; pedtrack/ground_plane.hpp): the paper's values
+  /// (TrackerConfig{}), each detection measured with its own covariance propagated from the
+  /// pixel noise of its foot point (FootPointNoise, given per frame, not a field here) and, as
+  /// in image_plane(), every detection kept with the score's rank as evidence and P_D, clutter
+  /// and birth rates learned from the stream, so no value depends on the detector's scores.
+  /// jipda.p_detect and jipda.clutter_count stay as the priors' means.
+  static TrackerConfig ground_plane() {
+    TrackerConfig c;
+    c.detection.score_threshold = -HUGE_VAL;  // every detection; the score is evidence
+    c.learning.score_evidence = true;
+    c.learning.learn_rates = true;
+    return c;
+  }
+
   /// Image-plane preset for probability-scored detectors (tuned on MOT15 train det/frcnn.txt,
   /// Faster R-CNN scores in [0.5, 1]): noise as multiples of each track's box height, the foot
   /// point as the tracked point. In-sample for MOT15 frcnn; kept for reproducing the tuned
@@ -465,6 +479,9 @@ inline constexpr ConfigPreset kConfigPresets[] = {
      "(score threshold 30)"},
     {"paper", [] { return TrackerConfig{}; },
      "TrackerConfig{}: the paper's ground-plane values (metres, seconds)"},
+    {"ground", &TrackerConfig::ground_plane,
+     "TrackerConfig::ground_plane(): the paper's metre values, every detection, score as "
+     "evidence, P_D and clutter learned (with --calibration: per-detection ground covariance)"},
 };
 
 /// The preset called `name` (see kConfigPresets); an unknown name lists the known ones.

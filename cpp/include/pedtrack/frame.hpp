@@ -54,6 +54,12 @@ inline Eigen::RowVector4d box_from_anchor(const Vector<2>& point, const Vector<2
   return Eigen::RowVector4d(point(0) - half_w, y1, point(0) + half_w, y1 + size(1));
 }
 
+/// An empty matrix: the default of FrameView's optional inputs added after its first five.
+inline const RowMatrixXd& no_frame_input() {
+  static const RowMatrixXd empty(0, 0);
+  return empty;
+}
+
 /// Read-only views of one frame's inputs (no copies). Optional inputs have zero columns.
 struct FrameView {
   Eigen::Ref<const RowMatrixXd> boxes;       ///< N x 4 (x1, y1, x2, y2)
@@ -61,6 +67,10 @@ struct FrameView {
   Eigen::Ref<const RowMatrixXd> embeddings;  ///< N x D, or N x 0 / 0 x 0 when absent
   Eigen::Ref<const RowMatrixXd> positions;   ///< N x 2, or N x 0 / 0 x 0 when absent
   std::optional<double> timestamp;           ///< seconds; absent: previous + default_dt
+  /// N x 4, row i the 2 x 2 covariance (c00, c01, c10, c11) of positions[i] [position unit^2],
+  /// replacing the fixed measurement noise R of the track model for that measurement (e.g.
+  /// propagated from pixel noise by pedtrack/ground_plane.hpp); N x 0 / 0 x 0 when absent.
+  Eigen::Ref<const RowMatrixXd> position_covariances = no_frame_input();
 };
 
 /// Checks a frame's inputs; throws InvalidArgument naming the argument, the row and the value.
@@ -106,6 +116,22 @@ inline void validate_frame(const FrameView& f, Eigen::Index embedding_dim,
     for (Eigen::Index i = 0; i < n; ++i)
       PEDTRACK_CHECK(f.positions.row(i).allFinite(), "positions[", i, "] must be finite");
   }
+  if (f.position_covariances.cols() > 0 || f.position_covariances.rows() > 0) {
+    PEDTRACK_CHECK(f.positions.cols() == 2, "position_covariances need positions");
+    PEDTRACK_CHECK(f.position_covariances.rows() == n && f.position_covariances.cols() == 4,
+                   "position_covariances must have shape (N, 2, 2) with N = ", n,
+                   " boxes, got (", f.position_covariances.rows(), ", ",
+                   f.position_covariances.cols(), ") values");
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto c = f.position_covariances.row(i);
+      const double scale = std::abs(c(0)) + std::abs(c(3));
+      PEDTRACK_CHECK(c.allFinite() && c(0) > 0.0 && c(3) > 0.0 &&
+                         std::abs(c(1) - c(2)) <= 1e-9 * scale && c(0) * c(3) - c(1) * c(2) > 0.0,
+                     "position_covariances[", i,
+                     "] must be a finite symmetric positive-definite 2 x 2 matrix, got ((", c(0),
+                     ", ", c(1), "), (", c(2), ", ", c(3), "))");
+    }
+  }
   if (f.timestamp) {
     PEDTRACK_CHECK(std::isfinite(*f.timestamp), "timestamp must be finite, got ", *f.timestamp);
     PEDTRACK_CHECK(!last_timestamp || *f.timestamp >= *last_timestamp,
@@ -121,6 +147,7 @@ struct FrameResult {
   std::vector<std::int64_t> ids;
   RowMatrixXd boxes;       ///< K x 4 (x1, y1, x2, y2)
   RowMatrixXd velocities;  ///< K x 2, of the tracked point [position unit / s]
+  RowMatrixXd positions;   ///< K x 2, of the tracked point in the tracker's frame [position unit]
   VectorXd existence;      ///< K; JIPDA existence probability, NaN for GNN
   std::vector<int> hits;   ///< K; frames in which the track was updated by a detection
   std::vector<int> misses; ///< K; consecutive frames without a detection

@@ -41,12 +41,15 @@ inline RowMatrixXd appearance_log_ratios(const std::vector<const AppearanceMemor
 }
 
 /// g_ij (T x n) from the innovations, their squared distances d2 (T x n) and the gate gamma;
-/// `log_ratio` (T x n, or empty) is added to log g_ij inside the gate. Throws InvalidArgument
-/// on mismatched shapes or a p_gate outside (0, 1).
+/// `log_ratio` (T x n, or empty) is added to log g_ij inside the gate. `pair_log_det` (T x n,
+/// or nullptr) replaces log|S_j| by log|S_ij| (per-measurement noise,
+/// pedtrack/measurement_covariance.hpp). Throws InvalidArgument on mismatched shapes or a p_gate
+/// outside (0, 1).
 template <int N, int M>
 RowMatrixXd gated_likelihoods(const std::vector<Innovation<N, M>>& innovations,
                               const Eigen::Ref<const RowMatrixXd>& d2, double gate, double p_gate,
-                              const Eigen::Ref<const RowMatrixXd>& log_ratio) {
+                              const Eigen::Ref<const RowMatrixXd>& log_ratio,
+                              const RowMatrixXd* pair_log_det = nullptr) {
   const auto t = static_cast<Eigen::Index>(innovations.size());
   PEDTRACK_CHECK(d2.rows() == t, "d2 must have one row per innovation (", t, "), got ",
                  d2.rows());
@@ -55,13 +58,19 @@ RowMatrixXd gated_likelihoods(const std::vector<Innovation<N, M>>& innovations,
   PEDTRACK_CHECK(!appearance || (log_ratio.rows() == t && log_ratio.cols() == d2.cols()),
                  "log_ratio must have the shape of d2 (", t, ", ", d2.cols(), "), got (",
                  log_ratio.rows(), ", ", log_ratio.cols(), ")");
+  PEDTRACK_CHECK(pair_log_det == nullptr ||
+                     (pair_log_det->rows() == t && pair_log_det->cols() == d2.cols()),
+                 "pair_log_det must have the shape of d2");
   const double log_p_gate = std::log(p_gate);
   RowMatrixXd g = RowMatrixXd::Zero(t, d2.cols());
   for (Eigen::Index j = 0; j < t; ++j) {
     const auto& inn = innovations[static_cast<std::size_t>(j)];
     for (Eigen::Index i = 0; i < d2.cols(); ++i) {
       if (!(d2(j, i) <= gate)) continue;
-      double log_g = log_likelihood_from_distance(inn, d2(j, i)) - log_p_gate;
+      double log_g = (pair_log_det != nullptr
+                          ? -0.5 * (M * kLog2Pi + (*pair_log_det)(j, i) + d2(j, i))
+                          : log_likelihood_from_distance(inn, d2(j, i))) -
+                     log_p_gate;
       if (appearance) log_g += log_ratio(j, i);
       g(j, i) = std::exp(log_g);
     }

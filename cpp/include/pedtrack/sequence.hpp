@@ -22,6 +22,7 @@
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
+#include "pedtrack/ground_plane.hpp"
 #include "pedtrack/io/mot.hpp"
 #include "pedtrack/tracker.hpp"
 
@@ -78,7 +79,8 @@ class SequenceRunner {
   const TrackerConfig& config() const noexcept { return config_; }
   const Tracker& tracker() const noexcept { return tracker_; }
   const SequenceStats& stats() const noexcept { return stats_; }
-  /// The rows reported so far (frame, id, left, top, width, height, confidence): a copy.
+  /// The rows reported so far (frame, id, left, top, width, height, confidence[, world x, y]):
+  /// a copy.
   io::ResultTable results() const {
     io::ResultTable out;
     out.frame = out_.frame;
@@ -86,6 +88,34 @@ class SequenceRunner {
     fill_matrices(out);
     return out;
   }
+
+  /// Ground-plane tracking (call before the first step): every frame's box foot points are
+  /// mapped to the ground by `plane` with covariances from `noise` (foot_points_to_ground), the
+  /// tracker runs on those positions, and the results carry each track's ground position
+  /// (world x, y). `calibration` names the calibration in errors. Throws InvalidArgument after
+  /// the first step, or when a foot point of the table lies on or above the horizon (ParseError
+  /// naming the detection file's line and the calibration).
+  void use_ground_plane(const GroundPlane& plane, const FootPointNoise& noise,
+                        const std::string& calibration = "the calibration") {
+    PEDTRACK_CHECK(frames_done() == 0, "use_ground_plane must be called before the first step");
+    noise.validate();
+    ground_positions_.resize(detections_.size(), 2);
+    ground_covariances_.resize(detections_.size(), 4);
+    for (Eigen::Index r = 0; r < detections_.size(); ++r) {
+      const auto b = detections_.boxes.row(r);
+      const Eigen::RowVector4d box(b(0), b(1), b(0) + b(2), b(1) + b(3));
+      try {
+        const auto [g, c] = foot_point_on_ground(plane, box, noise);
+        ground_positions_.row(r) = g.transpose();
+        ground_covariances_.row(r) << c(0, 0), c(0, 1), c(1, 0), c(1, 1);
+      } catch (const InvalidArgument& e) {
+        throw ParseError(source_, line_of(r), std::string(e.what()) + " of " + calibration);
+      }
+    }
+    ground_ = true;
+  }
+
+  bool ground_plane() const noexcept { return ground_; }
 
   /// The next frame's detections: boxes (n x 4, x1, y1, x2, y2) and scores (n), in file order.
   /// Throws InvalidArgument when every frame has been stepped.
@@ -112,8 +142,16 @@ class SequenceRunner {
                           const Eigen::Ref<const RowMatrixXd>& embeddings = RowMatrixXd(0, 0)) {
     auto [boxes, scores] = next_detections();
     if (camera_motion) validate_camera_motion(*camera_motion);
+    PEDTRACK_CHECK(!(ground_ && camera_motion),
+                   "camera motion is an image-plane correction; it cannot move ground-plane tracks");
     const RowMatrixXd none(0, 0);
-    const FrameView view{boxes, scores, embeddings, none, frames_done() / frame_rate_};
+    const auto range = ranges_[static_cast<std::size_t>(frames_done())];
+    const auto rows_of = [&](const RowMatrixXd& m) {
+      return ground_ ? Eigen::Ref<const RowMatrixXd>(m.middleRows(range.begin, range.size()))
+                     : Eigen::Ref<const RowMatrixXd>(none);
+    };
+    const FrameView view{boxes, scores, embeddings, rows_of(ground_positions_),
+                         frames_done() / frame_rate_, rows_of(ground_covariances_)};
     // Validate before the camera motion moves the tracks, so a rejected frame changes nothing.
     validate_frame(view, tracker_.embedding_dim(), tracker_.last_timestamp());
     if (camera_motion) tracker_.apply_camera_motion(*camera_motion);
@@ -132,6 +170,7 @@ class SequenceRunner {
     fill_matrices(out_);
     flat_boxes_.clear();
     scores_.clear();
+    world_.clear();
     io::ResultTable out = std::move(out_);
     out_ = io::ResultTable{};
     return out;
@@ -185,6 +224,10 @@ class SequenceRunner {
       out_.id.push_back(static_cast<int>(res.ids[j]));
       flat_boxes_.insert(flat_boxes_.end(), {b(0), b(1), b(2) - b(0), b(3) - b(1)});
       scores_.push_back(jipda ? res.existence(static_cast<Eigen::Index>(j)) : 1.0);
+      if (ground_) {
+        const auto p = res.positions.row(static_cast<Eigen::Index>(j));
+        world_.insert(world_.end(), {p(0), p(1)});
+      }
     }
   }
 
@@ -192,6 +235,7 @@ class SequenceRunner {
     const auto rows = static_cast<Eigen::Index>(scores_.size());
     out.boxes = Eigen::Map<const RowMatrixXd>(flat_boxes_.data(), rows, 4);
     out.scores = Eigen::Map<const VectorXd>(scores_.data(), rows);
+    if (ground_) out.world = Eigen::Map<const RowMatrixXd>(world_.data(), rows, 2);
   }
 
   io::DetectionTable detections_;
@@ -205,6 +249,10 @@ class SequenceRunner {
   io::ResultTable out_;
   std::vector<double> flat_boxes_;
   std::vector<double> scores_;
+  bool ground_ = false;
+  RowMatrixXd ground_positions_;    ///< ground position of every table row (ground plane only)
+  RowMatrixXd ground_covariances_;  ///< its covariance, row-major 2 x 2
+  std::vector<double> world_;       ///< reported world x, y (ground plane only)
 };
 
 /// Tracks a whole sequence. `num_frames` is the sequence length (seqinfo's seqLength); frames of

@@ -52,9 +52,19 @@ struct Measurements {
   RowMatrixXd sizes;               ///< n x 2 box (width, height)
   RowMatrixXd embeddings;          ///< n x D unit-norm embeddings, n x 0 without embeddings
   VectorXd scores;                 ///< n detector scores
+  /// n x 4 per-measurement noise R_i (row-major 2 x 2), n x 0 when the track model's R is used
+  RowMatrixXd covariances;
 
   Eigen::Index size() const noexcept { return z.rows(); }
   bool has_embeddings() const noexcept { return embeddings.cols() > 0; }
+  bool has_covariances() const noexcept { return covariances.cols() > 0; }
+
+  /// R_i of measurement k (has_covariances() only).
+  Covariance<kMeasurementDim> covariance(Eigen::Index k) const {
+    Covariance<kMeasurementDim> r;
+    r << covariances(k, 0), covariances(k, 1), covariances(k, 2), covariances(k, 3);
+    return r;
+  }
 
   /// Fills from a validated frame: the detections scoring at least `score_threshold`; their
   /// anchor (or position) and size; their embeddings normalised once.
@@ -74,6 +84,10 @@ struct Measurements {
                                : box_anchor(f.boxes.row(i), anchor).transpose();
       sizes.row(k) = box_size(f.boxes.row(i)).transpose();
     }
+    const bool has_covariances = f.position_covariances.cols() > 0;
+    covariances.resize(n, has_covariances ? 4 : 0);
+    for (Eigen::Index k = 0; k < n && has_covariances; ++k)
+      covariances.row(k) = f.position_covariances.row(rows[static_cast<std::size_t>(k)]);
     embeddings.resize(n, f.embeddings.cols());
     if (f.embeddings.cols() > 0)
       for (Eigen::Index k = 0; k < n; ++k)
@@ -129,6 +143,12 @@ class TrackModel {
     return r;
   }
 
+  /// R of measurement k: its own covariance when the frame gave one, else measurement_noise().
+  Covariance<kMeasurementDim> measurement_noise(const Track& track, const Measurements& m,
+                                                Eigen::Index k) const {
+    return m.has_covariances() ? m.covariance(k) : measurement_noise(track);
+  }
+
   /// Measurement noise of a detected box size.
   Covariance<2> size_noise(const Track& track) const {
     const double s = size_.sigma_r * box_height(track);
@@ -139,9 +159,15 @@ class TrackModel {
   void update_hard(Track& track, const Innovation<kStateDim, kMeasurementDim>& kinematic,
                    const Innovation<2, 2>& size, const Measurements& m, Eigen::Index k) const {
     const Measurement z = m.z.row(k).transpose();
-    track.state = update<kStateDim, kMeasurementDim>(track.state, kinematic, h_,
-                                                     measurement_noise(track), z)
-                      .posterior;
+    if (m.has_covariances()) {  // S_k = H P H^T + R_k: the innovation of this measurement
+      const auto r = m.covariance(k);
+      const auto own = pedtrack::innovate<kStateDim, kMeasurementDim>(track.state, h_, r);
+      track.state = update<kStateDim, kMeasurementDim>(track.state, own, h_, r, z).posterior;
+    } else {
+      track.state = update<kStateDim, kMeasurementDim>(track.state, kinematic, h_,
+                                                       measurement_noise(track), z)
+                        .posterior;
+    }
     track.size = update<2, 2>(track.size, size, Matrix<2, 2>::Identity(), size_noise(track),
                               Vector<2>(m.sizes.row(k).transpose()))
                      .posterior;
@@ -153,7 +179,7 @@ class TrackModel {
     track.size.mean = m.sizes.row(k).transpose();
     const double ssr = size_.sigma_r * track.size.mean(1);
     track.size.covariance = Covariance<2>::Identity() * (ssr * ssr);
-    const auto r = measurement_noise(track);
+    const auto r = measurement_noise(track, m, k);
     track.state.mean.setZero();
     track.state.mean(state::kX) = m.z(k, 0);
     track.state.mean(state::kY) = m.z(k, 1);
@@ -161,6 +187,8 @@ class TrackModel {
     track.state.covariance.setZero();
     track.state.covariance(state::kX, state::kX) = r(0, 0);
     track.state.covariance(state::kY, state::kY) = r(1, 1);
+    track.state.covariance(state::kX, state::kY) = r(0, 1);  // 0 unless R_k was given
+    track.state.covariance(state::kY, state::kX) = r(1, 0);
     track.state.covariance(state::kVx, state::kVx) = sv * sv;
     track.state.covariance(state::kVy, state::kVy) = sv * sv;
     return track;

@@ -64,6 +64,7 @@
 #include "pedtrack/frame.hpp"
 #include "pedtrack/gating.hpp"
 #include "pedtrack/lifecycle.hpp"
+#include "pedtrack/measurement_covariance.hpp"
 #include "pedtrack/track.hpp"
 #include "pedtrack/types.hpp"
 #include "pedtrack/update.hpp"
@@ -132,7 +133,8 @@ class Tracker {
     const Association association = std::visit(
         [&](const auto& associate) {
           return associate(tracks_, kinematic_innovations_, d2_, measurements_,
-                           learning_ ? &detector_ : nullptr, ranks_);
+                           learning_ ? &detector_ : nullptr, ranks_,
+                           measurements_.has_covariances() ? &pair_log_det_ : nullptr);
         },
         associator_);
     update(association, f);
@@ -171,7 +173,11 @@ class Tracker {
       kinematic_innovations_.push_back(inn.kinematic);
       size_innovations_.push_back(inn.size);
     }
-    d2_ = squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z);
+    if (measurements_.has_covariances()) {  // S_ij = H P_j H^T + R_i per pair
+      pairwise_gating(tracks_, model_.h(), measurements_, d2_, pair_log_det_);
+    } else {
+      d2_ = squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z);
+    }
   }
 
   void update(const Association& association, const FrameView& f) {
@@ -234,6 +240,7 @@ class Tracker {
     result.ids.resize(tracks_.size());
     result.boxes.resize(k, 4);
     result.velocities.resize(k, 2);
+    result.positions.resize(k, 2);
     result.existence.resize(k);
     result.hits.resize(tracks_.size());
     result.misses.resize(tracks_.size());
@@ -251,6 +258,7 @@ class Tracker {
                                 : box_from_anchor(point, track.size.mean, config_.measurement.anchor);
       result.velocities(j, 0) = track.state.mean(state::kVx);
       result.velocities(j, 1) = track.state.mean(state::kVy);
+      result.positions.row(j) = point.transpose();
       result.existence(j) = track.existence;
       result.hits[u] = track.hits;
       result.misses[u] = track.misses;
@@ -277,6 +285,7 @@ class Tracker {
   std::vector<Innovation<kStateDim, kMeasurementDim>> kinematic_innovations_;
   std::vector<Innovation<2, 2>> size_innovations_;
   RowMatrixXd d2_;
+  RowMatrixXd pair_log_det_;  ///< log|S_ij| with per-measurement noise
 };
 
 }  // namespace pedtrack

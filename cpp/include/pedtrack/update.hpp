@@ -17,6 +17,7 @@
 #include "pedtrack/association.hpp"
 #include "pedtrack/embedding_memory.hpp"
 #include "pedtrack/frame.hpp"
+#include "pedtrack/measurement_covariance.hpp"
 #include "pedtrack/pda.hpp"
 #include "pedtrack/track.hpp"
 
@@ -36,8 +37,10 @@ inline bool update_track(Track& track, const Innovation<kStateDim, kMeasurementD
   const Eigen::Index best = hard == Association::kPdaUpdate ? association.best_measurement(j) : hard;
   if (pda) {
     const auto beta = association.beta.row(j).tail(n);
-    track.state = pda_update<kStateDim, kMeasurementDim>(track.state, kinematic, m.z,
-                                                         beta.transpose());
+    track.state = m.has_covariances()
+                      ? pda_update_per_measurement(track.state, model.h(), m, beta.transpose())
+                      : pda_update<kStateDim, kMeasurementDim>(track.state, kinematic, m.z,
+                                                               beta.transpose());
     track.size = pda_update<2, 2>(track.size, size, m.sizes, beta.transpose());
     if (m.has_embeddings()) track.appearance.blend(m.embeddings, beta.transpose(), memory.momentum);
   } else if (best >= 0) {

@@ -43,6 +43,7 @@
 #include "pedtrack/config_schema.hpp"
 #include "pedtrack/detail/csv.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/io/calibration_file.hpp"
 #include "pedtrack/io/camera_motion_file.hpp"
 #include "pedtrack/io/mot.hpp"
 #include "pedtrack/sequence.hpp"
@@ -147,6 +148,9 @@ struct Inputs {
   std::string det = "det.txt";
   std::string output;
   std::string camera_motion;  ///< --camera-motion FILE, empty: no camera motion
+  std::string calibration;    ///< --calibration FILE, empty: image-plane tracking
+  std::string camera;         ///< --camera NAME in the calibration ("" = the first)
+  std::string calibration_units = "mm";  ///< --calibration-units, when the file names none
   std::string preset = kConfigPresets[0].name;  ///< the first preset is the default
   bool print_config = false;
   std::vector<std::string> set;  ///< --set KEY=VALUE, applied after the field options
@@ -279,6 +283,20 @@ int run(int argc, char** argv) {
                  "a line: no motion; for image-plane tracking)")
       ->type_name("FILE")
       ->group("Input and output");
+  app.add_option("--calibration", in.calibration,
+                 "camera calibration JSON (OpenCV K, dist, R, t per camera, or a homography): "
+                 "track on the ground plane in metres and write world x, y in columns 8-9 "
+                 "(the default preset becomes 'ground')")
+      ->type_name("FILE")
+      ->group("Ground plane");
+  app.add_option("--camera", in.camera, "camera of the calibration file (default: the first)")
+      ->type_name("NAME")
+      ->group("Ground plane");
+  app.add_option("--calibration-units", in.calibration_units,
+                 "length unit of the calibration when the file names none")
+      ->check(CLI::IsMember({"m", "cm", "mm"}))
+      ->default_str(in.calibration_units)
+      ->group("Ground plane");
   app.add_option("--preset", in.preset, preset_help())
       ->check(CLI::IsMember(preset_names()).description(""))
       ->type_name(preset_label())
@@ -318,13 +336,22 @@ int run(int argc, char** argv) {
   }
 
   try {
-    TrackerConfig config = preset_config(in.preset);
+    const bool ground = !in.calibration.empty();
+    if (ground && !in.camera_motion.empty())
+      return fail("--camera-motion is an image-plane correction; it cannot be combined with "
+                  "--calibration");
+    std::optional<io::Calibration> calibration;
+    if (ground) calibration = io::read_calibration(in.calibration, in.camera, in.calibration_units);
+    // With a calibration the default preset is the ground-plane one.
+    TrackerConfig config =
+        preset_config(ground && app.count("--preset") == 0 ? "ground" : in.preset);
     std::optional<io::SequenceInfo> info;
     fs::path det, seqinfo;
     if (!in.input.empty()) {
       std::tie(det, seqinfo) = resolve_inputs(in);
       info = io::read_seqinfo(seqinfo);
-      config = config_for_sequence(config, *info);
+      config = ground ? io::config_for_ground_plane(config, *info, *calibration)
+                      : config_for_sequence(config, *info);
     } else if (!in.print_config) {
       return fail("INPUT is required (a sequence folder or a detection file); see --help");
     }
@@ -352,13 +379,16 @@ int run(int argc, char** argv) {
     check_output_is_no_input(in.output, {{"detection file", det},
                                          {"seqinfo.ini", seqinfo},
                                          {"--config file", config_file},
-                                         {"--camera-motion file", fs::path(in.camera_motion)}});
+                                         {"--camera-motion file", fs::path(in.camera_motion)},
+                                         {"--calibration file", fs::path(in.calibration)}});
     auto detections = io::read_detections(det);
     io::CameraMotionTable motion;
     if (!in.camera_motion.empty())
       motion = io::read_camera_motion(in.camera_motion, info->seq_length);
     SequenceRunner runner(std::move(detections), info->seq_length, info->frame_rate, config,
                           det.string());
+    if (ground) runner.use_ground_plane(calibration->plane, FootPointNoise{},
+                                        "calibration " + calibration->describe());
     while (!runner.done()) runner.step(motion.at(runner.frames_done() + 1));
     const SequenceStats stats = runner.stats();
     const auto results = runner.take_results();

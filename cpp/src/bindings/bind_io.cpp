@@ -141,13 +141,16 @@ void bind_io(py::module_& m) {
         d["boxes"] = py::cast(std::move(t.boxes));
         d["scores"] = py::cast(std::move(t.scores));
         d["line"] = int64_array(t.line);
+        d["world"] = t.world.cols() > 0 ? py::cast(std::move(t.world))
+                                         : py::cast(RowMatrixXd(t.size(), 0));
         return d;
       },
       py::arg("path"), py::arg("num_frames") = 0,
       "Read a MOTChallenge tracker result file. Ids must be >= 1 and unique within a frame; when\n"
       "num_frames > 0, frames must lie in [1, num_frames]. Returns a dict sorted by frame: frame\n"
       "and id int64 (N,), boxes float64 (N, 4) left, top, width, height [px], scores float64\n"
-      "(N,), line int64 (N,). Raises ValueError / OSError as read_detections.");
+      "(N,), line int64 (N,), world float64 (N, 2) columns 8-9 (x, y; -1 = unknown) of 10-field\n"
+      "files, else (N, 0). Raises ValueError / OSError as read_detections.");
 
   m.def(
       "read_ground_truth",
@@ -193,19 +196,25 @@ void bind_io(py::module_& m) {
   m.def(
       "write_results",
       [](const std::filesystem::path& path, const py::object& frame, const py::object& ids,
-         const DoubleArray& boxes, const DoubleArray& scores) {
+         const DoubleArray& boxes, const DoubleArray& scores,
+         const std::optional<DoubleArray>& world) {
         const auto f = int_vector(frame, "frame");
         const auto i = int_vector(ids, "ids");
         check_shape(boxes, "boxes", {-1, 4}, "(N, 4)");
         check_shape(scores, "scores", {-1}, "(N,)");
-        io::write_results(path, f, i, as_matrix(boxes), as_vector(scores));
+        if (!world) return io::write_results(path, f, i, as_matrix(boxes), as_vector(scores));
+        check_shape(*world, "world", {-1, 2}, "(N, 2)");
+        io::detail::write_file_atomically(
+            path, io::format_results(f, i, as_matrix(boxes), as_vector(scores), as_matrix(*world)));
       },
       py::arg("path"), py::arg("frame"), py::arg("ids"), py::arg("boxes"), py::arg("scores"),
+      py::arg("world") = py::none(),
       "Write a MOTChallenge result file (frame, id, left, top, width, height, conf, -1, -1, -1)\n"
       "atomically: a temporary file in the same folder renamed over path, so a failure leaves an\n"
       "earlier file intact. frame, ids: integer (N,) >= 1 with (frame, id) unique; boxes float64\n"
       "(N, 4) left, top, width, height [px]; scores (N,). Rows are written in the given order,\n"
-      "numbers in shortest round-trip form. Raises ValueError on invalid input (nothing is\n"
+      "numbers in shortest round-trip form. world: (N, 2) float64 ground x, y [m] written in\n"
+      "columns 8-9 (3DMOT2015), or None for -1. Raises ValueError on invalid input (nothing is\n"
       "written) and OSError when the file cannot be written (e.g. the folder does not exist).");
 
   m.def(

@@ -26,6 +26,7 @@ py::dict results_dict(const io::ResultTable& out, const SequenceStats& stats) {
   d["ids"] = int64_array(out.id);
   d["boxes"] = out.boxes;
   d["scores"] = out.scores;
+  if (out.world.cols() > 0) d["world"] = out.world;  // ground-plane runs: (R, 2) x, y [m]
   py::dict s;
   s["frames"] = stats.frames;
   s["detections"] = stats.detections;
@@ -100,6 +101,12 @@ void bind_sequence(py::module_& m) {
                              "frames stepped; the next frame is number frames_done + 1")
       .def_property_readonly("done", &SequenceRunner::done)
       .def_property_readonly("config", &SequenceRunner::config, "the effective TrackerConfig (a copy)")
+      .def("use_ground_plane", &SequenceRunner::use_ground_plane, py::arg("plane"),
+           py::arg("noise") = FootPointNoise{}, py::arg("calibration") = "the calibration",
+           "Track on the ground plane (before the first step): box foot points mapped by plane\n"
+           "(GroundPlane) with covariances from noise (FootPointNoise); results() then has\n"
+           "world (R, 2) x, y [m]. ValueError names the detection line of a foot point on or\n"
+           "above the horizon and `calibration`.")
       .def(
           "next_detections",
           [](const SequenceRunner& r) {

@@ -41,6 +41,8 @@ void bind_tracker(py::module_& m) {
                              "(K,) int64 track ids")
       .def_readonly("boxes", &FrameResult::boxes, "(K, 4) float64 x1, y1, x2, y2")
       .def_readonly("velocities", &FrameResult::velocities, "(K, 2) float64 [unit/s]")
+      .def_readonly("positions", &FrameResult::positions,
+                    "(K, 2) float64 tracked point in the tracker's frame [unit] (metres on the ground)")
       .def_readonly("existence", &FrameResult::existence, "(K,) JIPDA existence; NaN for GNN")
       .def_property_readonly("hits", [](const FrameResult& r) { return to_array(r.hits); })
       .def_property_readonly("misses", [](const FrameResult& r) { return to_array(r.misses); })
@@ -87,7 +89,8 @@ void bind_tracker(py::module_& m) {
           "step",
           [](Tracker& t, const DoubleArray& boxes, const DoubleArray& scores,
              const std::optional<DoubleArray>& embeddings,
-             const std::optional<DoubleArray>& positions, std::optional<double> timestamp) {
+             const std::optional<DoubleArray>& positions, std::optional<double> timestamp,
+             const std::optional<DoubleArray>& position_covariances) {
             const bool flat_empty = boxes.ndim() == 1 && boxes.shape(0) == 0;
             PEDTRACK_CHECK(boxes.ndim() == 2 || flat_empty,
                            "boxes must have shape (N, 4), got an array with ", boxes.ndim(),
@@ -104,17 +107,29 @@ void bind_tracker(py::module_& m) {
                              a->ndim(), " dimensions");
               return Eigen::Ref<const RowMatrixXd>(as_matrix(*a));
             };
+            std::optional<RowMatrixXd> covariances;  // (N, 2, 2) -> N x 4 (one copy)
+            if (position_covariances) {
+              const auto& c = *position_covariances;
+              PEDTRACK_CHECK(c.ndim() == 3 && c.shape(1) == 2 && c.shape(2) == 2,
+                             "position_covariances must have shape (N, 2, 2)");
+              covariances = Eigen::Map<const RowMatrixXd>(c.data(), c.shape(0), 4);
+            }
             FrameView view{box_view, as_vector(scores), view_of(embeddings, "embeddings"),
-                           view_of(positions, "positions"), timestamp};
+                           view_of(positions, "positions"), timestamp,
+                           covariances ? Eigen::Ref<const RowMatrixXd>(*covariances)
+                                       : Eigen::Ref<const RowMatrixXd>(none)};
             py::gil_scoped_release release;
             return t.step(view);
           },
           py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
           py::arg("positions") = py::none(), py::arg("timestamp") = py::none(),
+          py::arg("position_covariances") = py::none(),
           "Process one frame (call it for every frame, also with no detections).\n\n"
           "boxes: (N, 4) float64 x1, y1, x2, y2 pixels; scores: (N,); embeddings: (N, D) or None;\n"
           "positions: (N, 2) measurement points replacing the box anchor (e.g. ground-plane\n"
-          "metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt).\n"
+          "metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt);\n"
+          "position_covariances: (N, 2, 2) covariance of each position, replacing sigma_r in the\n"
+          "gate, the likelihood and the update, or None.\n"
           "Returns a FrameResult. Raises ValueError naming the argument and row on bad input;\n"
           "the tracker is unchanged then.");
 }

@@ -63,6 +63,9 @@ struct ResultTable {
   RowMatrixXd boxes;       ///< N x 4: left, top, width, height [px]
   VectorXd scores;         ///< N confidences
   std::vector<long> line;  ///< source line number of each row (empty for tables built in code)
+  /// N x 2 world x, y [m] (ground-plane tracking; written in columns 8-9, the 3DMOT2015
+  /// convention; read from 10-field files, -1 = unknown), or 0 columns: columns 8-10 are -1
+  RowMatrixXd world;
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(frame.size()); }
 };
@@ -304,6 +307,9 @@ inline ResultTable parse_results(std::istream& in, const std::string& path, int 
   table.boxes = detail::permuted_rows(rows.boxes, 4, order);
   table.scores = detail::permuted_vector(rows.scores, order);
   table.line = detail::permuted(rows.line, order);
+  if (rows.field_count == 10) {  // world x, y (z is not kept: the ground plane has z = 0)
+    table.world = detail::permuted_rows(rows.world, 3, order).leftCols(2);
+  }
   return table;
 }
 
@@ -314,11 +320,13 @@ inline ResultTable read_results(const std::filesystem::path& path, int num_frame
 }
 
 /// The text of a result file: one line "frame,id,left,top,width,height,conf,-1,-1,-1" per row,
-/// in the given row order. Checks: equal lengths, boxes N x 4, frame >= 1, id >= 1, finite
+/// in the given row order, or "frame,id,left,top,width,height,conf,x,y,-1" with `world` (N x 2,
+/// finite; N x 0 for none). Checks: equal lengths, boxes N x 4, frame >= 1, id >= 1, finite
 /// boxes with width, height >= 0, finite scores, (frame, id) unique.
 inline std::string format_results(const std::vector<int>& frame, const std::vector<int>& id,
                                   const Eigen::Ref<const RowMatrixXd>& boxes,
-                                  const Eigen::Ref<const VectorXd>& scores) {
+                                  const Eigen::Ref<const VectorXd>& scores,
+                                  const Eigen::Ref<const RowMatrixXd>& world = RowMatrixXd(0, 2)) {
   using pedtrack::detail::concat;
   const auto n = frame.size();
   PEDTRACK_CHECK(boxes.cols() == 4, "boxes must have 4 columns (left, top, width, height), got ",
@@ -327,6 +335,11 @@ inline std::string format_results(const std::vector<int>& frame, const std::vect
                      static_cast<std::size_t>(scores.size()) == n,
                  "frame, ids, boxes and scores must have the same length, got ", n, ", ",
                  id.size(), ", ", boxes.rows(), " and ", scores.size());
+  const bool has_world = world.rows() > 0 && world.cols() > 0;
+  PEDTRACK_CHECK(!has_world || (static_cast<std::size_t>(world.rows()) == n && world.cols() == 2),
+                 "world must have shape (N, 2) with N = ", n, " rows, got (", world.rows(), ", ",
+                 world.cols(), ")");
+  PEDTRACK_CHECK(!has_world || world.allFinite(), "world positions must be finite");
   static constexpr const char* kBoxNames[4] = {"left", "top", "width", "height"};
   std::unordered_map<long long, std::size_t> seen;
   seen.reserve(n);
@@ -363,7 +376,15 @@ inline std::string format_results(const std::vector<int>& frame, const std::vect
     }
     text += ',';
     text += detail::format_number(scores(r));
-    text += ",-1,-1,-1\n";
+    if (has_world) {
+      text += ',';
+      text += detail::format_number(world(r, 0));
+      text += ',';
+      text += detail::format_number(world(r, 1));
+      text += ",-1\n";
+    } else {
+      text += ",-1,-1,-1\n";
+    }
   }
   return text;
 }
@@ -378,6 +399,11 @@ inline void write_results(const std::filesystem::path& path, const std::vector<i
 }
 
 inline void write_results(const std::filesystem::path& path, const ResultTable& table) {
+  if (table.world.rows() > 0 && table.world.cols() > 0) {
+    detail::write_file_atomically(
+        path, format_results(table.frame, table.id, table.boxes, table.scores, table.world));
+    return;
+  }
   write_results(path, table.frame, table.id, table.boxes, table.scores);
 }
 
