@@ -29,7 +29,8 @@ from pedtrack_cpp.mot import write_sequence_results
 SEQ = "PETS09-S2L1"
 
 
-def run(data: Path, det: str, overrides: list[str], noise_sigma: float | None) -> dict:
+def run(data: Path, det: str, overrides: list[str], noise_sigma: float | None,
+        ground_only: bool = False) -> dict:
     seq = data / "MOT15" / "train" / SEQ
     cal = _core.read_calibration(data / "calibration" / SEQ / "calibration.json", "View_001")
     seqinfo, det_path = seq / "seqinfo.ini", seq / "det" / det
@@ -44,11 +45,12 @@ def run(data: Path, det: str, overrides: list[str], noise_sigma: float | None) -
         g = track_sequence_ground(det_path, seqinfo, config, cal, noise=noise)
         write_sequence_results(Path(tmp) / "ground", SEQ, g["frame"], g["ids"], g["boxes"],
                                g["scores"], g["world"])  # fmt: skip
-        img = _core.track_sequence(det_path, seqinfo, _core.preset_config("image"))
-        world = cal.plane.to_ground(foot_points(img["boxes"]))
-        write_sequence_results(Path(tmp) / "image", SEQ, img["frame"], img["ids"],
-                               img["boxes"], img["scores"], world)  # fmt: skip
-        for name in ("ground", "image"):
+        if not ground_only:
+            img = _core.track_sequence(det_path, seqinfo, _core.preset_config("image"))
+            world = cal.plane.to_ground(foot_points(img["boxes"]))
+            write_sequence_results(Path(tmp) / "image", SEQ, img["frame"], img["ids"],
+                                   img["boxes"], img["scores"], world)  # fmt: skip
+        for name in ("ground",) if ground_only else ("ground", "image"):
             out[name] = evaluate_ground_plane(data / "MOT15" / "train", Path(tmp) / name,
                                               [SEQ])[SEQ]  # fmt: skip
     return out
@@ -60,13 +62,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--det", nargs="+", default=["det.txt", "frcnn.txt"])
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--noise-sigma", type=float, help="FootPointNoise.sigma (probe)")
+    parser.add_argument("--ground-only", action="store_true", help="skip the image-plane runs")
     args = parser.parse_args(argv)
     print(f"{SEQ}, ground distance <= 1 m (py-motmetrics); MOTP = (1 - mean d) * 100")
     print(f"{'detections':<12}{'tracker':<16}{'MOTA':>7}{'MOTP':>7}{'IDF1':>7}{'IDSW':>6}"
           f"{'FP':>6}{'FN':>6}")  # fmt: skip
     for det in args.det:
-        res = run(args.data, det, args.set, args.noise_sigma)
+        res = run(args.data, det, args.set, args.noise_sigma, args.ground_only)
         for name, label in (("ground", "ground JIPDA"), ("image", "image JIPDA")):
+            if name not in res:
+                continue
             m = res[name]
             print(f"{det:<12}{label:<16}{m['MOTA']:7.1f}{m['MOTP']:7.1f}{m['IDF1']:7.1f}"
                   f"{int(m['IDSW']):6d}{int(m['FP']):6d}{int(m['FN']):6d}")  # fmt: skip

@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_camera_motion', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'Calibration', 'DEFAULT_MAX_RANGE', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FootPointNoise', 'FrameResult', 'GnnConfig', 'GroundPlane', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'PinholeCamera', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_ground_plane', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'foot_points_to_ground', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'polygon_area', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_calibration', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'surveillance_area', 'track_sequence', 'validation_matrix', 'write_camera_motion', 'write_results']
 class IoError(OSError):
     pass
 class Method:
@@ -1039,6 +1039,11 @@ class FrameResult:
     def misses(self) -> numpy.typing.NDArray[numpy.int32]:
         ...
     @property
+    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (K, 2) float64 tracked point in the tracker's frame [unit] (metres on the ground)
+        """
+    @property
     def timestamp(self) -> float:
         ...
     @property
@@ -1067,13 +1072,15 @@ class Tracker:
         """
         Forget all tracks; ids restart at 1.
         """
-    def step(self, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], embeddings: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, timestamp: typing.SupportsFloat | typing.SupportsIndex | None = None) -> FrameResult:
+    def step(self, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], embeddings: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, timestamp: typing.SupportsFloat | typing.SupportsIndex | None = None, position_covariances: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> FrameResult:
         """
         Process one frame (call it for every frame, also with no detections).
         
         boxes: (N, 4) float64 x1, y1, x2, y2 pixels; scores: (N,); embeddings: (N, D) or None;
         positions: (N, 2) measurement points replacing the box anchor (e.g. ground-plane
-        metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt).
+        metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt);
+        position_covariances: (N, 2, 2) covariance of each position, replacing sigma_r in the
+        gate, the likelihood and the update, or None.
         Returns a FrameResult. Raises ValueError naming the argument and row on bad input;
         the tracker is unchanged then.
         """
@@ -1089,6 +1096,127 @@ class Tracker:
         """
     @property
     def num_tracks(self) -> int:
+        ...
+class PinholeCamera:
+    """
+    OpenCV pinhole camera: K (3, 3), distortion (5,) k1, k2, p1, p2, k3,
+    R (3, 3) and t (3,) [m] with X_c = R X + t.
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def K(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    @K.setter
+    def K(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    @property
+    def R(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    @R.setter
+    def R(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    @property
+    def centre(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        camera centre -R^T t [m]
+        """
+    @property
+    def distortion(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[5, 1]"]:
+        ...
+    @distortion.setter
+    def distortion(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[5, 1]"]) -> None:
+        ...
+    @property
+    def t(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @t.setter
+    def t(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class FootPointNoise:
+    """
+    Pixel noise of a box's foot point, relative to the box height h:
+    diag((x_ratio sigma h)^2, (sigma h)^2).
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def sigma(self) -> float:
+        ...
+    @sigma.setter
+    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def x_ratio(self) -> float:
+        ...
+    @x_ratio.setter
+    def x_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class GroundPlane:
+    """
+    A map between the image and the ground plane z = 0 [m]: a calibrated
+    camera or an image-to-ground homography.
+    """
+    @staticmethod
+    def from_camera(camera: PinholeCamera) -> GroundPlane:
+        """
+        Validated camera (ValueError naming K, dist, R or t).
+        """
+    @staticmethod
+    def from_homography(homography: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> GroundPlane:
+        """
+        From a (3, 3) image-to-ground homography, scaled so that w > 0 in front of the camera.
+        """
+    def jacobian(self, pixel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 2]"]:
+        """
+        d ground / d pixel (2, 2) at a pixel (2,).
+        """
+    def to_ground(self, pixels: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (N, 2) pixels -> (N, 2) ground x, y [m] (undistorted, ray meets z = 0). ValueError
+        for a pixel on or above the horizon.
+        """
+    def to_image(self, ground: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (N, 2) ground x, y [m] -> (N, 2) pixels (with distortion).
+        """
+    def visible_region(self, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, max_range: typing.SupportsFloat | typing.SupportsIndex = 50.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        Ground polygon (K, 2) [m] the camera sees in a width x height image, within
+        max_range metres ahead. ValueError when the camera looks above the horizon.
+        """
+    @property
+    def camera(self) -> PinholeCamera:
+        ...
+    @property
+    def has_camera(self) -> bool:
+        ...
+    @property
+    def homography(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+class Calibration:
+    """
+    A calibration file's ground plane.
+    """
+    def describe(self) -> str:
+        ...
+    @property
+    def area(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"] | None:
+        """
+        surveillance polygon (K, 2) [m] or None
+        """
+    @property
+    def camera(self) -> str:
+        """
+        camera name ('' for a homography)
+        """
+    @property
+    def plane(self) -> GroundPlane:
+        ...
+    @property
+    def source(self) -> str:
         ...
 class SequenceRunner:
     """
@@ -1125,6 +1253,13 @@ class SequenceRunner:
         the previous frame to this one, applied to the tracks before the step; embeddings:
         (n, D), one row per detection of next_detections(). Returns the FrameResult.
         Raises ValueError (nothing stepped) on bad inputs or when done.
+        """
+    def use_ground_plane(self, plane: GroundPlane, noise: FootPointNoise = ..., calibration: str = 'the calibration') -> None:
+        """
+        Track on the ground plane (before the first step): box foot points mapped by plane
+        (GroundPlane) with covariances from noise (FootPointNoise); results() then has
+        world (R, 2) x, y [m]. ValueError names the detection line of a foot point on or
+        above the horizon and `calibration`.
         """
     @property
     def config(self) -> TrackerConfig:
@@ -1176,6 +1311,11 @@ def chi2_quantile(p: typing.SupportsFloat | typing.SupportsIndex, dof: typing.Su
     Inverse chi-square CDF: x with F(x; dof) = p, p in (0, 1), dof >= 1.
     A few 1e-15 relative accuracy for dof <= 100 and p in [1e-10, 1 - 1e-12].
     """
+def config_for_ground_plane(config: TrackerConfig, seqinfo: os.PathLike | str | bytes, calibration: Calibration, max_range: typing.SupportsFloat | typing.SupportsIndex = 50.0) -> TrackerConfig:
+    """
+    The config with surveillance_area = the calibration's surveillance area [m^2] in the
+    sequence's image and default_dt = 1 / frameRate.
+    """
 def config_for_sequence(config: TrackerConfig, seqinfo: os.PathLike | str | bytes) -> TrackerConfig:
     """
     The config with surveillance_area = image area and default_dt = 1 / frameRate read from
@@ -1200,6 +1340,11 @@ def fit_appearance_kappa(similarities: typing.Annotated[numpy.typing.ArrayLike, 
     s (n,) in [-1, 1]: the root of coth(k) - 1/k = mean(s). Fit kappa_same on pairs of one
     identity and kappa_other on pairs of different identities. Raises ValueError on values
     outside [-1, 1], an empty array, or all values equal to 1 (or -1).
+    """
+def foot_points_to_ground(plane: GroundPlane, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], noise: FootPointNoise = ...) -> tuple[typing.Any, numpy.typing.NDArray[numpy.float64]]:
+    """
+    Foot points (bottom centres) of boxes (N, 4) x1, y1, x2, y2 on the ground: positions
+    (N, 2) [m] and covariances (N, 2, 2) [m^2] propagated from the pixel noise.
     """
 def frame_ranges(frame: typing.Any, num_frames: typing.SupportsInt | typing.SupportsIndex | None = None) -> numpy.typing.NDArray[numpy.int64]:
     """
@@ -1241,6 +1386,10 @@ def linear_assignment(cost: typing.Annotated[numpy.typing.ArrayLike, numpy.float
     augmenting paths, Crouse 2016). Returns (row_to_col int64 (rows,), col_to_row int64
     (cols,), total_cost float) with -1 marking an unassigned row or column.
     """
+def polygon_area(polygon: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+    """
+    Area of a simple polygon (K, 2) (shoelace formula).
+    """
 def position_measurement_matrix() -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 4]"]:
     """
     H = [[1, 0, 0, 0], [0, 0, 1, 0]], shape (2, 4).
@@ -1256,6 +1405,7 @@ def preset_config(name: str) -> TrackerConfig:
       'mot15-frcnn': TrackerConfig::mot15_frcnn(): fixed values tuned in-sample on MOT15 frcnn.txt (score threshold 0.9)
       'mot15-acf': TrackerConfig::mot15_acf(): mot15_frcnn() re-tuned in-sample on MOT15's ACF det.txt (score threshold 30)
       'paper': TrackerConfig{}: the paper's ground-plane values (metres, seconds)
+      'ground': TrackerConfig::ground_plane(): the paper's metre values, every detection, score as evidence, P_D and clutter learned (with --calibration: per-detection ground covariance)
     """
 def preset_names() -> list[str]:
     """
@@ -1264,6 +1414,12 @@ def preset_names() -> list[str]:
 def presets() -> dict:
     """
     {name: one-line description} of every preset, in order.
+    """
+def read_calibration(path: os.PathLike | str | bytes, camera: str = '', default_units: str = 'mm') -> Calibration:
+    """
+    Read a calibration JSON file (cameras with K, dist, R, t, or a homography; see
+    pedtrack/io/calibration_file.hpp). camera: name ('' = the first); default_units: the
+    length unit when the file has no "units". ValueError names the file, line and field.
     """
 def read_camera_motion(path: os.PathLike | str | bytes, num_frames: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -1299,13 +1455,18 @@ def read_results(path: os.PathLike | str | bytes, num_frames: typing.SupportsInt
     Read a MOTChallenge tracker result file. Ids must be >= 1 and unique within a frame; when
     num_frames > 0, frames must lie in [1, num_frames]. Returns a dict sorted by frame: frame
     and id int64 (N,), boxes float64 (N, 4) left, top, width, height [px], scores float64
-    (N,), line int64 (N,). Raises ValueError / OSError as read_detections.
+    (N,), line int64 (N,), world float64 (N, 2) columns 8-9 (x, y; -1 = unknown) of 10-field
+    files, else (N, 0). Raises ValueError / OSError as read_detections.
     """
 def read_seqinfo(path: os.PathLike | str | bytes) -> dict:
     """
     Read the [Sequence] section of a seqinfo.ini. Returns a dict: name, im_dir, im_ext (str),
     frame_rate (float, frames/s), seq_length, im_width, im_height (int, frames and pixels).
     Every key is required; ValueError names a missing key or a bad value.
+    """
+def surveillance_area(calibration: Calibration, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, max_range: typing.SupportsFloat | typing.SupportsIndex = 50.0) -> float:
+    """
+    Surveillance area V [m^2]: the calibration's polygon, or the ground the camera sees.
     """
 def track_sequence(detections: os.PathLike | str | bytes, seqinfo: os.PathLike | str | bytes, config: TrackerConfig, area_from_seqinfo: bool = True) -> dict:
     """
@@ -1334,13 +1495,15 @@ def write_camera_motion(path: os.PathLike | str | bytes, affines: typing.Annotat
     that is not finite or whose A is not invertible (nothing is written), and OSError when
     the file cannot be written.
     """
-def write_results(path: os.PathLike | str | bytes, frame: typing.Any, ids: typing.Any, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+def write_results(path: os.PathLike | str | bytes, frame: typing.Any, ids: typing.Any, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], world: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> None:
     """
     Write a MOTChallenge result file (frame, id, left, top, width, height, conf, -1, -1, -1)
     atomically: a temporary file in the same folder renamed over path, so a failure leaves an
     earlier file intact. frame, ids: integer (N,) >= 1 with (frame, id) unique; boxes float64
     (N, 4) left, top, width, height [px]; scores (N,). Rows are written in the given order,
-    numbers in shortest round-trip form. Raises ValueError on invalid input (nothing is
+    numbers in shortest round-trip form. world: (N, 2) float64 ground x, y [m] written in
+    columns 8-9 (3DMOT2015), or None for -1. Raises ValueError on invalid input (nothing is
     written) and OSError when the file cannot be written (e.g. the folder does not exist).
     """
+DEFAULT_MAX_RANGE: float = 50.0
 __version__: str = '0.1.0'

@@ -342,7 +342,7 @@ def plot_birds_eye(gt: dict, tracks: dict, path: Pathish, *, title: str = "",
             ax.plot(poly[:, 0], poly[:, 1], "k--", lw=0.8)
         ax.set_title(f"{label} ({len(ids)} ids)")
         ax.set_xlabel("x [m]")
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal", adjustable="box")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("y [m]")
     if title:

@@ -337,10 +337,18 @@ inline double polygon_area(const Eigen::Ref<const Polygon>& polygon) {
 /// Pixel noise of a box's foot point: standard deviations relative to the box height h,
 /// Sigma_px = diag((x_ratio sigma h)^2, (sigma h)^2).
 struct FootPointNoise {
-  /// sigma: the image-plane measurement noise of TrackerConfig::mot15_frcnn() (0.141 / 1.7
-  /// heights, chosen on MOT15 frcnn.txt; MOT15 ACF det.txt is held out for this default).
-  double sigma = TrackerConfig::mot15_frcnn().kinematic.sigma_r;
-  /// Horizontal to vertical ratio, also mot15_frcnn()'s (boxes jitter less sideways).
+  /// sigma [box heights]. Chosen by measurement on one detector and held out on the other
+  /// (leave-one-detector-out): on PETS09-S2L1 with frcnn.txt, TrackerConfig::ground_plane() and
+  /// the View_001 calibration, judged in 3D at 1 m (benchmarks/ground_plane_pets.py), sigma in
+  /// {0.083 (mot15_frcnn()'s image-plane value), 0.1, 0.12, 0.15, 0.2} gave MOTA / IDF1 76.4 /
+  /// 48.1, 76.8 / 49.7, 76.8 / 49.7, 76.5 / 51.5, 73.8 / 50.8; 0.15 was taken (the best sum).
+  /// Held out, on the ACF det.txt: MOTA 79.1, IDF1 76.7 (0.083: 82.9, 67.3). A matched frcnn
+  /// foot point's ground error against the gt's world position has d^2 median 1.72 under the
+  /// propagated covariance at 0.083 (1.39 if calibrated) and a heavy tail (5.3% beyond the 99%
+  /// gate): the wider noise absorbs the tail.
+  double sigma = 0.15;
+  /// Horizontal to vertical ratio: mot15_frcnn()'s image-plane value (boxes jitter less
+  /// sideways; chosen on MOT15 frcnn.txt), not re-chosen here.
   double x_ratio = TrackerConfig::mot15_frcnn().measurement.noise_x_ratio;
 
   void validate() const {
