@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _optional
 from ._core import (
     DEFAULT_MAX_RANGE,
     FootPointNoise,
@@ -219,6 +220,11 @@ def write_homography(path: Pathish, homography: np.ndarray, area: np.ndarray | N
 # ---- 3D evaluation ---------------------------------------------------------------------------
 
 
+def _motmetrics() -> Any:
+    return _optional.optional_import("motmetrics", _optional.EVAL_HINT,
+                                     "pedtrack eval --ground-plane")  # fmt: skip
+
+
 def _results_world(path: Path) -> dict:
     res = read_results(path)
     world = res["world"]
@@ -234,8 +240,7 @@ def _results_world(path: Path) -> dict:
 
 
 def _accumulate(gt: dict, hyp: dict, max_dist: float) -> Any:
-    import motmetrics as mm
-
+    mm = _motmetrics()
     acc = mm.MOTAccumulator(auto_id=False)
     frames = np.union1d(gt["frame"], hyp["frame"])
     for f in frames:
@@ -262,8 +267,7 @@ def evaluate_ground_plane(gt_split_dir: Pathish, results_dir: Pathish,
     coordinates), plus ``COMBINED``. Default sequences: every result file whose sequence has gt
     with world coordinates. Returns {seq: {MOTA, MOTP, MOTP_m, IDF1, IDSW, FP, FN, Rcll, Prcn,
     MT, ML, GT}} with MOTA, MOTP, IDF1, Rcll, Prcn in percent."""
-    import motmetrics as mm
-
+    mm = _motmetrics()
     if not (max_dist > 0 and math.isfinite(max_dist)):
         raise ValueError(f"--max-dist must be positive and finite, got {max_dist}")
     split, results = Path(gt_split_dir), Path(results_dir)
@@ -324,13 +328,12 @@ def plot_birds_eye(gt: dict, tracks: dict, path: Pathish, *, title: str = "",
     """Draw ground-truth trajectories (left) beside tracked ones (right) from above: each id's
     world (x, y) [m] over time as a line in its own colour. ``gt`` and ``tracks`` are dicts with
     id (R,) and world (R, 2) sorted by frame; ``area`` an optional polygon drawn on both."""
-    import matplotlib
+    from matplotlib import colormaps
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(12, 6), sharex=True, sharey=True)
-    cmap = plt.get_cmap("tab20")
+    figure = _optional.matplotlib_figure()  # an Agg canvas; pyplot's backend is untouched
+    fig = figure.Figure(figsize=(12, 6))
+    axes = fig.subplots(1, 2, sharex=True, sharey=True)
+    cmap = colormaps["tab20"]
     for ax, data, label in ((axes[0], gt, "ground truth"), (axes[1], tracks, "ground-plane JIPDA")):
         ids = np.unique(data["id"])
         for k, i in enumerate(ids):
@@ -350,5 +353,4 @@ def plot_birds_eye(gt: dict, tracks: dict, path: Pathish, *, title: str = "",
     fig.tight_layout()
     out = Path(path)
     fig.savefig(out, dpi=110)
-    plt.close(fig)
     return out

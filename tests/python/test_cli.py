@@ -57,7 +57,8 @@ def test_eval_prints_a_table_and_writes_csv_and_json(
 @pytest.mark.parametrize(
     ("argv", "pattern"),
     [
-        ([], "pedtrack: error: choose a command (demo, eval, eval-embedding, finetune-detector, "
+        ([], "pedtrack: error: choose a command (calibrate, demo, eval, eval-embedding, "
+             "finetune-detector, "
              "track, train-embedding)"),
         (["eval"], "pedtrack eval: error: the following arguments are required"),
         (["eval", "a", "b", "--metrics", "MOTA"], "pedtrack eval: error: argument --metrics"),
@@ -114,7 +115,7 @@ def test_optional_subcommands_register_when_their_module_exists(
     )
     assert cli.main(["hello", "--name", "you"]) == 0
     assert capsys.readouterr().out == "hello you\n"
-    assert cli.build_parser().commands == ("demo", "eval", "hello", "track")
+    assert cli.build_parser().commands == ("calibrate", "demo", "eval", "hello", "track")
 
 
 def test_a_broken_optional_module_is_not_hidden(monkeypatch: pytest.MonkeyPatch) -> None:
