@@ -247,5 +247,6 @@ TEST(ConfigSchema, PresetsComeFromTheTable) {
   EXPECT_EQ(to_toml(preset_config("mot15-acf")), to_toml(TrackerConfig::mot15_acf()));
   EXPECT_EQ(to_toml(preset_config("paper")), to_toml(TrackerConfig{}));
   EXPECT_THROW_MSG(preset_config("imag"), InvalidArgument,
-                   "preset must be one of 'image', 'mot15-frcnn', 'mot15-acf', 'paper', got 'imag'");
+                   "preset must be one of 'image', 'mot15-frcnn', 'mot15-acf', 'paper', 'ground', "
+                   "got 'imag'");
 }

@@ -1,6 +1,7 @@
 // Tests of pedtrack/ground_plane.hpp, pedtrack/io/calibration_file.hpp (and detail/json.hpp).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 #include <string>
@@ -44,7 +45,7 @@ TEST(GroundPlane, WorldImageWorldRoundTripIsExact) {
 
 TEST(GroundPlane, UndistortionInvertsTheDistortionModel) {
   const PinholeCamera c = tilted_camera({0.0, -10.0, 5.0}, 0.5, true);
-  for (const Vector2 n : {Vector2(0.0, 0.0), Vector2(0.3, -0.2), Vector2(-0.35, 0.3)}) {
+  for (const Vector2& n : {Vector2(0.0, 0.0), Vector2(0.3, -0.2), Vector2(-0.35, 0.3)}) {
     const Vector2 d = detail::distort(c.distortion, n);
     const Vector2 pixel(c.K(0, 0) * d(0) + c.K(0, 2), c.K(1, 1) * d(1) + c.K(1, 2));
     EXPECT_EIGEN_NEAR(undistort_pixel(c, pixel), n, 1e-12);
@@ -53,7 +54,7 @@ TEST(GroundPlane, UndistortionInvertsTheDistortionModel) {
 
 TEST(GroundPlane, JacobianMatchesCentralDifferences) {
   const auto plane = GroundPlane::from_camera(tilted_camera({0.0, -10.0, 5.0}, 0.5, true));
-  for (const Vector2 pixel : {Vector2(320.0, 400.0), Vector2(100.0, 300.0), Vector2(600.0, 470.0)}) {
+  for (const Vector2& pixel : {Vector2(320.0, 400.0), Vector2(100.0, 300.0), Vector2(600.0, 470.0)}) {
     Matrix<2, 2> numeric;
     const double h = 1e-3;
     for (int c = 0; c < 2; ++c) {
@@ -89,7 +90,7 @@ TEST(GroundPlane, HomographyOfAnUndistortedCameraAgreesWithTheCamera) {
   if (w(2) < 0.0) h = -h;
   const auto camera = GroundPlane::from_camera(c);
   const auto homography = GroundPlane::from_homography(h);
-  for (const Vector2 pixel : {Vector2(320.0, 400.0), Vector2(20.0, 300.0), Vector2(630.0, 470.0)}) {
+  for (const Vector2& pixel : {Vector2(320.0, 400.0), Vector2(20.0, 300.0), Vector2(630.0, 470.0)}) {
     EXPECT_EIGEN_NEAR(homography.to_ground(pixel), camera.to_ground(pixel), 1e-9);
     EXPECT_EIGEN_NEAR(homography.jacobian(pixel), camera.jacobian(pixel), 1e-9);
   }
