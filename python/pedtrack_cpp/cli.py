@@ -7,9 +7,12 @@ The built-in registrars are listed in ``_REGISTRARS``; the optional modules in
 ``OPTIONAL_REGISTRAR_MODULES`` (the Torch models' commands) are imported only when the parser is
 built, and skipped silently when they do not exist.
 
-Commands: ``eval`` (TrackEval metrics of result files), ``track`` (MOTChallenge sequences through
-the C++ sequence runner, the same run as the ``pedtrack-mot`` executable) and ``demo`` (a
-synthetic scene tracked by JIPDA and GNN, evaluated and drawn; see ``pedtrack_cpp.demo``).
+Commands: ``eval`` (TrackEval metrics of result files; ``--ground-plane``: CLEAR MOT and IDF1 on
+ground distance), ``track`` (MOTChallenge sequences through the C++ sequence runner, the same run
+as the ``pedtrack-mot`` executable; ``--calibration``: on the ground plane), ``demo`` (a
+synthetic scene tracked by JIPDA and GNN, evaluated and drawn; see ``pedtrack_cpp.demo``) and
+``calibrate`` (an image-to-ground homography from ground truth; see
+``pedtrack_cpp.ground_plane_cli``).
 
 Exit codes: 0 on success, 2 for a usage error or bad input (a ``ValueError`` or ``OSError`` from
 the engine, e.g. a malformed file, or a missing optional dependency), printed as one line on

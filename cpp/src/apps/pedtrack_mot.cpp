@@ -9,6 +9,11 @@
 // --camera-motion FILE (pedtrack/io/camera_motion_file.hpp: lines frame,a11,a12,tx,a21,a22,ty)
 // gives the runner the image motion into each frame that has a line, as pedtrack_cpp.camera
 // does with the motion it estimates from the frames; without it no frame gets a motion.
+// --calibration FILE [--camera NAME] (pedtrack/io/calibration_file.hpp) tracks on the ground
+// plane instead: SequenceRunner::use_ground_plane maps the foot points with per-detection
+// covariances, io::config_for_ground_plane replaces config_for_sequence (the surveillance area is
+// the ground the camera sees), the default preset becomes "ground", and the result file carries
+// world x, y [m] in columns 8-9; pedtrack track --calibration writes the same file.
 //
 // Configuration: --preset picks the starting TrackerConfig (image: TrackerConfig::image_plane(),
 // the default, for image-plane MOT data; paper: TrackerConfig{}, the paper's metre values), then
