@@ -27,6 +27,7 @@
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
+#include "pedtrack/ground_plane.hpp"
 #include "pedtrack/io/mot.hpp"
 #include "pedtrack/tracker.hpp"
 
@@ -110,8 +111,8 @@ class SequenceRunner {
   const TrackerConfig& config() const noexcept { return config_; }
   const Tracker& tracker() const noexcept { return tracker_; }
   const SequenceStats& stats() const noexcept { return stats_; }
-  /// The rows reported so far (frame, id, left, top, width, height, confidence): a copy.
-  /// From row `first_row` on (rows reported by later frames; 0: all).
+  /// The rows reported so far (frame, id, left, top, width, height, confidence[, world x, y]):
+  /// a copy. From row `first_row` on (rows reported by later frames; 0: all).
   io::ResultTable results(std::size_t first_row = 0) const {
     PEDTRACK_CHECK(first_row <= rows(), "first_row must be <= the rows reported (", rows(),
                    "), got ", first_row);
@@ -122,8 +123,28 @@ class SequenceRunner {
     const auto n = static_cast<Eigen::Index>(rows() - first_row);
     out.boxes = Eigen::Map<const RowMatrixXd>(flat_boxes_.data() + 4 * first_row, n, 4);
     out.scores = Eigen::Map<const VectorXd>(scores_.data() + first_row, n);
+    if (ground_) out.world = Eigen::Map<const RowMatrixXd>(world_.data() + 2 * first_row, n, 2);
     return out;
   }
+
+  /// Ground-plane tracking (call before the first step): every frame's box foot points are
+  /// mapped to the ground by `plane` with covariances from `noise` (foot_points_to_ground) as
+  /// the frame is stepped, the tracker runs on those positions, and the results carry each
+  /// track's ground position (world x, y). `calibration` names the calibration in errors: a
+  /// foot point on or above the horizon rejects its frame (nothing stepped) with a ParseError
+  /// naming the detection file's line and the calibration. Throws InvalidArgument after the
+  /// first step.
+  void use_ground_plane(const GroundPlane& plane, const FootPointNoise& noise,
+                        const std::string& calibration = "the calibration") {
+    PEDTRACK_CHECK(frames_done() == 0, "use_ground_plane must be called before the first step");
+    noise.validate();
+    plane_ = plane;
+    noise_ = noise;
+    calibration_ = calibration;
+    ground_ = true;
+  }
+
+  bool ground_plane() const noexcept { return ground_; }
 
   /// The next frame's detections: boxes (n x 4, x1, y1, x2, y2) and scores (n), in file order.
   /// Throws InvalidArgument when every frame has been stepped.
@@ -145,7 +166,8 @@ class SequenceRunner {
   const FrameResult& step(const std::optional<Affine>& camera_motion = std::nullopt,
                           const Eigen::Ref<const RowMatrixXd>& embeddings = RowMatrixXd(0, 0)) {
     auto [boxes, scores] = next_detections();
-    return step_boxes(boxes, scores, camera_motion, embeddings);
+    return step_boxes(boxes, scores, camera_motion, embeddings,
+                      ranges_[static_cast<std::size_t>(frames_done())].begin);
   }
 
   /// Steps the next frame of an open runner with its detections: `ltwh` (n x 4) left, top,
@@ -168,12 +190,21 @@ class SequenceRunner {
   }
 
  private:
+  /// `first_row`: the table row of the frame's first detection (error lines), -1 when the
+  /// detections come from step_detections().
   const FrameResult& step_boxes(const RowMatrixXd& boxes, const VectorXd& scores,
                                 const std::optional<Affine>& camera_motion,
-                                const Eigen::Ref<const RowMatrixXd>& embeddings) {
+                                const Eigen::Ref<const RowMatrixXd>& embeddings,
+                                Eigen::Index first_row = -1) {
     if (camera_motion) validate_camera_motion(*camera_motion);
+    PEDTRACK_CHECK(!(ground_ && camera_motion),
+                   "camera motion is an image-plane correction; it cannot move ground-plane tracks");
     const RowMatrixXd none(0, 0);
-    const FrameView view{boxes, scores, embeddings, none, frames_done() / frame_rate_};
+    RowMatrixXd positions(0, 0);
+    RowMatrixXd covariances(0, 0);
+    if (ground_) map_to_ground(boxes, first_row, positions, covariances);
+    const FrameView view{boxes, scores, embeddings, positions, frames_done() / frame_rate_,
+                         covariances};
     // Validate before the camera motion moves the tracks, so a rejected frame changes nothing.
     validate_frame(view, tracker_.embedding_dim(), tracker_.last_timestamp());
     if (camera_motion) tracker_.apply_camera_motion(*camera_motion);
@@ -193,6 +224,7 @@ class SequenceRunner {
     fill_matrices(out_);
     flat_boxes_.clear();
     scores_.clear();
+    world_.clear();
     io::ResultTable out = std::move(out_);
     out_ = io::ResultTable{};
     return out;
@@ -226,6 +258,24 @@ class SequenceRunner {
     }
   }
 
+  /// Foot points of `boxes` (x1, y1, x2, y2) on the ground: positions n x 2, covariances n x 4.
+  void map_to_ground(const RowMatrixXd& boxes, Eigen::Index first_row, RowMatrixXd& positions,
+                     RowMatrixXd& covariances) const {
+    positions.resize(boxes.rows(), 2);
+    covariances.resize(boxes.rows(), 4);
+    for (Eigen::Index i = 0; i < boxes.rows(); ++i) {
+      try {
+        const auto [g, c] = foot_point_on_ground(plane_, boxes.row(i), noise_);
+        positions.row(i) = g.transpose();
+        covariances.row(i) << c(0, 0), c(0, 1), c(1, 0), c(1, 1);
+      } catch (const InvalidArgument& e) {
+        const std::string what = std::string(e.what()) + " of " + calibration_;
+        if (first_row >= 0) throw ParseError(source_, line_of(first_row + i), what);
+        throw InvalidArgument(detail::concat("detection ", i, ": ", what));
+      }
+    }
+  }
+
   long line_of(Eigen::Index r) const {
     const bool has_line = static_cast<std::size_t>(r) < detections_.line.size();
     return has_line ? detections_.line[static_cast<std::size_t>(r)] : static_cast<long>(r + 1);
@@ -246,6 +296,10 @@ class SequenceRunner {
       out_.id.push_back(static_cast<int>(res.ids[j]));
       flat_boxes_.insert(flat_boxes_.end(), {b(0), b(1), b(2) - b(0), b(3) - b(1)});
       scores_.push_back(jipda ? res.existence(static_cast<Eigen::Index>(j)) : 1.0);
+      if (ground_) {
+        const auto p = res.positions.row(static_cast<Eigen::Index>(j));
+        world_.insert(world_.end(), {p(0), p(1)});
+      }
     }
   }
 
@@ -253,6 +307,7 @@ class SequenceRunner {
     const auto rows = static_cast<Eigen::Index>(scores_.size());
     out.boxes = Eigen::Map<const RowMatrixXd>(flat_boxes_.data(), rows, 4);
     out.scores = Eigen::Map<const VectorXd>(scores_.data(), rows);
+    if (ground_) out.world = Eigen::Map<const RowMatrixXd>(world_.data(), rows, 2);
   }
 
   io::DetectionTable detections_;
@@ -267,6 +322,11 @@ class SequenceRunner {
   std::vector<double> flat_boxes_;
   std::vector<double> scores_;
   bool open_ = false;
+  bool ground_ = false;
+  GroundPlane plane_;               ///< ground-plane tracking only (use_ground_plane)
+  FootPointNoise noise_;
+  std::string calibration_;
+  std::vector<double> world_;       ///< reported world x, y (ground plane only)
 };
 
 /// Tracks a whole sequence. `num_frames` is the sequence length (seqinfo's seqLength); frames of
