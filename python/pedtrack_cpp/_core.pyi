@@ -5,11 +5,12 @@
 pedtrack's C++ engine (Kalman filtering, gating, assignment, JIPDA, GNN).
 """
 from __future__ import annotations
+import collections.abc
 import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'NoiseScale', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_camera_motion', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FrameResult', 'GnnConfig', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'MultiTracker', 'NoiseScale', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'track_sequence', 'validation_matrix', 'write_camera_motion', 'write_results']
 class IoError(OSError):
     pass
 class Method:
@@ -1052,6 +1053,10 @@ class FrameResult:
 class Tracker:
     """
     Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.
+    
+    Safe to share between Python threads: calls on one Tracker are
+    serialised by its own lock (taken with the GIL released), so
+    concurrent step() calls give the results of some serial order.
     """
     def __init__(self, config: TrackerConfig = ...) -> None:
         ...
@@ -1089,6 +1094,45 @@ class Tracker:
         """
     @property
     def num_tracks(self) -> int:
+        ...
+class MultiTracker:
+    """
+    N independent trackers (one per camera or stream) stepped together: step() takes one
+    frame per stream and runs the N Tracker steps on a pool of C++ threads with the GIL
+    released. Stream i gives exactly the FrameResults of a separate Tracker(configs[i]) fed
+    the same frames. Safe to share between Python threads (calls are serialised).
+    """
+    def __init__(self, configs: collections.abc.Sequence[TrackerConfig], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        One tracker per config; threads: C++ threads stepping them (0: one per core), at
+        most one per stream.
+        """
+    def __len__(self) -> int:
+        ...
+    def reset(self) -> None:
+        """
+        Forget every stream's tracks; ids restart at 1.
+        """
+    def step(self, boxes: list, scores: list, embeddings: list | None = None, positions: list | None = None, timestamps: list | None = None) -> list[FrameResult]:
+        """
+        Step every stream by one frame. boxes, scores: one (N_i, 4) and (N_i,) array per
+        stream (empty arrays for a stream without detections); embeddings, positions: None or
+        one array (or None) per stream; timestamps: None or one float (or None) per stream.
+        Returns a list of FrameResult, one per stream. Raises ValueError naming the stream,
+        with no tracker changed, on bad input.
+        """
+    @property
+    def frames(self) -> list[int]:
+        """
+        frames stepped by each stream
+        """
+    @property
+    def num_tracks(self) -> list[int]:
+        """
+        live tracks of each stream
+        """
+    @property
+    def threads(self) -> int:
         ...
 class SequenceRunner:
     """

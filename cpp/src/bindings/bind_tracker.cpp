@@ -4,6 +4,8 @@
 // optional embeddings (N, D), optional positions (N, 2), optional timestamp [s]. float64
 // C-contiguous arrays are viewed without a copy; anything else is converted once.
 // FrameResult's arrays are new NumPy arrays (one copy of K rows each).
+// Tracker and MultiTracker are bound as Locked<T> (locked.hpp): Python threads may share one,
+// and their calls are serialised by its mutex, taken after the GIL is released.
 #include <pybind11/stl.h>
 
 #include <optional>
@@ -11,6 +13,8 @@
 
 #include "affine_arg.hpp"
 #include "common.hpp"
+#include "locked.hpp"
+#include "pedtrack/multi_tracker.hpp"
 #include "pedtrack/tracker.hpp"
 
 namespace py = pybind11;
@@ -18,7 +22,9 @@ using namespace pedtrack;
 using pedtrack::bindings::as_matrix;
 using pedtrack::bindings::as_vector;
 using pedtrack::bindings::DoubleArray;
+using pedtrack::bindings::Locked;
 using pedtrack::bindings::to_array;
+using pedtrack::bindings::with_lock;
 
 namespace {
 
@@ -29,7 +35,53 @@ py::array_t<bool> to_bool_array(const std::vector<std::uint8_t>& v) {
   return out;
 }
 
-RowMatrixXd empty_rows(Eigen::Index cols) { return RowMatrixXd(0, cols); }
+using LockedTracker = Locked<Tracker>;
+using LockedMultiTracker = Locked<MultiTracker>;
+
+/// Zero-row inputs for absent optional arrays (no allocation).
+const RowMatrixXd& no_rows(Eigen::Index cols) {
+  static const RowMatrixXd none(0, 0);
+  static const RowMatrixXd no_boxes(0, 4);
+  return cols == 4 ? no_boxes : none;
+}
+
+/// The FrameView of one frame's arrays (views, no copies), with the shape checks that exist only
+/// at the NumPy boundary; `where` prefixes the messages (e.g. "stream 2: ").
+FrameView frame_view(const DoubleArray& boxes, const DoubleArray& scores,
+                     const DoubleArray* embeddings, const DoubleArray* positions,
+                     std::optional<double> timestamp, const std::string& where = {}) {
+  const bool flat_empty = boxes.ndim() == 1 && boxes.shape(0) == 0;
+  PEDTRACK_CHECK(boxes.ndim() == 2 || flat_empty, where,
+                 "boxes must have shape (N, 4), got an array with ", boxes.ndim(), " dimensions");
+  PEDTRACK_CHECK(scores.ndim() == 1, where, "scores must have shape (N,), got an array with ",
+                 scores.ndim(), " dimensions");
+  auto view_of = [&](const DoubleArray* a, const char* name) {
+    if (a == nullptr) return Eigen::Ref<const RowMatrixXd>(no_rows(0));
+    PEDTRACK_CHECK(a->ndim() == 2, where, name, " must be a 2-D array, got an array with ",
+                   a->ndim(), " dimensions");
+    return Eigen::Ref<const RowMatrixXd>(as_matrix(*a));
+  };
+  return FrameView{flat_empty ? Eigen::Ref<const RowMatrixXd>(no_rows(4))
+                              : Eigen::Ref<const RowMatrixXd>(as_matrix(boxes)),
+                   as_vector(scores), view_of(embeddings, "embeddings"),
+                   view_of(positions, "positions"), timestamp};
+}
+
+template <typename T>
+const T* optional_ptr(const std::optional<T>& o) {
+  return o ? &*o : nullptr;
+}
+
+/// The i-th entry of an optional per-stream list (None, or a list with None entries).
+std::optional<DoubleArray> list_entry(const std::optional<py::list>& list, std::size_t i,
+                                      std::size_t n, const char* name) {
+  if (!list) return std::nullopt;
+  PEDTRACK_CHECK(list->size() == n, name, " must have one entry per stream (", n, "), got ",
+                 list->size());
+  const py::handle item = (*list)[i];
+  if (item.is_none()) return std::nullopt;
+  return py::cast<DoubleArray>(item);
+}
 
 }  // namespace
 
@@ -63,19 +115,34 @@ void bind_tracker(py::module_& m) {
                ", deaths=" + std::to_string(r.deaths.size()) + ")";
       });
 
-  py::class_<Tracker>(m, "Tracker",
-                      "Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.")
+  py::class_<LockedTracker>(m, "Tracker",
+                            "Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.\n\n"
+                            "Safe to share between Python threads: calls on one Tracker are\n"
+                            "serialised by its own lock (taken with the GIL released), so\n"
+                            "concurrent step() calls give the results of some serial order.")
       .def(py::init<const TrackerConfig&>(), py::arg_v("config", TrackerConfig{}, "TrackerConfig()"))
       .def_property_readonly(
-          "config", [](const Tracker& t) { return TrackerConfig(t.config()); },
+          "config",
+          [](const LockedTracker& t) {
+            return with_lock(t, [](const Tracker& x) { return TrackerConfig(x.config()); });
+          },
           "the tracker's TrackerConfig (a copy: changing it does not change the tracker)")
-      .def_property_readonly("frame", &Tracker::frame, "frames stepped since start or reset()")
-      .def_property_readonly("num_tracks", [](const Tracker& t) { return t.tracks().size(); })
-      .def("reset", &Tracker::reset, "Forget all tracks; ids restart at 1.")
+      .def_property_readonly(
+          "frame",
+          [](const LockedTracker& t) { return with_lock(t, [](const Tracker& x) { return x.frame(); }); },
+          "frames stepped since start or reset()")
+      .def_property_readonly("num_tracks",
+                             [](const LockedTracker& t) {
+                               return with_lock(t, [](const Tracker& x) { return x.tracks().size(); });
+                             })
+      .def(
+          "reset", [](LockedTracker& t) { with_lock(t, [](Tracker& x) { x.reset(); }); },
+          "Forget all tracks; ids restart at 1.")
       .def(
           "apply_camera_motion",
-          [](Tracker& t, const DoubleArray& affine) {
-            t.apply_camera_motion(pedtrack::bindings::as_affine(affine));
+          [](LockedTracker& t, const DoubleArray& affine) {
+            const Affine a = pedtrack::bindings::as_affine(affine);
+            with_lock(t, [&](Tracker& x) { x.apply_camera_motion(a); });
           },
           py::arg("affine"),
           "Map every track from the previous frame's image coordinates to the current frame's;\n"
@@ -85,29 +152,12 @@ void bind_tracker(py::module_& m) {
           "ValueError (tracker unchanged) unless affine is finite with an invertible A.")
       .def(
           "step",
-          [](Tracker& t, const DoubleArray& boxes, const DoubleArray& scores,
+          [](LockedTracker& t, const DoubleArray& boxes, const DoubleArray& scores,
              const std::optional<DoubleArray>& embeddings,
              const std::optional<DoubleArray>& positions, std::optional<double> timestamp) {
-            const bool flat_empty = boxes.ndim() == 1 && boxes.shape(0) == 0;
-            PEDTRACK_CHECK(boxes.ndim() == 2 || flat_empty,
-                           "boxes must have shape (N, 4), got an array with ", boxes.ndim(),
-                           " dimensions");
-            PEDTRACK_CHECK(scores.ndim() == 1, "scores must have shape (N,), got an array with ",
-                           scores.ndim(), " dimensions");
-            const RowMatrixXd none = empty_rows(0);
-            const RowMatrixXd no_boxes = empty_rows(4);
-            const auto box_view = flat_empty ? Eigen::Ref<const RowMatrixXd>(no_boxes)
-                                             : Eigen::Ref<const RowMatrixXd>(as_matrix(boxes));
-            auto view_of = [&](const std::optional<DoubleArray>& a, const char* name) {
-              if (!a) return Eigen::Ref<const RowMatrixXd>(none);
-              PEDTRACK_CHECK(a->ndim() == 2, name, " must be a 2-D array, got an array with ",
-                             a->ndim(), " dimensions");
-              return Eigen::Ref<const RowMatrixXd>(as_matrix(*a));
-            };
-            FrameView view{box_view, as_vector(scores), view_of(embeddings, "embeddings"),
-                           view_of(positions, "positions"), timestamp};
-            py::gil_scoped_release release;
-            return t.step(view);
+            const FrameView view = frame_view(boxes, scores, optional_ptr(embeddings),
+                                              optional_ptr(positions), timestamp);
+            return with_lock(t, [&](Tracker& x) { return x.step(view); });
           },
           py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
           py::arg("positions") = py::none(), py::arg("timestamp") = py::none(),
@@ -117,4 +167,80 @@ void bind_tracker(py::module_& m) {
           "metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt).\n"
           "Returns a FrameResult. Raises ValueError naming the argument and row on bad input;\n"
           "the tracker is unchanged then.");
+
+  py::class_<LockedMultiTracker>(
+      m, "MultiTracker",
+      "N independent trackers (one per camera or stream) stepped together: step() takes one\n"
+      "frame per stream and runs the N Tracker steps on a pool of C++ threads with the GIL\n"
+      "released. Stream i gives exactly the FrameResults of a separate Tracker(configs[i]) fed\n"
+      "the same frames. Safe to share between Python threads (calls are serialised).")
+      .def(py::init<const std::vector<TrackerConfig>&, std::size_t>(), py::arg("configs"),
+           py::arg("threads") = 0,
+           "One tracker per config; threads: C++ threads stepping them (0: one per core), at\n"
+           "most one per stream.")
+      .def("__len__", [](const LockedMultiTracker& t) { return t.value.size(); })
+      .def_property_readonly("threads", [](const LockedMultiTracker& t) { return t.value.threads(); })
+      .def_property_readonly(
+          "frames",
+          [](const LockedMultiTracker& t) {
+            return with_lock(t, [](const MultiTracker& x) {
+              std::vector<std::int64_t> out;
+              for (std::size_t i = 0; i < x.size(); ++i) out.push_back(x.tracker(i).frame());
+              return out;
+            });
+          },
+          "frames stepped by each stream")
+      .def_property_readonly(
+          "num_tracks",
+          [](const LockedMultiTracker& t) {
+            return with_lock(t, [](const MultiTracker& x) {
+              std::vector<std::size_t> out;
+              for (std::size_t i = 0; i < x.size(); ++i) out.push_back(x.tracker(i).tracks().size());
+              return out;
+            });
+          },
+          "live tracks of each stream")
+      .def(
+          "reset", [](LockedMultiTracker& t) { with_lock(t, [](MultiTracker& x) { x.reset(); }); },
+          "Forget every stream's tracks; ids restart at 1.")
+      .def(
+          "step",
+          [](LockedMultiTracker& t, const py::list& boxes, const py::list& scores,
+             const std::optional<py::list>& embeddings, const std::optional<py::list>& positions,
+             const std::optional<py::list>& timestamps) {
+            const std::size_t n = t.value.size();
+            PEDTRACK_CHECK(boxes.size() == n && scores.size() == n,
+                           "boxes and scores must have one entry per stream (", n, "), got ",
+                           boxes.size(), " and ", scores.size());
+            if (timestamps) {
+              PEDTRACK_CHECK(timestamps->size() == n, "timestamps must have one entry per stream (",
+                             n, "), got ", timestamps->size());
+            }
+            // The arrays stay alive (and viewed, not copied) until the step returns.
+            std::vector<DoubleArray> held;
+            std::vector<std::optional<DoubleArray>> extra;
+            held.reserve(2 * n);
+            extra.reserve(2 * n);
+            std::vector<FrameView> views;
+            views.reserve(n);
+            for (std::size_t i = 0; i < n; ++i) {
+              const std::string where = "stream " + std::to_string(i) + ": ";
+              held.push_back(py::cast<DoubleArray>(boxes[i]));
+              held.push_back(py::cast<DoubleArray>(scores[i]));
+              extra.push_back(list_entry(embeddings, i, n, "embeddings"));
+              extra.push_back(list_entry(positions, i, n, "positions"));
+              std::optional<double> ts;
+              if (timestamps && !(*timestamps)[i].is_none()) ts = py::cast<double>((*timestamps)[i]);
+              views.push_back(frame_view(held[2 * i], held[2 * i + 1], optional_ptr(extra[2 * i]),
+                                         optional_ptr(extra[2 * i + 1]), ts, where));
+            }
+            return with_lock(t, [&](MultiTracker& x) { return x.step(views); });
+          },
+          py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
+          py::arg("positions") = py::none(), py::arg("timestamps") = py::none(),
+          "Step every stream by one frame. boxes, scores: one (N_i, 4) and (N_i,) array per\n"
+          "stream (empty arrays for a stream without detections); embeddings, positions: None or\n"
+          "one array (or None) per stream; timestamps: None or one float (or None) per stream.\n"
+          "Returns a list of FrameResult, one per stream. Raises ValueError naming the stream,\n"
+          "with no tracker changed, on bad input.");
 }
