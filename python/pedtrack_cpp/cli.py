@@ -19,6 +19,7 @@ stderr.
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import os
 import sys
@@ -173,13 +174,40 @@ def _check_output_is_no_input(output: Path, inputs: dict[str, Path]) -> None:
                              "refusing to overwrite an input")
 
 
-def _run_track(args: argparse.Namespace) -> int:
+def _track_one(args: argparse.Namespace, seq_dir: Path) -> dict:
+    """One sequence's result dict (track_sequence's); module level, so that the process pool
+    and Ray can run it (parallel.py)."""
     from ._core import track_sequence
+
+    det, seqinfo = seq_dir / "det" / args.det, seq_dir / "seqinfo.ini"
+    for path in (seqinfo, det):
+        if not path.is_file():
+            raise FileNotFoundError(f"sequence '{seq_dir.name}': '{path}' does not exist")
+    config = _tracking_config(args, seqinfo)
+    if args.cmc != "off" or args.embedding:
+        from .camera import track_sequence_with_images
+
+        return track_sequence_with_images(
+            seq_dir, det, config, cmc=args.cmc != "off",
+            method=args.cmc if args.cmc != "off" else "flow", area_from_seqinfo=False,
+            embedder=_cached_embedder(args.embedding) if args.embedding else None,
+        )
+    return track_sequence(det, seqinfo, config, area_from_seqinfo=False)
+
+
+@functools.lru_cache(maxsize=None)
+def _cached_embedder(checkpoint: str) -> Any:
+    return _embedder(checkpoint)
+
+
+def _run_track(args: argparse.Namespace) -> int:
     from .mot import results_path, write_sequence_results
+    from .parallel import map_ordered
 
     _tracking_config(args)  # reject bad settings before any sequence is tracked
     sequences = _sequence_dirs(Path(args.input).resolve())
-    embedder = _embedder(args.embedding) if args.embedding else None
+    if args.embedding:
+        _cached_embedder(args.embedding)  # a bad checkpoint fails before any sequence
     out = Path(args.out)
     for seq_dir in sequences:  # before anything is written
         _check_output_is_no_input(results_path(out, seq_dir.name), {
@@ -187,22 +215,10 @@ def _run_track(args: argparse.Namespace) -> int:
             "seqinfo.ini": seq_dir / "seqinfo.ini",
         })
     bar = _progress(sequences)
-    for seq_dir in bar:
-        det, seqinfo = seq_dir / "det" / args.det, seq_dir / "seqinfo.ini"
-        for path in (seqinfo, det):
-            if not path.is_file():
-                raise FileNotFoundError(f"sequence '{seq_dir.name}': '{path}' does not exist")
-        config = _tracking_config(args, seqinfo)
-        if args.cmc != "off" or embedder is not None:
-            from .camera import track_sequence_with_images
-
-            result = track_sequence_with_images(
-                seq_dir, det, config, cmc=args.cmc != "off",
-                method=args.cmc if args.cmc != "off" else "flow", area_from_seqinfo=False,
-                embedder=embedder,
-            )
-        else:
-            result = track_sequence(det, seqinfo, config, area_from_seqinfo=False)
+    # Workers (--workers, --ray) only compute; the files are written here, in order.
+    results = map_ordered(functools.partial(_track_one, args), sequences,
+                          workers=args.workers, ray_address=args.ray)
+    for seq_dir, result in zip(bar, results):
         path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
                                       result["boxes"], result["scores"])  # fmt: skip
         stats = result["stats"]
@@ -258,6 +274,13 @@ def _add_track(subparsers: Any) -> None:
                         "best.pt): appearance embeddings of the detections for GNN (the paper's "
                         "appearance tracker) or JIPDA with appearance.kappa_same > 0; needs "
                         "pedtrack-cpp[models]")
+    scale = parser.add_argument_group("parallel (identical files to the serial run)")
+    scale.add_argument("--workers", type=int, default=1, metavar="N",
+                       help="track N sequences at once on a local process pool (default: 1)")
+    scale.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                       help="one Ray task per sequence on the cluster at ADDRESS, or on a local "
+                       "Ray started for the run when no ADDRESS is given; needs "
+                       "pedtrack-cpp[distributed]")
     parser.set_defaults(run=_run_track)
 
 
