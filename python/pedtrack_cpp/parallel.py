@@ -74,7 +74,8 @@ def map_ordered(fn: Callable[[T], R], items: Iterable[T], *, workers: int | None
     """``fn(item)`` for every item, yielded in input order.
 
     ``workers`` > 1: on a local process pool of that many processes (started with
-    ``forkserver``, so a parent with threads or Torch is safe to fork from). ``ray_address`` not
+    ``forkserver``, so a parent with threads or Torch is safe to fork from; the server imports
+    pedtrack once and forks the workers from it). ``ray_address`` not
     None: as Ray tasks on the cluster at that address, or on a local Ray when it is
     :data:`LOCAL_RAY` (``""``). Otherwise serially in this process. ``fn`` and the items must be
     picklable for the pool and Ray (a module-level function). The first exception raised by
@@ -92,6 +93,7 @@ def map_ordered(fn: Callable[[T], R], items: Iterable[T], *, workers: int | None
             yield fn(item)
         return
     context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["pedtrack_cpp.cli"])  # imported once, in the server
     n = min(workers, len(items))
     with concurrent.futures.ProcessPoolExecutor(max_workers=n, mp_context=context) as pool:
         futures = [pool.submit(fn, item) for item in items]

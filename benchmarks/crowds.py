@@ -1,0 +1,216 @@
+"""Synthetic crowds: per-frame cost of the JIPDA tracker from 10 to 1,000 pedestrians at several
+densities and clutter rates, cluster sizes, the share of clusters approximated, and Stone Soup's
+JPDA with EHM2 on the same frames.
+
+    PYTHONPATH=python python benchmarks/crowds.py [--frames 60]
+
+Scenes (metres, 25 fps): N pedestrians walk at about 1.3 m/s (constant velocity with a random
+acceleration of 0.5 m/s^2, reflected at the walls) in a square whose side gives the density
+(pedestrians per m^2: 0.05 well separated, 0.5 dense, 2 a packed crowd). Each is detected with
+P_D = 0.9 and noise 0.1 m; clutter falls uniformly at the given rate per m^2 per frame. The
+tracker is ``TrackerConfig()`` (the paper's metric defaults) with the true surveillance area,
+P_D and clutter rate (at least 0.5 per frame), fed
+positions (``positions=``), timed around each ``step`` call; the first 10 frames (births) are
+not counted.
+
+Stone Soup: on frames 20, 30 and 40 of each scene with N <= 100, ``JPDAwithEHM2.associate`` is
+timed with a ``PDAHypothesiser`` (same P_D, clutter density and gate) over tracks placed at the
+true states with the tracker's covariance, against ``pedtrack_cpp.jipda_association`` on the same
+frame's likelihood matrix (the association step alone) and the whole ``Tracker.step``.
+Both association timings include building the likelihoods (Stone Soup's prediction and
+hypothesis generation; for pedtrack NumPy's Gaussian densities are not counted, only the call).
+
+Writes benchmarks/results/crowds.csv and crowds.png. A benchmark: nothing asserts a time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import pedtrack_cpp as pt
+
+RESULTS = Path(__file__).resolve().parent / "results"
+DT = 0.04
+P_D = 0.9
+SIGMA = 0.1
+
+
+def scene(n: int, density: float, clutter: float, frames: int, seed: int) -> dict[str, Any]:
+    rng = np.random.default_rng(seed)
+    side = float(np.sqrt(n / density))
+    pos = rng.uniform(0, side, (n, 2))
+    heading = rng.uniform(0, 2 * np.pi, n)
+    vel = 1.3 * np.column_stack([np.cos(heading), np.sin(heading)])
+    truth, dets = [], []
+    for _ in range(frames):
+        vel += rng.normal(0, 0.5 * DT, vel.shape)
+        pos += vel * DT
+        for axis in range(2):  # reflect at the walls
+            low, high = pos[:, axis] < 0, pos[:, axis] > side
+            pos[low, axis] *= -1
+            pos[high, axis] = 2 * side - pos[high, axis]
+            vel[low | high, axis] *= -1
+        truth.append(np.column_stack([pos[:, 0], vel[:, 0], pos[:, 1], vel[:, 1]]))
+        seen = pos[rng.random(n) < P_D]
+        z = np.vstack([seen + rng.normal(0, SIGMA, seen.shape),
+                       rng.uniform(0, side, (rng.poisson(clutter * side * side), 2))])
+        dets.append(z[rng.permutation(len(z))])
+    return {"side": side, "truth": truth, "dets": dets}
+
+
+def boxes_at(z: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(np.hstack([z - [0.25, 0.85], z + [0.25, 0.85]]).reshape(-1, 4))
+
+
+def run_tracker(sc: dict[str, Any], config: Any, warmup: int = 10) -> dict[str, Any]:
+    tracker = pt.Tracker(config)
+    times, clusters, approx, total_clusters = [], [], 0, 0
+    results = []
+    for k, z in enumerate(sc["dets"]):
+        b, s, p = boxes_at(z), np.ones(len(z)), np.ascontiguousarray(z)
+        t0 = time.perf_counter()
+        r = tracker.step(b, s, positions=p, timestamp=k * DT)
+        dt = time.perf_counter() - t0
+        results.append(r)
+        if k >= warmup:
+            times.append(dt)
+            cs = list(r.cluster_sizes)
+            clusters.extend(cs)
+            approx += r.approximated_clusters
+            total_clusters += len(cs)
+    times_ms = 1e3 * np.array(times)
+    return {"ms_mean": float(times_ms.mean()), "ms_p99": float(np.percentile(times_ms, 99)),
+            "ms_max": float(times_ms.max()),
+            "largest_cluster": int(max(clusters)) if clusters else 0,
+            "mean_cluster": float(np.mean(clusters)) if clusters else 0.0,
+            "approximated_share": approx / total_clusters if total_clusters else 0.0,
+            "tracks": int(tracker.num_tracks)}
+
+
+def stone_soup_frames(sc: dict[str, Any], config: Any, frames: list[int]) -> dict[str, float]:
+    """Seconds per frame: Stone Soup JPDA+EHM2 associate(), pedtrack jipda_association()."""
+    from scipy.stats import chi2, multivariate_normal
+    from stonesoup.dataassociator.probability import JPDAwithEHM2
+    from stonesoup.hypothesiser.probability import PDAHypothesiser
+    from stonesoup.models.measurement.linear import LinearGaussian
+    from stonesoup.models.transition.linear import (CombinedLinearGaussianTransitionModel,
+                                                    ConstantVelocity)
+    from stonesoup.predictor.kalman import KalmanPredictor
+    from stonesoup.types.detection import Detection
+    from stonesoup.types.state import GaussianState
+    from stonesoup.types.track import Track
+    from stonesoup.updater.kalman import KalmanUpdater
+
+    k_cfg = config.kinematic
+    area = sc["side"] ** 2
+    clutter_density = config.jipda.clutter_count / area
+    transition = CombinedLinearGaussianTransitionModel([ConstantVelocity(k_cfg.sigma_q**2)] * 2)
+    measurement = LinearGaussian(ndim_state=4, mapping=(0, 2),
+                                 noise_covar=np.eye(2) * k_cfg.sigma_r**2)
+    predictor, updater = KalmanPredictor(transition), KalmanUpdater(measurement)
+    hyp = PDAHypothesiser(predictor, updater, clutter_spatial_density=clutter_density,
+                          prob_detect=config.jipda.p_detect, prob_gate=config.jipda.p_gate)
+    jpda = JPDAwithEHM2(hyp)
+    cov = np.diag([0.02, 0.1, 0.02, 0.1])
+    gamma = chi2.ppf(config.jipda.p_gate, 2)
+    t0 = datetime.datetime(2026, 1, 1)
+    t1 = t0 + datetime.timedelta(seconds=DT)
+    ss, ours = [], []
+    for k in frames:
+        prior = sc["truth"][k - 1]
+        z = sc["dets"][k]
+        tracks = {Track([GaussianState(m.reshape(4, 1), cov, timestamp=t0)]) for m in prior}
+        dets = {Detection(row.reshape(2, 1), timestamp=t1, measurement_model=measurement)
+                for row in z}
+        start = time.perf_counter()
+        jpda.associate(tracks, dets, t1)
+        ss.append(time.perf_counter() - start)
+        g = np.zeros((len(prior), len(z)))
+        for j, track in enumerate(tracks):
+            mp = updater.predict_measurement(predictor.predict(track, timestamp=t1))
+            zhat, s = np.asarray(mp.state_vector, float).ravel(), np.asarray(mp.covar, float)
+            d = z - zhat
+            d2 = np.einsum("ij,jk,ik->i", d, np.linalg.inv(s), d)
+            inside = d2 <= gamma
+            if inside.any():
+                g[j, inside] = multivariate_normal(zhat, s).pdf(z[inside]) / config.jipda.p_gate
+        start = time.perf_counter()
+        pt.jipda_association(g, np.ones(len(prior)), config.jipda.p_detect, config.jipda.p_gate,
+                             clutter_density)
+        ours.append(time.perf_counter() - start)
+    return {"stonesoup_ms": 1e3 * float(np.mean(ss)), "pedtrack_assoc_ms": 1e3 * float(np.mean(ours))}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--frames", type=int, default=60)
+    ap.add_argument("--no-stonesoup", action="store_true")
+    args = ap.parse_args(argv)
+    rows = []
+    grid = [(n, d, c) for d in (0.05, 0.5, 2.0) for n in (10, 50, 100, 300, 1000)
+            for c in (0.0, 0.02)]
+    for n, density, clutter in grid:
+        sc = scene(n, density, clutter, args.frames, seed=n)
+        # The scene's own P_D and clutter rate (the models agree; the gate is the default's).
+        config = pt.TrackerConfig(surveillance_area=sc["side"] ** 2, default_dt=DT)
+        config.jipda.p_detect = P_D
+        config.jipda.clutter_count = max(clutter * sc["side"] ** 2, 0.5)
+        row: dict[str, Any] = {"pedestrians": n, "density_per_m2": density,
+                               "clutter_per_m2": clutter}
+        row.update(run_tracker(sc, config))
+        row["us_per_pedestrian"] = 1e3 * row["ms_mean"] / n
+        if not args.no_stonesoup and n <= 100 and args.frames > 40:
+            row.update(stone_soup_frames(sc, config, [20, 30, 40]))
+            row["stonesoup_x"] = row["stonesoup_ms"] / row["ms_mean"]
+        rows.append(row)
+        print(", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                        for k, v in row.items()), flush=True)
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    tmp = RESULTS / "crowds.csv.tmp"
+    with tmp.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    tmp.replace(RESULTS / "crowds.csv")
+    plot(rows)
+    print(f"wrote {RESULTS / 'crowds.csv'} and crowds.png")
+    return 0
+
+
+def plot(rows: list[dict[str, Any]]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
+    for density in sorted({r["density_per_m2"] for r in rows}):
+        for clutter, style in ((0.0, "-"), (0.02, "--")):
+            sel = [r for r in rows if r["density_per_m2"] == density and r["clutter_per_m2"] == clutter]
+            xs = [r["pedestrians"] for r in sel]
+            label = f"{density} /m2, clutter {clutter}"
+            axes[0].plot(xs, [r["ms_mean"] for r in sel], style, marker="o", label=label)
+            axes[1].plot(xs, [r["ms_max"] for r in sel], style, marker="o", label=label)
+    for ax, title in zip(axes, ("mean ms per frame", "max ms per frame")):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("pedestrians")
+        ax.set_title(title)
+    axes[1].axhline(5.0, color="grey", lw=0.8)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(RESULTS / "crowds.png", dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
