@@ -138,6 +138,10 @@ def test_multitracker_rejects_bad_frames_naming_the_stream_and_changes_nothing()
         multi.step([good], [np.ones(1)])
     with pytest.raises(ValueError, match=r"stream 0: scores must have shape"):
         multi.step([good, good], [np.ones((1, 1)), np.ones(1)])
+    with pytest.raises(ValueError, match=r"stream 1: boxes must be a float64 array, got str"):
+        multi.step([good, "box"], [np.ones(1), np.ones(1)])
+    with pytest.raises(ValueError, match=r"stream 0: timestamp must be a number or None"):
+        multi.step([good, good], [np.ones(1), np.ones(1)], timestamps=["now", None])
     assert multi.frames == [1, 1]  # the rejected calls stepped no stream
     with pytest.raises(ValueError, match=r"configs\[1\]: "):
         bad_config = config(pt.Method.jipda)

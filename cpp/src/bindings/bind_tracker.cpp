@@ -72,6 +72,20 @@ const T* optional_ptr(const std::optional<T>& o) {
   return o ? &*o : nullptr;
 }
 
+/// A list item as a float64 array; InvalidArgument naming the stream and argument otherwise.
+DoubleArray array_item(const py::handle& item, std::size_t i, const char* name) {
+  try {
+    return py::cast<DoubleArray>(item);
+  } catch (const py::cast_error&) {
+  } catch (const py::error_already_set& e) {  // NumPy's conversion failed (its message kept)
+    throw InvalidArgument(detail::concat("stream ", i, ": ", name, " must be a float64 array, got ",
+                                         std::string(py::str(py::type::of(item).attr("__name__"))),
+                                         " (", e.what(), ")"));
+  }
+  throw InvalidArgument(detail::concat("stream ", i, ": ", name, " must be a float64 array, got ",
+                                       std::string(py::str(py::type::of(item).attr("__name__")))));
+}
+
 /// The i-th entry of an optional per-stream list (None, or a list with None entries).
 std::optional<DoubleArray> list_entry(const std::optional<py::list>& list, std::size_t i,
                                       std::size_t n, const char* name) {
@@ -80,7 +94,7 @@ std::optional<DoubleArray> list_entry(const std::optional<py::list>& list, std::
                  list->size());
   const py::handle item = (*list)[i];
   if (item.is_none()) return std::nullopt;
-  return py::cast<DoubleArray>(item);
+  return array_item(item, i, name);
 }
 
 }  // namespace
@@ -225,12 +239,18 @@ void bind_tracker(py::module_& m) {
             views.reserve(n);
             for (std::size_t i = 0; i < n; ++i) {
               const std::string where = "stream " + std::to_string(i) + ": ";
-              held.push_back(py::cast<DoubleArray>(boxes[i]));
-              held.push_back(py::cast<DoubleArray>(scores[i]));
+              held.push_back(array_item(boxes[i], i, "boxes"));
+              held.push_back(array_item(scores[i], i, "scores"));
               extra.push_back(list_entry(embeddings, i, n, "embeddings"));
               extra.push_back(list_entry(positions, i, n, "positions"));
               std::optional<double> ts;
-              if (timestamps && !(*timestamps)[i].is_none()) ts = py::cast<double>((*timestamps)[i]);
+              if (timestamps && !(*timestamps)[i].is_none()) {
+                try {
+                  ts = py::cast<double>((*timestamps)[i]);
+                } catch (const py::cast_error&) {
+                  throw InvalidArgument(where + "timestamp must be a number or None");
+                }
+              }
               views.push_back(frame_view(held[2 * i], held[2 * i + 1], optional_ptr(extra[2 * i]),
                                          optional_ptr(extra[2 * i + 1]), ts, where));
             }
