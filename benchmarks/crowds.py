@@ -146,7 +146,8 @@ def stone_soup_frames(sc: dict[str, Any], config: Any, frames: list[int]) -> dic
         pt.jipda_association(g, np.ones(len(prior)), config.jipda.p_detect, config.jipda.p_gate,
                              clutter_density)
         ours.append(time.perf_counter() - start)
-    return {"stonesoup_ms": 1e3 * float(np.mean(ss)), "pedtrack_assoc_ms": 1e3 * float(np.mean(ours))}
+    return {"stonesoup_ms": 1e3 * float(np.mean(ss)),
+            "pedtrack_assoc_ms": 1e3 * float(np.mean(ours))}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -195,7 +196,8 @@ def plot(rows: list[dict[str, Any]]) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
     for density in sorted({r["density_per_m2"] for r in rows}):
         for clutter, style in ((0.0, "-"), (0.02, "--")):
-            sel = [r for r in rows if r["density_per_m2"] == density and r["clutter_per_m2"] == clutter]
+            sel = [r for r in rows
+                   if r["density_per_m2"] == density and r["clutter_per_m2"] == clutter]
             xs = [r["pedestrians"] for r in sel]
             label = f"{density} /m2, clutter {clutter}"
             axes[0].plot(xs, [r["ms_mean"] for r in sel], style, marker="o", label=label)

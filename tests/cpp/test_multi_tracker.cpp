@@ -38,7 +38,8 @@ std::vector<Frame> scene(unsigned seed, int frames) {
     if (k % 3 == 0) rows.emplace_back(5.0, 5.0, 5.5, 6.7);  // clutter
     Frame f{RowMatrixXd(static_cast<Eigen::Index>(rows.size()), 4),
             VectorXd::Ones(static_cast<Eigen::Index>(rows.size()))};
-    for (std::size_t i = 0; i < rows.size(); ++i) f.boxes.row(static_cast<Eigen::Index>(i)) = rows[i];
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      f.boxes.row(static_cast<Eigen::Index>(i)) = rows[i];
     out.push_back(std::move(f));
   }
   return out;
@@ -131,7 +132,8 @@ TEST(MultiTracker, RefusesABadFrameBeforeAnyTrackerChanges) {
                 FrameView{bad, one, none, none, std::nullopt}});
     FAIL() << "a bad frame was accepted";
   } catch (const InvalidArgument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("stream 1: boxes[0] must have x2 > x1", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("stream 1: boxes[0] must have x2 > x1", 0), 0u)
+        << e.what();
   }
   EXPECT_THROW(multi.step({FrameView{good, one, none, none, std::nullopt}}), InvalidArgument);
   EXPECT_EQ(multi.tracker(0).frame(), 1);  // the refused calls stepped no stream

@@ -18,7 +18,8 @@ from pedtrack_cpp.synthetic import SceneConfig, make_scene
 METHODS = [pt.Method.jipda, pt.Method.gnn]
 
 
-def scene_frames(seed: int, frames: int = 60, walkers: int = 12) -> list[tuple[np.ndarray, np.ndarray]]:
+def scene_frames(seed: int, frames: int = 60,
+                 walkers: int = 12) -> list[tuple[np.ndarray, np.ndarray]]:
     """Per-frame (boxes x1, y1, x2, y2; scores) of a synthetic scene."""
     det = make_scene(SceneConfig(frames=frames, walkers=walkers, seed=seed)).detections
     out = []

@@ -129,11 +129,12 @@ void bind_tracker(py::module_& m) {
                ", deaths=" + std::to_string(r.deaths.size()) + ")";
       });
 
-  py::class_<LockedTracker>(m, "Tracker",
-                            "Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.\n\n"
-                            "Safe to share between Python threads: calls on one Tracker are\n"
-                            "serialised by its own lock (taken with the GIL released), so\n"
-                            "concurrent step() calls give the results of some serial order.")
+  py::class_<LockedTracker>(
+      m, "Tracker",
+      "Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.\n\n"
+      "Safe to share between Python threads: calls on one Tracker are\n"
+      "serialised by its own lock (taken with the GIL released), so\n"
+      "concurrent step() calls give the results of some serial order.")
       .def(py::init<const TrackerConfig&>(), py::arg_v("config", TrackerConfig{}, "TrackerConfig()"))
       .def_property_readonly(
           "config",
@@ -143,11 +144,15 @@ void bind_tracker(py::module_& m) {
           "the tracker's TrackerConfig (a copy: changing it does not change the tracker)")
       .def_property_readonly(
           "frame",
-          [](const LockedTracker& t) { return with_lock(t, [](const Tracker& x) { return x.frame(); }); },
+          [](const LockedTracker& t) {
+            return with_lock(t, [](const Tracker& x) { return x.frame(); });
+          },
           "frames stepped since start or reset()")
       .def_property_readonly("num_tracks",
                              [](const LockedTracker& t) {
-                               return with_lock(t, [](const Tracker& x) { return x.tracks().size(); });
+                               return with_lock(t, [](const Tracker& x) {
+                                 return x.tracks().size();
+                               });
                              })
       .def(
           "reset", [](LockedTracker& t) { with_lock(t, [](Tracker& x) { x.reset(); }); },
@@ -193,7 +198,8 @@ void bind_tracker(py::module_& m) {
            "One tracker per config; threads: C++ threads stepping them (0: one per core), at\n"
            "most one per stream.")
       .def("__len__", [](const LockedMultiTracker& t) { return t.value.size(); })
-      .def_property_readonly("threads", [](const LockedMultiTracker& t) { return t.value.threads(); })
+      .def_property_readonly("threads",
+                             [](const LockedMultiTracker& t) { return t.value.threads(); })
       .def_property_readonly(
           "frames",
           [](const LockedMultiTracker& t) {
@@ -209,7 +215,8 @@ void bind_tracker(py::module_& m) {
           [](const LockedMultiTracker& t) {
             return with_lock(t, [](const MultiTracker& x) {
               std::vector<std::size_t> out;
-              for (std::size_t i = 0; i < x.size(); ++i) out.push_back(x.tracker(i).tracks().size());
+              for (std::size_t i = 0; i < x.size(); ++i)
+                out.push_back(x.tracker(i).tracks().size());
               return out;
             });
           },
