@@ -150,3 +150,43 @@ def test_multitracker_rejects_bad_frames_naming_the_stream_and_changes_nothing()
         pt.MultiTracker([config(pt.Method.jipda), bad_config])
     with pytest.raises(ValueError, match="at least one stream"):
         pt.MultiTracker([])
+
+
+def test_shared_sequence_runner_gives_the_whole_sequence_run(data):
+    # Two threads step one SequenceRunner (each step takes the next frame, whoever calls it) and a
+    # third reads its results meanwhile: the lock makes the final rows those of track_sequence.
+    seq = data / "MOT15" / "train" / "PETS09-S2L1"
+    det, info = seq / "det" / "frcnn.txt", seq / "seqinfo.ini"
+    config = pt.TrackerConfig.image_plane()
+    whole = pt.track_sequence(det, info, config)
+    runner = pt.SequenceRunner(det, info, config)
+    stop = threading.Event()
+    errors: list[BaseException] = []
+
+    def stepper() -> None:
+        try:
+            while True:
+                runner.step()
+        except ValueError as e:
+            if "has been stepped already" not in str(e):
+                errors.append(e)
+
+    def reader() -> None:
+        while not stop.is_set():
+            runner.results()
+            runner.frames_done  # noqa: B018
+
+    threads = [threading.Thread(target=stepper) for _ in range(2)]
+    watcher = threading.Thread(target=reader)
+    watcher.start()
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    stop.set()
+    watcher.join()
+    assert not errors
+    got = runner.results()
+    for key in ("frame", "ids", "boxes", "scores"):
+        np.testing.assert_array_equal(got[key], whole[key])
+    assert got["stats"] == whole["stats"]

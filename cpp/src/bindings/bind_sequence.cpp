@@ -5,10 +5,12 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 
 #include "affine_arg.hpp"
 #include "common.hpp"
+#include "locked.hpp"
 #include "pedtrack/sequence.hpp"
 
 namespace py = pybind11;
@@ -17,6 +19,8 @@ using namespace pedtrack;
 using pedtrack::bindings::as_matrix;
 using pedtrack::bindings::DoubleArray;
 using pedtrack::bindings::int64_array;
+using pedtrack::bindings::Locked;
+using pedtrack::bindings::with_lock;
 
 namespace {
 
@@ -37,14 +41,17 @@ py::dict results_dict(const io::ResultTable& out, const SequenceStats& stats) {
   return d;
 }
 
-SequenceRunner make_runner(const std::filesystem::path& detections,
-                           const std::filesystem::path& seqinfo, const TrackerConfig& config,
-                           bool area_from_seqinfo) {
+// Bound with its own lock, as Tracker (locked.hpp): Python threads may share a runner.
+using LockedRunner = Locked<SequenceRunner>;
+
+std::unique_ptr<LockedRunner> make_runner(const std::filesystem::path& detections,
+                                          const std::filesystem::path& seqinfo,
+                                          const TrackerConfig& config, bool area_from_seqinfo) {
   const auto info = io::read_seqinfo(seqinfo);
   auto table = io::read_detections(detections);
   const TrackerConfig c = area_from_seqinfo ? config_for_sequence(config, info) : config;
-  return SequenceRunner(std::move(table), info.seq_length, info.frame_rate, c,
-                        detections.string());
+  return std::make_unique<LockedRunner>(std::move(table), info.seq_length, info.frame_rate, c,
+                                        detections.string());
 }
 
 }  // namespace
@@ -82,7 +89,7 @@ void bind_sequence(py::module_& m) {
       "With area_from_seqinfo the surveillance area is the image area and the default time\n"
       "step 1 / frameRate.");
 
-  py::class_<SequenceRunner>(
+  py::class_<LockedRunner>(
       m, "SequenceRunner",
       "The sequence runner stepped frame by frame: the loop of track_sequence() with per-frame\n"
       "inputs (camera motion, embeddings) computed by the caller from the frames.\n\n"
@@ -95,22 +102,40 @@ void bind_sequence(py::module_& m) {
            py::arg("area_from_seqinfo") = true,
            "Read and check the detection file (ValueError naming the file and line) and the\n"
            "seqinfo.ini; with area_from_seqinfo the config gets config_for_sequence().")
-      .def_property_readonly("num_frames", &SequenceRunner::num_frames, "seqLength")
-      .def_property_readonly("frames_done", &SequenceRunner::frames_done,
-                             "frames stepped; the next frame is number frames_done + 1")
-      .def_property_readonly("done", &SequenceRunner::done)
-      .def_property_readonly("config", &SequenceRunner::config, "the effective TrackerConfig (a copy)")
+      .def_property_readonly(
+          "num_frames",
+          [](const LockedRunner& r) {
+            return with_lock(r, [](const SequenceRunner& x) { return x.num_frames(); });
+          },
+          "seqLength")
+      .def_property_readonly(
+          "frames_done",
+          [](const LockedRunner& r) {
+            return with_lock(r, [](const SequenceRunner& x) { return x.frames_done(); });
+          },
+          "frames stepped; the next frame is number frames_done + 1")
+      .def_property_readonly("done",
+                             [](const LockedRunner& r) {
+                               return with_lock(r, [](const SequenceRunner& x) { return x.done(); });
+                             })
+      .def_property_readonly(
+          "config",
+          [](const LockedRunner& r) {
+            return with_lock(r, [](const SequenceRunner& x) { return TrackerConfig(x.config()); });
+          },
+          "the effective TrackerConfig (a copy)")
       .def(
           "next_detections",
-          [](const SequenceRunner& r) {
-            auto [boxes, scores] = r.next_detections();
+          [](const LockedRunner& r) {
+            auto [boxes, scores] =
+                with_lock(r, [](const SequenceRunner& x) { return x.next_detections(); });
             return py::make_tuple(py::cast(std::move(boxes)), py::cast(std::move(scores)));
           },
           "The next frame's detections: boxes (n, 4) float64 x1, y1, x2, y2 pixels and scores\n"
           "(n,), in file order (copies).")
       .def(
           "step",
-          [](SequenceRunner& r, const std::optional<DoubleArray>& camera_motion,
+          [](LockedRunner& r, const std::optional<DoubleArray>& camera_motion,
              const std::optional<DoubleArray>& embeddings) {
             std::optional<Affine> affine;
             if (camera_motion) affine = pedtrack::bindings::as_affine(*camera_motion);
@@ -122,8 +147,7 @@ void bind_sequence(py::module_& m) {
             }
             const auto view = embeddings ? Eigen::Ref<const RowMatrixXd>(as_matrix(*embeddings))
                                          : Eigen::Ref<const RowMatrixXd>(none);
-            py::gil_scoped_release release;
-            return r.step(affine, view);
+            return with_lock(r, [&](SequenceRunner& x) { return x.step(affine, view); });
           },
           py::arg("camera_motion") = py::none(), py::arg("embeddings") = py::none(),
           "Step the next frame. camera_motion: (2, 3) [A | t] or (3, 3), the image motion from\n"
@@ -132,15 +156,15 @@ void bind_sequence(py::module_& m) {
           "Raises ValueError (nothing stepped) on bad inputs or when done.")
       .def(
           "run",
-          [](SequenceRunner& r) {
-            py::gil_scoped_release release;
-            r.run();
-          },
+          [](LockedRunner& r) { with_lock(r, [](SequenceRunner& x) { x.run(); }); },
           "Step every remaining frame with no per-frame inputs.")
       .def(
           "results",
-          [](const SequenceRunner& r) {
-            return results_dict(r.results(), r.stats());
+          [](const LockedRunner& r) {
+            auto [table, stats] = with_lock(r, [](const SequenceRunner& x) {
+              return std::make_pair(io::ResultTable(x.results()), SequenceStats(x.stats()));
+            });
+            return results_dict(table, stats);
           },
           "The rows reported so far and the statistics, as track_sequence() returns them.");
 }
