@@ -23,6 +23,7 @@ stderr.
 from __future__ import annotations
 
 import argparse
+import functools
 import importlib
 import os
 import sys
@@ -188,9 +189,48 @@ def _check_output_is_no_input(output: Path, inputs: dict[str, Path]) -> None:
                              "refusing to overwrite an input")
 
 
-def _run_track(args: argparse.Namespace) -> int:
+def _track_one(args: argparse.Namespace, seq_dir: Path) -> dict:
+    """One sequence's result dict (track_sequence's); module level, so that the process pool
+    and Ray can run it (parallel.py)."""
     from ._core import track_sequence
+
+    det, seqinfo = seq_dir / "det" / args.det, seq_dir / "seqinfo.ini"
+    for path in (seqinfo, det):
+        if not path.is_file():
+            raise FileNotFoundError(f"sequence '{seq_dir.name}': '{path}' does not exist")
+    if getattr(args, "calibration", None) and args.calibration_data is None:
+        # A worker process (--workers, --ray): the bound calibration does not pickle, so the
+        # driver sends the path and the worker reads the file again.
+        from ._core import read_calibration
+
+        args = argparse.Namespace(**vars(args))
+        args.calibration_data = read_calibration(args.calibration, args.camera,
+                                                 args.calibration_units)
+    config = _tracking_config(args, seqinfo)
+    if args.calibration_data is not None:
+        from .ground_plane import track_sequence_ground
+
+        return track_sequence_ground(det, seqinfo, config, args.calibration_data,
+                                     configured=True)
+    if args.cmc != "off" or args.embedding:
+        from .camera import track_sequence_with_images
+
+        return track_sequence_with_images(
+            seq_dir, det, config, cmc=args.cmc != "off",
+            method=args.cmc if args.cmc != "off" else "flow", area_from_seqinfo=False,
+            embedder=_cached_embedder(args.embedding) if args.embedding else None,
+        )
+    return track_sequence(det, seqinfo, config, area_from_seqinfo=False)
+
+
+@functools.lru_cache(maxsize=None)
+def _cached_embedder(checkpoint: str) -> Any:
+    return _embedder(checkpoint)
+
+
+def _run_track(args: argparse.Namespace) -> int:
     from .mot import results_path, write_sequence_results
+    from .parallel import map_ordered
 
     from .ground_plane_cli import prepare_ground_track
     from .pipeline_cli import run as run_pipeline, wants_pipeline
@@ -205,7 +245,8 @@ def _run_track(args: argparse.Namespace) -> int:
     args.det = args.det or "det.txt"
     _tracking_config(args)  # reject bad settings before any sequence is tracked
     sequences = _sequence_dirs(Path(args.input).resolve())
-    embedder = _embedder(args.embedding) if args.embedding else None
+    if args.embedding:
+        _cached_embedder(args.embedding)  # a bad checkpoint fails before any sequence
     out = Path(args.out)
     for seq_dir in sequences:  # before anything is written
         _check_output_is_no_input(results_path(out, seq_dir.name), {
@@ -213,27 +254,13 @@ def _run_track(args: argparse.Namespace) -> int:
             "seqinfo.ini": seq_dir / "seqinfo.ini",
         })
     bar = _progress(sequences)
-    for seq_dir in bar:
-        det, seqinfo = seq_dir / "det" / args.det, seq_dir / "seqinfo.ini"
-        for path in (seqinfo, det):
-            if not path.is_file():
-                raise FileNotFoundError(f"sequence '{seq_dir.name}': '{path}' does not exist")
-        config = _tracking_config(args, seqinfo)
-        if args.calibration_data is not None:
-            from .ground_plane import track_sequence_ground
-
-            result = track_sequence_ground(det, seqinfo, config, args.calibration_data,
-                                           configured=True)
-        elif args.cmc != "off" or embedder is not None:
-            from .camera import track_sequence_with_images
-
-            result = track_sequence_with_images(
-                seq_dir, det, config, cmc=args.cmc != "off",
-                method=args.cmc if args.cmc != "off" else "flow", area_from_seqinfo=False,
-                embedder=embedder,
-            )
-        else:
-            result = track_sequence(det, seqinfo, config, area_from_seqinfo=False)
+    # Workers (--workers, --ray) only compute; the files are written here, in order.
+    in_process = args.workers <= 1 and args.ray is None
+    worker_args = args if in_process else argparse.Namespace(**{**vars(args),
+                                                                "calibration_data": None})
+    results = map_ordered(functools.partial(_track_one, worker_args), sequences,
+                          workers=args.workers, ray_address=args.ray)
+    for seq_dir, result in zip(bar, results):
         path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
                                       result["boxes"], result["scores"],
                                       result.get("world"))  # fmt: skip
@@ -303,6 +330,13 @@ def _add_track(subparsers: Any) -> None:
 
     add_ground_track_flags(parser)
     add_source_arguments(parser)
+    scale = parser.add_argument_group("parallel (identical files to the serial run)")
+    scale.add_argument("--workers", type=int, default=1, metavar="N",
+                       help="track N sequences at once on a local process pool (default: 1)")
+    scale.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                       help="one Ray task per sequence on the cluster at ADDRESS, or on a local "
+                       "Ray started for the run when no ADDRESS is given; needs "
+                       "pedtrack-cpp[distributed]")
     parser.set_defaults(run=_run_track)
 
 
