@@ -187,7 +187,8 @@ def _run_track(args: argparse.Namespace) -> int:
             "seqinfo.ini": seq_dir / "seqinfo.ini",
         })
     bar = _progress(sequences)
-    for seq_dir in bar:
+
+    def track_one(seq_dir: Path) -> None:
         det, seqinfo = seq_dir / "det" / args.det, seq_dir / "seqinfo.ini"
         for path in (seqinfo, det):
             if not path.is_file():
@@ -210,6 +211,17 @@ def _run_track(args: argparse.Namespace) -> int:
                    f"{stats['used_detections']} of {stats['detections']} detections used, "
                    f"{stats['births']} tracks born")  # fmt: skip
         (bar.write if hasattr(bar, "write") else print)(message)
+
+    if len(sequences) == 1:  # one sequence: its error is the command's (main prints it)
+        track_one(sequences[0])
+        return 0
+    from .split_run import format_failures, run_sequences
+
+    failures = run_sequences(bar, track_one, lambda seq: results_path(out, seq.name))
+    if failures:  # the others ran; name each failure and what is left (split_run.py)
+        print(f"pedtrack track: error: {format_failures(failures, len(sequences))}",
+              file=sys.stderr)
+        return 2
     return 0
 
 

@@ -114,14 +114,22 @@ def test_a_malformed_row_exits_2_and_keeps_earlier_files(
     out = tmp_path / "results"
     out.mkdir()
     (out / "B-bad.txt").write_text("an earlier result\n")
+    copy_sequence(train, "TUD-Stadtmitte", split, "C-after")  # tracked after the failure
     assert cli.main(["track", str(split), "--out", str(out)]) == 2
     captured = capsys.readouterr()
-    assert one_line(captured.err) == (
-        f"pedtrack track: error: {bad}:5: field 7 (score) must be a finite number, got 'sure'"
-    )
+    assert captured.err.splitlines() == [  # the summary: each failure, its error, what is left
+        "pedtrack track: error: 1 of 3 sequences failed (the others were tracked and written):",
+        f"  B-bad: {bad}:5: field 7 (score) must be a finite number, got 'sure'; an older "
+        f"result file is left at '{out / 'B-bad.txt'}' (not from this run)",
+    ]
+    assert [line.split(":")[0] for line in captured.out.splitlines()] == [
+        f"wrote {out / 'A-good.txt'}", f"wrote {out / 'C-after.txt'}"
+    ]
+    assert (out / "C-after.txt").stat().st_size > 1000  # the run went on after the failure
     assert (out / "A-good.txt").stat().st_size > 1000  # written before the failure, intact
     assert (out / "B-bad.txt").read_text() == "an earlier result\n"  # not replaced
-    assert sorted(p.name for p in out.iterdir()) == ["A-good.txt", "B-bad.txt"]  # no temp files
+    assert sorted(p.name for p in out.iterdir()) == [  # no temp files
+        "A-good.txt", "B-bad.txt", "C-after.txt"]
 
 
 @pytest.mark.data

@@ -46,7 +46,8 @@ class JipdaAssociator {
   Association operator()(const std::vector<Track>& tracks,
                          const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
                          const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
-                         const DetectorModel* detector, const VectorXd& ranks) const {
+                         const DetectorModel* detector, const VectorXd& ranks,
+                         const Interrupt* interrupt = nullptr) const {
     const auto t = static_cast<Eigen::Index>(tracks.size());
     RowMatrixXd log_ratio;
     if (m.has_embeddings()) {
@@ -56,6 +57,7 @@ class JipdaAssociator {
       log_ratio = appearance_log_ratios(memories, m.embeddings, appearance_);
     }
     JipdaAssociationOptions options = options_;
+    options.interrupt = interrupt;
     if (learning_ && detector != nullptr) {
       if (log_ratio.size() == 0) log_ratio = RowMatrixXd::Zero(t, m.size());
       for (Eigen::Index i = 0; i < m.size(); ++i)
@@ -103,7 +105,8 @@ class GnnAssociator {
   Association operator()(const std::vector<Track>& tracks,
                          const std::vector<Innovation<kStateDim, kMeasurementDim>>& /*innovations*/,
                          const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
-                         const DetectorModel* /*detector*/, const VectorXd& /*ranks*/) const {
+                         const DetectorModel* /*detector*/, const VectorXd& /*ranks*/,
+                         const Interrupt* interrupt = nullptr) const {
     RowMatrixXd appearance;
     if (m.has_embeddings()) {
       appearance.resize(d2.rows(), d2.cols());
@@ -112,7 +115,9 @@ class GnnAssociator {
           appearance(j, i) = tracks[static_cast<std::size_t>(j)].appearance.distance(
               m.embeddings.row(i), config_.memory);
     }
-    return gnn_association(gnn_costs(d2, appearance, config_, gate_));
+    const RowMatrixXd cost = gnn_costs(d2, appearance, config_, gate_);
+    if (interrupt != nullptr) interrupt->check_now();  // the assignment itself is not polled
+    return gnn_association(cost);
   }
 
  private:

@@ -57,10 +57,17 @@ struct KinematicConfig {
   double sigma_q = 0.836;
   /// Standard deviation of the position measurement noise [position unit].
   double sigma_r = 0.141;
+  /// A track ends when the standard deviation of its predicted position exceeds this many
+  /// times sqrt(surveillance_area) (a time gap the motion model cannot carry,
+  /// pedtrack/limits.hpp). 1: from there on the track's likelihood at its own predicted position
+  /// is below the clutter model's uniform density (derived there, not tuned); +inf disables.
+  double max_position_sigma = 1.0;
 
   void validate() const {
     detail::check_positive("sigma_q", sigma_q);
     detail::check_positive("sigma_r", sigma_r);
+    PEDTRACK_CHECK(max_position_sigma > 0.0, "kinematic.max_position_sigma must be positive "
+                   "(+inf disables the time-gap rule), got ", max_position_sigma);
   }
 };
 
@@ -123,9 +130,15 @@ struct DetectionConfig {
   /// Mask R-CNN probabilities; other detectors' scores need not lie in [0, 1] (MOT15's ACF
   /// detections do not), so any finite threshold is accepted.
   double score_threshold = 0.95;
+  /// A frame with more detections than this at or above the score threshold is refused before
+  /// any work (pedtrack/limits.hpp): about ten times the most crowded MOTChallenge frames, and
+  /// with as many tracks a frame's dense pair matrices stay at 2048^2 x 8 bytes = 34 MB each.
+  std::size_t max_detections = 2048;
 
   /// -inf keeps every detection (the score is then evidence only, LearningConfig).
   void validate() const {
+    PEDTRACK_CHECK(max_detections >= 1, "detection.max_detections must be at least 1, got ",
+                   max_detections);
     PEDTRACK_CHECK(!std::isnan(score_threshold) && score_threshold < HUGE_VAL,
                    "score_threshold must be a number below +inf (-inf keeps every detection), got ",
                    score_threshold);

@@ -259,6 +259,11 @@ void for_each_config_field(F&& f) {
   f(NestedField<&C::kinematic, &K::sigma_r>{},
     FieldInfo{"kinematic.sigma_r",
               "position measurement noise std [unit, or box heights with box_height noise]", ""});
+  f(NestedField<&C::kinematic, &K::max_position_sigma>{},
+    FieldInfo{"kinematic.max_position_sigma",
+              "a track ends when its predicted position std exceeds this many sqrt("
+              "surveillance_area) (a time gap the motion model cannot carry; inf disables)",
+              ""});
   f(NestedField<&C::existence, &E::p_survival>{},
     FieldInfo{"existence.p_survival", "P_S: probability that a target survives one step", ""});
   f(NestedField<&C::existence, &E::w_init>{},
@@ -297,6 +302,11 @@ void for_each_config_field(F&& f) {
               "detections scoring below this are discarded (any finite value: scores need not "
               "be probabilities)",
               "--score-threshold"});
+  f(NestedField<&C::detection, &DetectionConfig::max_detections>{},
+    FieldInfo{"detection.max_detections",
+              "a frame with more detections than this at or above the score threshold is "
+              "refused (bounds a frame's work)",
+              ""});
   f(NestedField<&C::measurement, &M::anchor>{},
     FieldInfo{"measurement.anchor", "tracked point of the box: centre or foot (bottom centre)",
               ""});

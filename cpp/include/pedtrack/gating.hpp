@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "pedtrack/errors.hpp"
+#include "pedtrack/interrupt.hpp"
 #include "pedtrack/kalman.hpp"
 #include "pedtrack/types.hpp"
 
@@ -218,7 +219,8 @@ inline double gate_threshold(double p_gate, int measurement_dim) {
 /// count other than M or a non-finite measurement.
 template <int N, int M>
 RowMatrixXd squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& innovations,
-                                       const Eigen::Ref<const RowMatrixXd>& measurements) {
+                                       const Eigen::Ref<const RowMatrixXd>& measurements,
+                                       const Interrupt* interrupt = nullptr) {
   PEDTRACK_CHECK(measurements.cols() == M, "measurements must have ", M, " columns, got ",
                  measurements.cols());
   const Eigen::Index count = measurements.rows();
@@ -235,6 +237,7 @@ RowMatrixXd squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& inno
   // blocked solve over all measurements.
   for (Eigen::Index j = 0; j < targets; ++j) {
     const auto& inn = innovations[static_cast<std::size_t>(j)];
+    if (interrupt != nullptr) interrupt->poll();
     for (Eigen::Index i = 0; i < count; ++i)
       d2(j, i) = mahalanobis_squared(inn, Vector<M>(measurements.row(i).transpose()));
   }

@@ -42,7 +42,12 @@
 //     backward pass, each normalised per level, give all marginals (detail/jipda_tree.hpp).
 //  4. A cluster whose tree would exceed options.max_exact_nodes nodes is approximated by loopy
 //     belief propagation (Williams and Lau, IEEE Trans. AES 2014; detail/jipda_bp.hpp) and then
-//     the same existence and beta formulas; it is counted in approximated_clusters.
+//     the same existence and beta formulas; it is counted in approximated_clusters. The choice
+//     is made before the tree is built when a lower bound on its size (a greedy matching along
+//     the elimination order, detail/jipda_tree.hpp) already exceeds the bound, and otherwise
+//     by building it until the bound; both give the same decision. Belief propagation runs
+//     within a work budget (kBeliefPropagationWork edge updates per cluster), so one
+//     association costs O(edges + clusters x budget) past the exactness bound.
 // The result does not depend on the order of tracks or measurements (up to rounding), except
 // for the numbering of clusters.
 
@@ -60,6 +65,7 @@
 #include "pedtrack/detail/jipda_cluster.hpp"
 #include "pedtrack/detail/jipda_tree.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/interrupt.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
@@ -76,6 +82,12 @@ struct JipdaAssociationOptions {
   double clutter_density = std::numeric_limits<double>::quiet_NaN();
   /// Clusters whose hypothesis tree would exceed this many nodes are approximated.
   std::size_t max_exact_nodes = JipdaConfig{}.max_exact_nodes;
+  /// Work budget of belief propagation per cluster, in edge updates
+  /// (detail::kBeliefPropagationWork; +inf: to the tolerance or 10000 iterations, as before the
+  /// budget, for comparison in benchmarks/bench_pileup.py).
+  double belief_propagation_work = detail::kBeliefPropagationWork;
+  /// Polled in the long loops (pedtrack/interrupt.hpp); nullptr: never cancelled. Not owned.
+  const Interrupt* interrupt = nullptr;
 
   void validate() const {
     detail::check_probability_open_closed("p_detect", p_detect);
@@ -83,6 +95,8 @@ struct JipdaAssociationOptions {
     detail::check_positive("clutter_density", clutter_density);
     PEDTRACK_CHECK(max_exact_nodes >= 1, "max_exact_nodes must be at least 1, got ",
                    max_exact_nodes);
+    PEDTRACK_CHECK(belief_propagation_work > 0.0, "belief_propagation_work must be positive, got ",
+                   belief_propagation_work);
   }
 };
 
@@ -268,10 +282,12 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
       factors.assign.clear();
     } else {
       std::size_t nodes = 0;
-      if (detail::tree_factors(cluster, options.max_exact_nodes, factors, nodes)) {
+      if (detail::tree_factors(cluster, options.max_exact_nodes, factors, nodes,
+                               options.interrupt)) {
         out.hypothesis_nodes += nodes;
       } else {
-        factors = detail::belief_propagation_factors(cluster);
+        factors = detail::belief_propagation_factors(cluster, options.interrupt,
+                                                     options.belief_propagation_work);
         ++out.approximated_clusters;
       }
     }

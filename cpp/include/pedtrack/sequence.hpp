@@ -116,6 +116,15 @@ class SequenceRunner {
     const FrameView view{boxes, scores, embeddings, none, frames_done() / frame_rate_};
     // Validate before the camera motion moves the tracks, so a rejected frame changes nothing.
     validate_frame(view, tracker_.embedding_dim(), tracker_.last_timestamp());
+    if (boxes.rows() > 0) {  // a crowded frame (pedtrack/limits.hpp), named by file and line
+      try {
+        check_detection_count(view, tracker_.config().detection);
+      } catch (const InvalidArgument& e) {
+        const auto first = ranges_[static_cast<std::size_t>(frames_done())].begin;
+        throw ParseError(source_, line_of(first),
+                         detail::concat("frame ", frames_done() + 1, ": ", e.what()));
+      }
+    }
     if (camera_motion) tracker_.apply_camera_motion(*camera_motion);
     last_ = tracker_.step(view);
     record(last_);

@@ -47,7 +47,13 @@
 // Box size (w, h) is a random walk filtered beside the kinematic state (SizeConfig).
 //
 // A rejected step() (InvalidArgument) leaves the tracker exactly as it was: inputs are validated
-// before anything changes.
+// before anything changes. Limits (pedtrack/limits.hpp): a frame with more than
+// detection.max_detections used detections is refused; a time step that is not finite or
+// negative is refused; a track the motion model cannot carry over the time gap (position
+// standard deviation above kinematic.max_position_sigma sqrt(V), or a non-finite prediction)
+// ends, reported in FrameResult::deaths. A step given an Interrupt (pedtrack/interrupt.hpp) polls
+// it in the gating and association loops; a cancelled step rethrows the check's exception and
+// leaves the tracker exactly as it was.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -63,7 +69,9 @@
 #include "pedtrack/detector_model.hpp"
 #include "pedtrack/frame.hpp"
 #include "pedtrack/gating.hpp"
+#include "pedtrack/interrupt.hpp"
 #include "pedtrack/lifecycle.hpp"
+#include "pedtrack/limits.hpp"
 #include "pedtrack/track.hpp"
 #include "pedtrack/types.hpp"
 #include "pedtrack/update.hpp"
@@ -77,6 +85,7 @@ class Tracker {
         model_(config_),
         associator_(make_associator(config_)),
         lifecycle_(LifecycleRules::from_config(config_)),
+        gap_rule_(TimeGapRule::from_config(config_)),
         memory_(memory_rules(config_)),
         learning_(config_.method == Method::kJipda &&
                   (config_.learning.score_evidence || config_.learning.learn_rates)),
@@ -117,26 +126,48 @@ class Tracker {
   }
 
   /// Processes one frame (call it for every frame, also with no detections). A rejected frame
-  /// (InvalidArgument) leaves the tracker exactly as it was.
-  FrameResult step(const FrameView& f) {
+  /// (InvalidArgument) leaves the tracker exactly as it was, and so does a step cancelled by
+  /// `interrupt` (its check's exception is rethrown).
+  FrameResult step(const FrameView& f, const Interrupt& interrupt = Interrupt{}) {
     validate_frame(f, embedding_dim_, last_timestamp_);
+    check_detection_count(f, config_.detection);
     const double t = f.timestamp ? *f.timestamp
                                  : (last_timestamp_ ? *last_timestamp_ + config_.default_dt : 0.0);
     const double dt = last_timestamp_ ? t - *last_timestamp_ : 0.0;
+    check_frame_time(t, dt);
+    if (!interrupt.active()) return advance(f, t, dt, nullptr);
+    // What the steps before the last poll change, restored when a poll cancels.
+    std::vector<Track> tracks = tracks_;
+    DetectorModel detector = detector_;
+    const Eigen::Index embedding_dim = embedding_dim_;
+    try {
+      return advance(f, t, dt, &interrupt);
+    } catch (...) {
+      tracks_ = std::move(tracks);
+      detector_ = std::move(detector);
+      embedding_dim_ = embedding_dim;
+      throw;
+    }
+  }
+
+ private:
+  /// The step of a validated frame at time t, dt after the previous one.
+  FrameResult advance(const FrameView& f, double t, double dt, const Interrupt* interrupt) {
     if (f.embeddings.cols() > 0) embedding_dim_ = f.embeddings.cols();
     measurements_.assign(f, config_.detection.score_threshold, config_.measurement.anchor);
     if (learning_) ranks_ = detector_.rank_frame(measurements_.scores);
 
-    predict(dt);
-    gate();
+    FrameResult result;
+    predict(dt, result.deaths);
+    gate(interrupt);
     const Association association = std::visit(
         [&](const auto& associate) {
           return associate(tracks_, kinematic_innovations_, d2_, measurements_,
-                           learning_ ? &detector_ : nullptr, ranks_);
+                           learning_ ? &detector_ : nullptr, ranks_, interrupt);
         },
         associator_);
+    if (interrupt != nullptr) interrupt->check_now();  // the last point a step can be cancelled
     update(association, f);
-    FrameResult result;
     const double expected_targets = learn_expected_targets(association);
     lifecycle(association, f, result);
     if (learning_)
@@ -147,23 +178,32 @@ class Tracker {
     return result;
   }
 
- private:
   static const TrackerConfig& validated(const TrackerConfig& config) {
     config.validate();
     return config;
   }
 
-  /// Every track (and its existence) to the current time.
-  void predict(double dt) {
-    for (auto& track : tracks_) {
+  /// Every track (and its existence) to the current time; the tracks the motion model cannot
+  /// carry over dt (TimeGapRule) end, their ids appended to `ended`.
+  void predict(double dt, std::vector<std::int64_t>& ended) {
+    std::size_t kept = 0;
+    for (std::size_t j = 0; j < tracks_.size(); ++j) {
+      Track& track = tracks_[j];
       model_.predict(track, dt);
       lifecycle_.predict(track);
       track.detection = -1;
+      if (!gap_rule_.carries(track)) {
+        ended.push_back(track.id);
+        continue;
+      }
+      if (kept != j) tracks_[kept] = std::move(track);
+      ++kept;
     }
+    tracks_.resize(kept);
   }
 
   /// Innovation statistics of every track and the squared distances to every measurement.
-  void gate() {
+  void gate(const Interrupt* interrupt) {
     kinematic_innovations_.clear();
     size_innovations_.clear();
     for (const auto& track : tracks_) {
@@ -171,7 +211,7 @@ class Tracker {
       kinematic_innovations_.push_back(inn.kinematic);
       size_innovations_.push_back(inn.size);
     }
-    d2_ = squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z);
+    d2_ = squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z, interrupt);
   }
 
   void update(const Association& association, const FrameView& f) {
@@ -263,6 +303,7 @@ class Tracker {
   TrackModel model_;
   Associator associator_;
   LifecycleRules lifecycle_;
+  TimeGapRule gap_rule_;
   MemoryRules memory_;
   bool learning_;
   DetectorModel detector_;

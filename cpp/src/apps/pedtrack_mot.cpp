@@ -74,6 +74,27 @@ CLI::Validator enum_transform() {
       "");
 }
 
+/// Checks a number's text as pedtrack::set_field does (the whole text a number, an integer in
+/// its type's range: CLI11's own conversion saturates 99999999999999999999999 to the largest
+/// value silently). The message is set_field's without the key, which CLI11 puts in front.
+template <typename T>
+CLI::Validator number_check() {
+  return CLI::Validator(
+      [](std::string& text) {
+        try {
+          pedtrack::detail::parse_value<T>("", pedtrack::detail::trim(text));
+          return std::string();
+        } catch (const InvalidArgument& e) {
+          std::string message = e.what();
+          const auto got = message.rfind(", got '");
+          if (got != std::string::npos)  // the text shown shortened, as everywhere
+            message = message.substr(0, got) + ", got '" + pedtrack::detail::excerpt(text) + "'";
+          return message.substr(message.find_first_not_of(' '));
+        }
+      },
+      "");
+}
+
 /// "jipda.p_detect" -> "--jipda.p-detect".
 std::string option_name(const std::string& key) {
   std::string name = "--" + key;
@@ -167,15 +188,8 @@ std::vector<CLI::Option*> add_field_options(CLI::App& app, TrackerConfig& given,
           CLI::Option* o = app.add_option(names, ref.get(given), f.help);
           if constexpr (std::is_enum_v<T>) {
             o->transform(enum_transform<T>());
-          } else if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>) {
-            o->check(CLI::Validator(
-                [](std::string& text) {
-                  const auto first = text.find_first_not_of(" \t");
-                  return first != std::string::npos && text[first] == '-'
-                             ? "must be >= 0, got '" + pedtrack::detail::excerpt(text) + "'"
-                             : std::string();
-                },
-                ""));
+          } else if constexpr (!std::is_same_v<T, bool>) {
+            o->check(number_check<T>());
           }
           o->type_name(type_label<T>());
           o->default_str(field_text(shown, f.key));

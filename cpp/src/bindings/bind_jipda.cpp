@@ -3,6 +3,7 @@
 #include <pybind11/stl.h>
 
 #include "common.hpp"
+#include "interrupt.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/jipda.hpp"
 
@@ -52,7 +53,8 @@ void bind_jipda(py::module_& m) {
   m.def(
       "jipda_association",
       [](const DoubleArray& likelihood, const DoubleArray& existence, double p_detect,
-         double p_gate, double clutter_density, std::size_t max_exact_nodes) {
+         double p_gate, double clutter_density, std::size_t max_exact_nodes,
+         double belief_propagation_work) {
         check_shape(likelihood, "likelihood", {-1, -1}, "(T, M)");
         check_shape(existence, "existence", {-1}, "(T,)");
         JipdaAssociationOptions options;
@@ -60,13 +62,18 @@ void bind_jipda(py::module_& m) {
         options.p_gate = p_gate;
         options.clutter_density = clutter_density;
         options.max_exact_nodes = max_exact_nodes;
+        options.belief_propagation_work = belief_propagation_work;
         py::gil_scoped_release release;
+        const Interrupt interrupt = bindings::python_interrupt();  // Ctrl-C cancels
+        options.interrupt = &interrupt;
         return jipda_association(as_matrix(likelihood), as_vector(existence), options);
       },
       py::arg("likelihood"), py::arg("existence"), py::arg("p_detect"), py::arg("p_gate"),
       py::arg("clutter_density"), py::arg("max_exact_nodes") = JipdaConfig{}.max_exact_nodes,
+      py::arg("belief_propagation_work") = JipdaAssociationOptions{}.belief_propagation_work,
       "JIPDA association of T tracks and M measurements (exact per cluster, loopy belief\n"
-      "propagation past max_exact_nodes tree nodes; see pedtrack/jipda.hpp).\n\n"
+      "propagation past max_exact_nodes tree nodes within belief_propagation_work edge updates\n"
+      "per cluster, inf: to convergence; see pedtrack/jipda.hpp).\n\n"
       "likelihood: (T, M) float64, g_ij = N(z_i; z^_j, S_j) / P_G inside the gate, 0 outside.\n"
       "existence: (T,) float64, predicted existence r_j in [0, 1].\n"
       "p_detect: P_D in (0, 1]; p_gate: P_G in (0, 1); clutter_density: lambda > 0.\n"

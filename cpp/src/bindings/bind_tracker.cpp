@@ -11,6 +11,7 @@
 
 #include "affine_arg.hpp"
 #include "common.hpp"
+#include "interrupt.hpp"
 #include "pedtrack/tracker.hpp"
 
 namespace py = pybind11;
@@ -107,7 +108,7 @@ void bind_tracker(py::module_& m) {
             FrameView view{box_view, as_vector(scores), view_of(embeddings, "embeddings"),
                            view_of(positions, "positions"), timestamp};
             py::gil_scoped_release release;
-            return t.step(view);
+            return t.step(view, bindings::python_interrupt());  // Ctrl-C cancels the step
           },
           py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
           py::arg("positions") = py::none(), py::arg("timestamp") = py::none(),

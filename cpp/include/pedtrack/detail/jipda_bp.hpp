@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "pedtrack/detail/jipda_cluster.hpp"
+#include "pedtrack/interrupt.hpp"
 
 namespace pedtrack::detail {
 
@@ -34,8 +35,30 @@ namespace pedtrack::detail {
 inline constexpr double kBeliefPropagationTolerance = 1e-13;
 /// Iteration cap of the message passing (reached only on slowly mixing dense clusters).
 inline constexpr int kBeliefPropagationMaxIterations = 10000;
+/// Work budget of one cluster's message passing, in edge updates (one iteration updates every
+/// edge twice): 2^20, about 15 ms at 15 ns an update. A cluster of E edges gets
+/// min(kBeliefPropagationMaxIterations, max(kBeliefPropagationMinIterations, budget / 2E))
+/// iterations, so a dense pile-up (300 x 300 gated pairs) stops after 5 iterations instead of
+/// running to the tolerance (10000 iterations, 9 s). Measured on a dense 300 x 300 cluster of
+/// random likelihoods: beta and existence within 0.006 of the converged messages' (the
+/// approximation error of belief propagation itself reaches 0.065, see above). Clusters of up to
+/// 52 edges keep the full 10000 iterations.
+inline constexpr double kBeliefPropagationWork = 1048576.0;
+/// Fewest iterations a cluster gets whatever its size.
+inline constexpr int kBeliefPropagationMinIterations = 5;
 
-inline ClusterFactors belief_propagation_factors(const AssociationCluster& c) {
+/// Iterations of the message passing on a cluster of `num_edges` edges within `work` edge
+/// updates (see kBeliefPropagationWork; +inf: up to kBeliefPropagationMaxIterations).
+inline int belief_propagation_iterations(std::size_t num_edges,
+                                         double work = kBeliefPropagationWork) {
+  const double budget = work / (2.0 * static_cast<double>(num_edges));
+  if (budget >= kBeliefPropagationMaxIterations) return kBeliefPropagationMaxIterations;
+  return std::max(kBeliefPropagationMinIterations, static_cast<int>(budget));
+}
+
+inline ClusterFactors belief_propagation_factors(const AssociationCluster& c,
+                                                 const Interrupt* interrupt = nullptr,
+                                                 double work = kBeliefPropagationWork) {
   const std::size_t num_edges = c.edge_measurement.size();
   // Edges of each measurement, grouped (CSR by measurement).
   std::vector<int> m_begin(static_cast<std::size_t>(c.num_measurements) + 1, 0);
@@ -52,8 +75,10 @@ inline ClusterFactors belief_propagation_factors(const AssociationCluster& c) {
   std::vector<double> nu(num_edges, 0.0);
   std::vector<double> prefix;
   std::vector<double> suffix;
-  for (int iter = 0; iter < kBeliefPropagationMaxIterations; ++iter) {
+  const int iterations = belief_propagation_iterations(num_edges, work);
+  for (int iter = 0; iter < iterations; ++iter) {
     for (int t = 0; t < c.num_tracks; ++t) {
+      if (interrupt != nullptr) interrupt->poll();
       const int e0 = c.edge_begin[t];
       const int deg = c.degree(t);
       prefix.assign(static_cast<std::size_t>(deg) + 1, 0.0);

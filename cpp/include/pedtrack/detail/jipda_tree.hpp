@@ -34,6 +34,7 @@
 
 #include "pedtrack/detail/jipda_cluster.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/interrupt.hpp"
 
 namespace pedtrack::detail {
 
@@ -53,7 +54,7 @@ struct TreeLayout {
 /// After the first track, only tracks sharing a measurement with a processed one are candidates,
 /// so the order advances one front through the cluster (as Cuthill-McKee does) and costs
 /// O(sum over steps of candidates x degree) instead of O(n^2 degree).
-inline TreeLayout tree_layout(const AssociationCluster& c) {
+inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr) {
   const int n = c.num_tracks;
   const int m = c.num_measurements;
   std::vector<int> remaining(m, 0);  // unprocessed tracks gating each measurement
@@ -98,6 +99,7 @@ inline TreeLayout tree_layout(const AssociationCluster& c) {
       }
     } else {
       for (std::size_t k = 0; k < candidates.size(); ++k) {
+        if (interrupt != nullptr) interrupt->poll();
         const int t = candidates[k];
         const int delta = delta_of(t);
         if (best < 0 || delta < best_delta || (delta == best_delta && t < best)) {
@@ -243,7 +245,7 @@ class LevelIndex {
 /// sets `nodes` to the number of nodes of all levels (root and leaf included).
 template <std::size_t W>
 bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::size_t max_nodes,
-                    ClusterFactors& out, std::size_t& nodes) {
+                    ClusterFactors& out, std::size_t& nodes, const Interrupt* interrupt) {
   using Key = SlotSet<W>;
   const int n = c.num_tracks;
   // live[l]: slots that may be set in the keys of level l + 1.
@@ -271,6 +273,7 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
     index.reset((end - begin) * 2);
     const double a = c.miss_weight[t];
     for (std::size_t g = begin; g < end; ++g) {
+      if (interrupt != nullptr) interrupt->poll();
       const Key key = keys[g];
       const double fg = f[g];
       const std::size_t ch = child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
@@ -336,17 +339,108 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
   return true;
 }
 
+/// A lower bound on the number of nodes of the tree of `layout`, from a greedy matching built
+/// along the order: level l's track is matched to one of its measurements that is still gated
+/// by a later track and not matched yet (the one gated longest). If k_l matched measurements are
+/// still open after level l, each of their 2^k_l subsets is a distinct key of level l + 1 (the
+/// matched tracks of the subset take their measurement, every other processed track misses),
+/// so the tree has at least 1 + sum_l 2^k_l nodes. O(edges); saturates at SIZE_MAX.
+inline std::size_t tree_size_lower_bound(const AssociationCluster& c, const TreeLayout& layout) {
+  const int n = c.num_tracks;
+  std::vector<char> matched(static_cast<std::size_t>(c.num_measurements), 0);
+  std::vector<int> closing(static_cast<std::size_t>(n), 0);  // matched measurements last at l
+  constexpr std::size_t kSaturated = static_cast<std::size_t>(-1);
+  std::size_t bound = 1;
+  int open = 0;
+  for (int l = 0; l < n; ++l) {
+    const int t = layout.order[l];
+    int best = -1;
+    for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) {
+      const int i = c.edge_measurement[e];
+      if (matched[i] || layout.last[i] <= l) continue;
+      if (best < 0 || layout.last[i] > layout.last[best]) best = i;
+    }
+    if (best >= 0) {
+      matched[best] = 1;
+      ++closing[layout.last[best]];
+      ++open;
+    }
+    open -= closing[l];
+    const std::size_t width = open >= 63 ? kSaturated : std::size_t{1} << open;
+    bound = width > kSaturated - bound ? kSaturated : bound + width;
+  }
+  return bound;
+}
+
+/// Whether the tree of `c` exceeds max_nodes nodes in every elimination order, by a complete
+/// block: if every track of a set A gates every measurement of a set B, then at the level where
+/// |A| - 1 tracks of A are processed and one is not, every measurement of B is still open and
+/// every subset of B of at most |A| - 1 measurements is a key (the processed tracks of A take
+/// them, the other processed tracks miss), so that level alone has
+/// sum_{k <= min(|A| - 1, |B|)} C(|B|, k) nodes. The block is grown greedily from the track of
+/// largest degree (B its measurements), adding tracks by decreasing overlap with B and
+/// intersecting B with theirs. O(edges + tracks log tracks), before the elimination order
+/// (whose greedy search costs O(tracks^2 x degree) on such clusters) is computed.
+inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nodes) {
+  const int n = c.num_tracks;
+  if (n < 2) return false;
+  int top = 0;
+  for (int t = 1; t < n; ++t)
+    if (c.degree(t) > c.degree(top)) top = t;
+  std::vector<char> in_block(static_cast<std::size_t>(c.num_measurements), 0);
+  for (int e = c.edge_begin[top]; e < c.edge_begin[top + 1]; ++e) in_block[c.edge_measurement[e]] = 1;
+  std::vector<std::pair<int, int>> overlap;  // (-|N(t) and B|, t)
+  for (int t = 0; t < n; ++t) {
+    if (t == top) continue;
+    int k = 0;
+    for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) k += in_block[c.edge_measurement[e]];
+    overlap.push_back({-k, t});
+  }
+  std::sort(overlap.begin(), overlap.end());
+  // Nodes of one level for a block of a tracks and b measurements (saturating past max_nodes).
+  const auto level_nodes = [max_nodes](int a, int b) {
+    double sum = 1.0, binomial = 1.0;
+    for (int k = 0; k < std::min(a - 1, b) && sum <= static_cast<double>(max_nodes); ++k) {
+      binomial *= static_cast<double>(b - k) / static_cast<double>(k + 1);
+      sum += binomial;
+    }
+    return sum;
+  };
+  int b = c.degree(top);
+  int a = 1;
+  std::vector<char> hit(static_cast<std::size_t>(c.num_measurements), 0);
+  for (const auto& [negative_overlap, t] : overlap) {
+    if (-negative_overlap == 0) break;
+    for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) hit[c.edge_measurement[e]] = 1;
+    b = 0;
+    for (int e = c.edge_begin[top]; e < c.edge_begin[top + 1]; ++e) {
+      const int i = c.edge_measurement[e];
+      if (in_block[i] && !hit[i]) in_block[i] = 0;
+      b += in_block[i];
+    }
+    for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) hit[c.edge_measurement[e]] = 0;
+    ++a;
+    if (level_nodes(a, b) > static_cast<double>(max_nodes)) return true;
+    if (b == 0) break;
+  }
+  return false;
+}
+
 /// Exact factors of a cluster, or false when its tree would exceed max_nodes nodes (or its keys
-/// kMaxTreeKeyWords words).
+/// kMaxTreeKeyWords words). Decided before the tree is built when dense_block_exceeds or
+/// tree_size_lower_bound already shows it exceeds max_nodes: the tree would then give up at the
+/// same bound, so the decision is the same as building it.
 inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, ClusterFactors& out,
-                         std::size_t& nodes) {
-  const TreeLayout layout = tree_layout(c);
+                         std::size_t& nodes, const Interrupt* interrupt = nullptr) {
+  if (dense_block_exceeds(c, max_nodes)) return false;
+  const TreeLayout layout = tree_layout(c, interrupt);
+  if (tree_size_lower_bound(c, layout) > max_nodes) return false;
   const std::size_t words = (static_cast<std::size_t>(layout.num_slots) + 63) / 64;
-  if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes);
-  if (words <= 2) return tree_factors_w<2>(c, layout, max_nodes, out, nodes);
-  if (words <= 4) return tree_factors_w<4>(c, layout, max_nodes, out, nodes);
+  if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt);
+  if (words <= 2) return tree_factors_w<2>(c, layout, max_nodes, out, nodes, interrupt);
+  if (words <= 4) return tree_factors_w<4>(c, layout, max_nodes, out, nodes, interrupt);
   if (words <= kMaxTreeKeyWords)
-    return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes);
+    return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes, interrupt);
   return false;
 }
 
