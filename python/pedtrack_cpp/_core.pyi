@@ -204,7 +204,7 @@ class KinematicConfig:
     """
     Constant-velocity motion and position measurement noise.
     """
-    _fields: typing.ClassVar[tuple] = ('sigma_q', 'sigma_r')
+    _fields: typing.ClassVar[tuple] = ('sigma_q', 'sigma_r', 'max_position_sigma')
     def __init__(self, **kwargs) -> None:
         """
         Build with the documented defaults, overriding any field by keyword; validated.
@@ -219,6 +219,14 @@ class KinematicConfig:
         """
         Raise ValueError naming the field and the value if any field is out of range.
         """
+    @property
+    def max_position_sigma(self) -> float:
+        """
+        a track ends when its predicted position std exceeds this many sqrt(surveillance_area) (a time gap the motion model cannot carry; inf disables)
+        """
+    @max_position_sigma.setter
+    def max_position_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def sigma_q(self) -> float:
         """
@@ -357,7 +365,7 @@ class DetectionConfig:
     """
     Detector output filtering.
     """
-    _fields: typing.ClassVar[tuple] = ('score_threshold')
+    _fields: typing.ClassVar[tuple] = ('score_threshold', 'max_detections')
     def __init__(self, **kwargs) -> None:
         """
         Build with the documented defaults, overriding any field by keyword; validated.
@@ -372,6 +380,14 @@ class DetectionConfig:
         """
         Raise ValueError naming the field and the value if any field is out of range.
         """
+    @property
+    def max_detections(self) -> int:
+        """
+        a frame with more detections than this at or above the score threshold is refused (bounds a frame's work)
+        """
+    @max_detections.setter
+    def max_detections(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
     @property
     def score_threshold(self) -> float:
         """
@@ -1212,10 +1228,11 @@ def gate_threshold(p_gate: typing.SupportsFloat | typing.SupportsIndex, measurem
     Gate threshold gamma with P(d^2 <= gamma) = P_G for a measurement of dimension
     measurement_dim: the chi-square quantile of p_gate.
     """
-def jipda_association(likelihood: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], existence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], p_detect: typing.SupportsFloat | typing.SupportsIndex, p_gate: typing.SupportsFloat | typing.SupportsIndex, clutter_density: typing.SupportsFloat | typing.SupportsIndex, max_exact_nodes: typing.SupportsInt | typing.SupportsIndex = 262144) -> JipdaResult:
+def jipda_association(likelihood: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], existence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], p_detect: typing.SupportsFloat | typing.SupportsIndex, p_gate: typing.SupportsFloat | typing.SupportsIndex, clutter_density: typing.SupportsFloat | typing.SupportsIndex, max_exact_nodes: typing.SupportsInt | typing.SupportsIndex = 262144, belief_propagation_work: typing.SupportsFloat | typing.SupportsIndex = 1048576.0) -> JipdaResult:
     """
     JIPDA association of T tracks and M measurements (exact per cluster, loopy belief
-    propagation past max_exact_nodes tree nodes; see pedtrack/jipda.hpp).
+    propagation past max_exact_nodes tree nodes within belief_propagation_work edge updates
+    per cluster, inf: to convergence; see pedtrack/jipda.hpp).
     
     likelihood: (T, M) float64, g_ij = N(z_i; z^_j, S_j) / P_G inside the gate, 0 outside.
     existence: (T,) float64, predicted existence r_j in [0, 1].

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
+#include "pedtrack/config_schema.hpp"
 #include "pedtrack/jipda.hpp"
 #include "pedtrack/tracker.hpp"
 
@@ -268,4 +269,19 @@ TEST(Interrupt, ACancelledStepLeavesTheTrackerAsItWas) {
   const FrameResult b = step(fresh, boxes_at(500, 500, 200, 0.5), 1.0 / 30.0);
   EXPECT_EQ(a.ids, b.ids);
   EXPECT_EIGEN_NEAR(a.existence, b.existence, 0.0);
+}
+
+TEST(Settings, AnIntegerOutOfRangeIsAnErrorNotASaturation) {
+  TrackerConfig c;
+  EXPECT_THROW_MSG(set_field(c, "jipda.max_exact_nodes", "99999999999999999999999"),
+                   InvalidArgument,
+                   "jipda.max_exact_nodes must be an integer in [0, 18446744073709551615], got "
+                   "'99999999999999999999999'");
+  EXPECT_EQ(c.jipda.max_exact_nodes, JipdaConfig{}.max_exact_nodes);
+  EXPECT_THROW_MSG(set_field(c, "detection.max_detections", "1e3"), InvalidArgument,
+                   "detection.max_detections must be an integer, got '1e3'");
+  set_field(c, "detection.max_detections", "4096");
+  EXPECT_EQ(c.detection.max_detections, 4096u);
+  set_field(c, "kinematic.max_position_sigma", "inf");
+  EXPECT_NO_THROW(c.validate());
 }

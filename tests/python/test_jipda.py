@@ -289,7 +289,7 @@ def test_result_arrays_and_default_bound():
     assert result.hypothesis_nodes > 0
     assert "JipdaResult(tracks=2" in repr(result)
     default = pt.JipdaConfig().max_exact_nodes
-    assert re.search(rf"max_exact_nodes: [^=]+ = {default}\)", pt.jipda_association.__doc__)
+    assert re.search(rf"max_exact_nodes: [^=]+ = {default}[,)]", pt.jipda_association.__doc__)
     assert pt.JipdaConfig(max_exact_nodes=7).max_exact_nodes == 7
     # Non-contiguous and integer inputs are accepted (copied).
     again = pt.jipda_association(np.asfortranarray(g), [0.5, 0.8], 0.9, 0.9, 1.0)
