@@ -219,6 +219,37 @@ TEST(BoundedAssociation, TheUpFrontBoundsNeverExceedTheTree) {
   EXPECT_GT(decided, 10);  // the block bound is not vacuous on dense clusters
 }
 
+TEST(BoundedAssociation, ACompleteClusterPastTheBoundIsRecognisedUpFront) {
+  // n tracks x n measurements, all gated: for n = 15 the tree fits 2^18 nodes (exact), for
+  // n = 16 it does not (built with a larger bound to check), and the block bound says so
+  // without building it.
+  const auto complete = [](int n) {
+    detail::AssociationCluster c;
+    c.num_tracks = n;
+    c.num_measurements = n;
+    c.edge_begin = {0};
+    for (int j = 0; j < n; ++j) {
+      c.miss_weight.push_back(0.5);
+      for (int i = 0; i < n; ++i) {
+        c.edge_measurement.push_back(i);
+        c.assign_weight.push_back(0.5);
+      }
+      c.edge_begin.push_back(static_cast<int>(c.edge_measurement.size()));
+    }
+    return c;
+  };
+  const std::size_t bound = JipdaConfig{}.max_exact_nodes;
+  detail::ClusterFactors f;
+  std::size_t nodes = 0;
+  ASSERT_TRUE(detail::tree_factors(complete(15), bound, f, nodes));
+  EXPECT_EQ(nodes, 245761u);
+  EXPECT_FALSE(detail::dense_block_exceeds(complete(15), bound));
+  EXPECT_TRUE(detail::dense_block_exceeds(complete(16), bound));
+  EXPECT_FALSE(detail::tree_factors(complete(16), bound, f, nodes));
+  EXPECT_TRUE(detail::tree_factors(complete(16), std::size_t{1} << 20, f, nodes));
+  EXPECT_GT(nodes, bound);
+}
+
 TEST(BoundedAssociation, ADensePileUpReturnsNormalisedRows) {
   const int n = 300;
   std::mt19937 rng(3);

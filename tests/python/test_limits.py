@@ -155,20 +155,20 @@ def test_a_small_dense_cluster_is_still_exact() -> None:
 
 _SLOW_STEP = textwrap.dedent("""
     import sys, numpy as np, pedtrack_cpp as pt
-    # 128 clusters of 16 tracks x 16 detections: each too big for the exact tree only once the
-    # tree is built (the up-front bounds cannot tell), then belief propagation; seconds a frame.
+    # 136 clusters of 15 tracks x 15 detections, all gated: each is solved exactly with a tree of
+    # 245761 nodes, just under jipda.max_exact_nodes (0.1 to 0.3 s each): seconds a frame.
     rng = np.random.default_rng(0)
-    spots = [(2000.0 * (k % 16), 2000.0 * (k // 16)) for k in range(128)]
+    spots = [(2000.0 * (k % 16), 2000.0 * (k // 16)) for k in range(136)]
     def frame():
-        xy = np.concatenate([np.array(s) + rng.normal(0, 1.0, (16, 2)) for s in spots])
+        xy = np.concatenate([np.array(s) + rng.normal(0, 1.0, (15, 2)) for s in spots])
         return np.c_[xy - [20, 50], xy + [20, 50]]
     c = pt.TrackerConfig.image_plane()
     c.surveillance_area = 3.2e4 ** 2
     t = pt.Tracker(c)
-    t.step(frame(), np.ones(2048))  # births only: fast
+    t.step(frame(), np.ones(2040))  # births only: fast
     print("ready", flush=True)
     try:
-        t.step(frame(), np.ones(2048))  # seconds
+        t.step(frame(), np.ones(2040))  # seconds
     except KeyboardInterrupt:
         unchanged = t.frame == 1  # the full state is compared in tests/cpp/test_limits.cpp
         print("interrupted, tracker unchanged:", unchanged, flush=True)

@@ -373,14 +373,15 @@ inline std::size_t tree_size_lower_bound(const AssociationCluster& c, const Tree
 }
 
 /// Whether the tree of `c` exceeds max_nodes nodes in every elimination order, by a complete
-/// block: if every track of a set A gates every measurement of a set B, then at the level where
-/// |A| - 1 tracks of A are processed and one is not, every measurement of B is still open and
-/// every subset of B of at most |A| - 1 measurements is a key (the processed tracks of A take
-/// them, the other processed tracks miss), so that level alone has
-/// sum_{k <= min(|A| - 1, |B|)} C(|B|, k) nodes. The block is grown greedily from the track of
-/// largest degree (B its measurements), adding tracks by decreasing overlap with B and
-/// intersecting B with theirs. O(edges + tracks log tracks), before the elimination order
-/// (whose greedy search costs O(tracks^2 x degree) on such clusters) is computed.
+/// block: if every track of a set A gates every measurement of a set B, then at the level right
+/// after the p-th track of A is processed (p = 1 .. |A| - 1, one level each), every measurement
+/// of B is still open and every subset of B of at most p measurements is a key (the processed
+/// tracks of A take them, the other processed tracks miss), so the tree has at least
+///     sum_{p = 1}^{|A| - 1} sum_{k <= min(p, |B|)} C(|B|, k)
+/// nodes. The block is grown greedily from the track of largest degree (B its measurements),
+/// adding tracks by decreasing overlap with B and intersecting B with theirs. O(edges + tracks
+/// log tracks + tracks x |B|), before the elimination order (whose greedy search costs
+/// O(tracks^2 x degree) on such clusters) is computed.
 inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nodes) {
   const int n = c.num_tracks;
   if (n < 2) return false;
@@ -397,14 +398,22 @@ inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nod
     overlap.push_back({-k, t});
   }
   std::sort(overlap.begin(), overlap.end());
-  // Nodes of one level for a block of a tracks and b measurements (saturating past max_nodes).
-  const auto level_nodes = [max_nodes](int a, int b) {
-    double sum = 1.0, binomial = 1.0;
-    for (int k = 0; k < std::min(a - 1, b) && sum <= static_cast<double>(max_nodes); ++k) {
-      binomial *= static_cast<double>(b - k) / static_cast<double>(k + 1);
-      sum += binomial;
+  // The bound for a block of a tracks and b measurements, saturating past max_nodes: the level
+  // sums S(p) = sum_{k <= min(p, b)} C(b, k) grow with p up to 2^b at p = b.
+  const double limit = static_cast<double>(max_nodes);
+  const auto block_nodes = [limit](int a, int b) {
+    double total = 0.0, level = 1.0, binomial = 1.0;  // S(0) = 1
+    for (int p = 1; p < a && total <= limit; ++p) {
+      if (p <= b) {
+        binomial *= static_cast<double>(b - p + 1) / static_cast<double>(p);
+        level += binomial;  // S(p)
+        total += level;
+      } else {  // S(p) = 2^b from here on: the rest at once
+        total += level * static_cast<double>(a - p);
+        break;
+      }
     }
-    return sum;
+    return total;
   };
   int b = c.degree(top);
   int a = 1;
@@ -420,7 +429,7 @@ inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nod
     }
     for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) hit[c.edge_measurement[e]] = 0;
     ++a;
-    if (level_nodes(a, b) > static_cast<double>(max_nodes)) return true;
+    if (block_nodes(a, b) > limit) return true;
     if (b == 0) break;
   }
   return false;
