@@ -90,4 +90,4 @@ def test_configs_expose_the_cpp_defaults_and_validate():
         pt.JipdaConfig(p_detect=1.5)
     with pytest.raises(TypeError, match="JipdaConfig has no field 'p_detekt'"):
         pt.JipdaConfig(p_detekt=0.5)
-    assert pt.DetectionConfig().to_dict() == {"score_threshold": 0.95}
+    assert pt.DetectionConfig().to_dict() == {"score_threshold": 0.95, "max_detections": 2048}
