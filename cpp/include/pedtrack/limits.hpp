@@ -5,10 +5,11 @@
 // Time gap. Over a step of dt the CV model (pedtrack/motion.hpp) grows a track's position
 // variance by sigma_q^2 dt^4 / 4 + dt^2 P_vv + ..., so a long enough gap (a camera paused, a
 // first frame without time stamp followed by UNIX times) leaves the track with no information
-// about where its target is, and, far enough (dt ~ 1e7 s in pixels), with a covariance whose
+// about where its target is, and, far enough (about 5.6e7 s in pixels), with a covariance whose
 // entries differ by more than a double's precision: its Cholesky factor fails, or the Joseph
-// update returns a matrix that is no longer positive definite, and every later step fails. The
-// rule: after the prediction, a track ends (reported in FrameResult::deaths, never associated)
+// update returns a matrix that is no longer positive definite, and every later step fails (the
+// hostile probe's repro: a first frame without time stamp, then UNIX times). The rule: after
+// the prediction, a track ends (reported in FrameResult::deaths, never associated)
 // when its state or covariance is not finite, or when the standard deviation of its predicted
 // position, on either axis, exceeds
 //     sigma_max = kinematic.max_position_sigma * sqrt(V),   V = surveillance_area.
