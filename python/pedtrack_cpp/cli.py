@@ -223,6 +223,15 @@ def _track_one(args: argparse.Namespace, seq_dir: Path) -> dict:
     return track_sequence(det, seqinfo, config, area_from_seqinfo=False)
 
 
+def _track_or_error(args: argparse.Namespace, seq_dir: Path) -> dict | Exception:
+    """_track_one's result, or the exception it raised (returned, so that a failed sequence does
+    not stop the pool or Ray from delivering the others; split_run.py reports it)."""
+    try:
+        return _track_one(args, seq_dir)
+    except Exception as err:  # noqa: BLE001 -- re-raised in the driver, in sequence order
+        return err
+
+
 @functools.lru_cache(maxsize=None)
 def _cached_embedder(checkpoint: str) -> Any:
     return _embedder(checkpoint)
@@ -230,9 +239,8 @@ def _cached_embedder(checkpoint: str) -> Any:
 
 def _run_track(args: argparse.Namespace) -> int:
     from .mot import results_path, write_sequence_results
-    from .parallel import map_ordered
-
     from .ground_plane_cli import prepare_ground_track
+    from .parallel import map_ordered
     from .pipeline_cli import run as run_pipeline, wants_pipeline
 
     prepare_ground_track(args)  # --calibration: read it, default preset 'ground'
@@ -258,9 +266,13 @@ def _run_track(args: argparse.Namespace) -> int:
     in_process = args.workers <= 1 and args.ray is None
     worker_args = args if in_process else argparse.Namespace(**{**vars(args),
                                                                 "calibration_data": None})
-    results = map_ordered(functools.partial(_track_one, worker_args), sequences,
-                          workers=args.workers, ray_address=args.ray)
-    for seq_dir, result in zip(bar, results):
+    outcomes = map_ordered(functools.partial(_track_or_error, worker_args), sequences,
+                           workers=args.workers, ray_address=args.ray)
+
+    def track_one(seq_dir: Path) -> None:  # called in the order of `sequences`
+        result = next(outcomes)
+        if isinstance(result, BaseException):
+            raise result
         path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
                                       result["boxes"], result["scores"],
                                       result.get("world"))  # fmt: skip
@@ -269,6 +281,17 @@ def _run_track(args: argparse.Namespace) -> int:
                    f"{stats['used_detections']} of {stats['detections']} detections used, "
                    f"{stats['births']} tracks born")  # fmt: skip
         (bar.write if hasattr(bar, "write") else print)(message)
+
+    if len(sequences) == 1:  # one sequence: its error is the command's (main prints it)
+        track_one(sequences[0])
+    else:
+        from .split_run import format_failures, run_sequences
+
+        failures = run_sequences(bar, track_one, lambda seq: results_path(out, seq.name))
+        if failures:  # the others ran; name each failure and what is left (split_run.py)
+            print(f"pedtrack track: error: {format_failures(failures, len(sequences))}",
+                  file=sys.stderr)
+            return 2
     if args.eval:
         from .pipeline import evaluate_sequences
 

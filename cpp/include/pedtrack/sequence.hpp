@@ -207,6 +207,15 @@ class SequenceRunner {
                          covariances};
     // Validate before the camera motion moves the tracks, so a rejected frame changes nothing.
     validate_frame(view, tracker_.embedding_dim(), tracker_.last_timestamp());
+    if (boxes.rows() > 0) {  // a crowded frame (pedtrack/limits.hpp), named by file and line
+      try {
+        check_detection_count(view, tracker_.config().detection);
+      } catch (const InvalidArgument& e) {
+        const std::string what = detail::concat("frame ", frames_done() + 1, ": ", e.what());
+        if (first_row >= 0) throw ParseError(source_, line_of(first_row), what);
+        throw InvalidArgument(what);
+      }
+    }
     if (camera_motion) tracker_.apply_camera_motion(*camera_motion);
     last_ = tracker_.step(view);
     record(last_);

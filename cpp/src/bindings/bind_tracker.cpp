@@ -15,6 +15,7 @@
 #include "common.hpp"
 #include "locked.hpp"
 #include "pedtrack/multi_tracker.hpp"
+#include "interrupt.hpp"
 #include "pedtrack/tracker.hpp"
 
 namespace py = pybind11;
@@ -189,7 +190,9 @@ void bind_tracker(py::module_& m) {
             const FrameView view =
                 frame_view(boxes, scores, optional_ptr(embeddings), optional_ptr(positions),
                            timestamp, {}, optional_ptr(position_covariances));
-            return with_lock(t, [&](Tracker& x) { return x.step(view); });
+            return with_lock(t, [&](Tracker& x) {
+              return x.step(view, bindings::python_interrupt());  // Ctrl-C cancels the step
+            });
           },
           py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
           py::arg("positions") = py::none(), py::arg("timestamp") = py::none(),
