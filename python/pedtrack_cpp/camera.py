@@ -397,8 +397,8 @@ def track_sequence_with_images(
     frames = runner.num_frames if max_frames is None else min(max_frames, runner.num_frames)
     cv2 = _cv2() if cmc or embedder is not None else None
     threshold = runner.config.detection.score_threshold
-    affines = np.tile(_identity(), (frames, 1, 1))
-    oks = np.ones(frames, bool)
+    affine_rows: list[np.ndarray] = []  # grown per frame: nothing allocated per seqLength
+    ok_rows: list[bool] = []
     previous = previous_mask = None
     iterator: Any = range(frames)
     if progress:
@@ -407,6 +407,8 @@ def track_sequence_with_images(
         iterator = tqdm(iterator, desc=seq_dir.name, unit="frame")
     for k in iterator:
         boxes, scores = runner.next_detections()
+        affine_rows.append(_identity())
+        ok_rows.append(True)
         embeddings = motion = None
         colour = None
         if embedder is not None:
@@ -426,10 +428,12 @@ def track_sequence_with_images(
                     previous, image, mask=previous_mask, current_mask=image_mask,
                     method=method, max_size=max_size,
                 )
-                affines[k], oks[k] = estimate.affine, estimate.ok
+                affine_rows[k], ok_rows[k] = estimate.affine, estimate.ok
                 motion = estimate.affine
             previous, previous_mask = image, image_mask
         runner.step(camera_motion=motion, embeddings=embeddings)
+    affines = np.stack(affine_rows) if affine_rows else np.zeros((0, 2, 3))
+    oks = np.array(ok_rows, bool)
     if camera_motion_out is not None:
         applied = np.zeros(frames, bool)
         applied[1:] = cmc

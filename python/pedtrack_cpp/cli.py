@@ -174,7 +174,7 @@ def _check_output_is_no_input(output: Path, inputs: dict[str, Path]) -> None:
 
 
 def _run_track(args: argparse.Namespace) -> int:
-    from ._core import track_sequence
+    from ._core import track_sequence_to_file
     from .mot import results_path, write_sequence_results
 
     _tracking_config(args)  # reject bad settings before any sequence is tracked
@@ -201,12 +201,16 @@ def _run_track(args: argparse.Namespace) -> int:
                 method=args.cmc if args.cmc != "off" else "flow", area_from_seqinfo=False,
                 embedder=embedder,
             )
-        else:
-            result = track_sequence(det, seqinfo, config, area_from_seqinfo=False)
-        path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
-                                      result["boxes"], result["scores"])  # fmt: skip
+            path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
+                                          result["boxes"], result["scores"])  # fmt: skip
+            rows = len(result["frame"])
+        else:  # detections read and results written frame by frame (constant memory)
+            path = results_path(out, seq_dir.name)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            result = track_sequence_to_file(det, seqinfo, config, path, area_from_seqinfo=False)
+            rows = result["rows"]
         stats = result["stats"]
-        message = (f"wrote {path}: {len(result['frame'])} rows, {stats['frames']} frames, "
+        message = (f"wrote {path}: {rows} rows, {stats['frames']} frames, "
                    f"{stats['used_detections']} of {stats['detections']} detections used, "
                    f"{stats['births']} tracks born")  # fmt: skip
         (bar.write if hasattr(bar, "write") else print)(message)

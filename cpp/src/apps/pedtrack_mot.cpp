@@ -353,19 +353,25 @@ int run(int argc, char** argv) {
                                          {"seqinfo.ini", seqinfo},
                                          {"--config file", config_file},
                                          {"--camera-motion file", fs::path(in.camera_motion)}});
-    auto detections = io::read_detections(det);
+    // Detections read and results written frame by frame (constant memory in the sequence
+    // length); the file is checked whole before the first frame is stepped.
+    SequenceRunner runner(SequenceRunner::open_detections(det), info->seq_length,
+                          info->frame_rate, config);
     io::CameraMotionTable motion;
     if (!in.camera_motion.empty())
       motion = io::read_camera_motion(in.camera_motion, info->seq_length);
-    SequenceRunner runner(std::move(detections), info->seq_length, info->frame_rate, config,
-                          det.string());
-    while (!runner.done()) runner.step(motion.at(runner.frames_done() + 1));
-    const SequenceStats stats = runner.stats();
-    const auto results = runner.take_results();
     const fs::path output(in.output);
     if (output.has_parent_path()) fs::create_directories(output.parent_path());
-    io::write_results(output, results);
-    std::cout << "wrote " << output.string() << ": " << results.size() << " rows, "
+    io::ResultWriter writer(output);
+    runner.write_results_to(writer);
+    if (in.camera_motion.empty()) {
+      runner.run();
+    } else {
+      while (!runner.done()) runner.step(motion.at(runner.frames_done() + 1));
+    }
+    writer.commit();
+    const SequenceStats stats = runner.stats();
+    std::cout << "wrote " << output.string() << ": " << writer.rows() << " rows, "
               << stats.frames << " frames, " << stats.used_detections << " of "
               << stats.detections << " detections used, " << stats.births << " tracks born\n";
     return 0;

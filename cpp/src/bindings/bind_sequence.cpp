@@ -20,20 +20,15 @@ using pedtrack::bindings::int64_array;
 
 namespace {
 
+py::dict stats_dict(const SequenceStats& stats);
+
 py::dict results_dict(const io::ResultTable& out, const SequenceStats& stats) {
   py::dict d;
   d["frame"] = int64_array(out.frame);
   d["ids"] = int64_array(out.id);
   d["boxes"] = out.boxes;
   d["scores"] = out.scores;
-  py::dict s;
-  s["frames"] = stats.frames;
-  s["detections"] = stats.detections;
-  s["used_detections"] = stats.used_detections;
-  s["births"] = stats.births;
-  s["largest_cluster"] = stats.largest_cluster;
-  s["approximated_clusters"] = stats.approximated_clusters;
-  d["stats"] = s;
+  d["stats"] = stats_dict(stats);
   return d;
 }
 
@@ -41,10 +36,20 @@ SequenceRunner make_runner(const std::filesystem::path& detections,
                            const std::filesystem::path& seqinfo, const TrackerConfig& config,
                            bool area_from_seqinfo) {
   const auto info = io::read_seqinfo(seqinfo);
-  auto table = io::read_detections(detections);
   const TrackerConfig c = area_from_seqinfo ? config_for_sequence(config, info) : config;
-  return SequenceRunner(std::move(table), info.seq_length, info.frame_rate, c,
-                        detections.string());
+  return SequenceRunner(SequenceRunner::open_detections(detections), info.seq_length,
+                        info.frame_rate, c);
+}
+
+py::dict stats_dict(const SequenceStats& stats) {
+  py::dict s;
+  s["frames"] = stats.frames;
+  s["detections"] = stats.detections;
+  s["used_detections"] = stats.used_detections;
+  s["births"] = stats.births;
+  s["largest_cluster"] = stats.largest_cluster;
+  s["approximated_clusters"] = stats.approximated_clusters;
+  return s;
 }
 
 }  // namespace
@@ -62,17 +67,12 @@ void bind_sequence(py::module_& m) {
       "track_sequence",
       [](const std::filesystem::path& detections, const std::filesystem::path& seqinfo,
          const TrackerConfig& config, bool area_from_seqinfo) {
-        const auto info = io::read_seqinfo(seqinfo);
-        const auto table = io::read_detections(detections);
-        const TrackerConfig c = area_from_seqinfo ? config_for_sequence(config, info) : config;
-        SequenceStats stats;
-        io::ResultTable out;
+        SequenceRunner runner = make_runner(detections, seqinfo, config, area_from_seqinfo);
         {
           py::gil_scoped_release release;
-          out = track_sequence(table, info.seq_length, info.frame_rate, c, detections.string(),
-                               &stats);
+          runner.run();
         }
-        return results_dict(out, stats);
+        return results_dict(runner.take_results(), runner.stats());
       },
       py::arg("detections"), py::arg("seqinfo"), py::arg("config"),
       py::arg("area_from_seqinfo") = true,
@@ -81,6 +81,33 @@ void bind_sequence(py::module_& m) {
       "height, scores (R,) and stats (dict). Pass frame, ids, boxes, scores to write_results().\n"
       "With area_from_seqinfo the surveillance area is the image area and the default time\n"
       "step 1 / frameRate.");
+
+  m.def(
+      "track_sequence_to_file",
+      [](const std::filesystem::path& detections, const std::filesystem::path& seqinfo,
+         const TrackerConfig& config, const std::filesystem::path& output,
+         bool area_from_seqinfo) {
+        const auto info = io::read_seqinfo(seqinfo);
+        const TrackerConfig c = area_from_seqinfo ? config_for_sequence(config, info) : config;
+        SequenceStats stats;
+        long rows = 0;
+        {
+          py::gil_scoped_release release;
+          rows = track_sequence_to_file(detections, output, info.seq_length, info.frame_rate, c,
+                                        &stats);
+        }
+        py::dict d;
+        d["rows"] = rows;
+        d["stats"] = stats_dict(stats);
+        return d;
+      },
+      py::arg("detections"), py::arg("seqinfo"), py::arg("config"), py::arg("output"),
+      py::arg("area_from_seqinfo") = true,
+      "track_sequence() writing its rows to the result file `output` as write_results() would\n"
+      "(the same bytes), reading the detections and writing the rows frame by frame: constant\n"
+      "memory in the sequence length. The file is replaced atomically when the run succeeds\n"
+      "and left as it was when it fails; its folder must exist. Returns a dict: rows (int) and\n"
+      "stats (track_sequence's).");
 
   py::class_<SequenceRunner>(
       m, "SequenceRunner",

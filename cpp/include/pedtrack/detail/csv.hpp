@@ -27,6 +27,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "pedtrack/errors.hpp"
@@ -139,15 +140,26 @@ class FieldReader {
     return value;
   }
 
-  /// An integral value (written "3", "3.0" or "3e0") in [lo, hi] that fits an int.
+  /// An integral value (written "3", "3.0" or "3e0") in [lo, hi] that fits an int. An integer
+  /// that breaks only the int range (a frame 2^31 against "an integer >= 1") is told the range
+  /// it breaks, [lo, 2147483647], rather than a rule it keeps.
   int integer(std::size_t index, const char* name, long lo, long hi,
               const std::string& requirement) const {
     double value = 0.0;
-    if (!parse_number(fields_[index], value) || !std::isfinite(value) ||
-        std::floor(value) != value || value < static_cast<double>(lo) ||
-        value > static_cast<double>(hi))
+    const bool integral =
+        parse_number(fields_[index], value) && std::isfinite(value) && std::floor(value) == value;
+    if (integral && ((value > static_cast<double>(hi) && hi >= std::numeric_limits<int>::max()) ||
+                     (value < static_cast<double>(lo) && lo <= std::numeric_limits<int>::min())))
+      fail(index, name, int_range_rule(lo, hi));
+    if (!integral || value < static_cast<double>(lo) || value > static_cast<double>(hi))
       fail(index, name, requirement);
     return static_cast<int>(value);
+  }
+
+  /// "an integer in [lo, hi]" with the bounds clamped to the int range.
+  static std::string int_range_rule(long lo, long hi) {
+    const long min = std::numeric_limits<int>::min(), max = std::numeric_limits<int>::max();
+    return concat("an integer in [", std::max(lo, min), ", ", std::min(hi, max), "]");
   }
 
   int any_integer(std::size_t index, const char* name) const {
@@ -235,57 +247,90 @@ struct RowKind {
   std::vector<std::size_t> counts{};   ///< field counts a data line may have (empty: any)
 };
 
+/// The data lines of comma-separated text one at a time (see the layout at the top): the pull
+/// form of for_each_csv_row, for readers that stream a file. `path` names the input in error
+/// messages; `comment`, unless '\0', is the character that starts a comment line; `kind` names
+/// the data lines and their field counts. The stream must outlive the reader.
+class CsvRows {
+ public:
+  CsvRows(std::istream& in, std::string path, char comment = '\0', RowKind kind = RowKind{})
+      : in_(in), path_(std::move(path)), comment_(comment), kind_(std::move(kind)) {}
+
+  /// Reads the next data line: true with line() and fields() set, false at the end of the
+  /// text (after the end-of-text checks). Throws ParseError or IoError.
+  bool next() {
+    while (std::getline(in_, text_)) {
+      ++number_;
+      std::string_view line(text_);
+      if (number_ == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+      const auto content = trim(line);
+      if (content.empty()) {
+        if (first_empty_ == 0) first_empty_ = number_;
+        continue;
+      }
+      if (comment_ != '\0' && content.front() == comment_) continue;
+      if (first_empty_ != 0)
+        throw ParseError(path_, first_empty_,
+                         "empty line before more data (only trailing empty lines are allowed)");
+      split_fields(line, fields_);
+      const bool header = first_content_ && is_header(line, fields_);
+      first_content_ = false;
+      if (header) {
+        if (!looks_like_header(line)) throw not_a_header(number_, line);
+        header_line_ = number_;
+        header_count_ = fields_.size();
+        header_text_ = std::string(line);
+        continue;
+      }
+      any_row_ = true;
+      return true;
+    }
+    if (in_.bad()) throw IoError("error while reading '" + path_ + "'");
+    // A lone "header" is only one when it has the fields of a data line; rows confirm it
+    // otherwise.
+    if (header_line_ != 0 && !any_row_ && !kind_.counts.empty() &&
+        std::find(kind_.counts.begin(), kind_.counts.end(), header_count_) == kind_.counts.end())
+      throw not_a_header(header_line_, header_text_);
+    fields_.clear();
+    return false;
+  }
+
+  /// The number of the line next() returned (lines count from 1).
+  long line() const noexcept { return number_; }
+  /// Its trimmed fields (views into the line, valid until the next call of next()).
+  const std::vector<std::string_view>& fields() const noexcept { return fields_; }
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  ParseError not_a_header(long at, std::string_view line) const {
+    return ParseError(path_, at,
+                      concat("line ", at, " is not a header and not a ", kind_.name, ": '",
+                             excerpt(trim(line)), "'"));
+  }
+
+  std::istream& in_;
+  std::string path_;
+  char comment_;
+  RowKind kind_;
+  std::string text_;
+  std::vector<std::string_view> fields_;
+  long number_ = 0;
+  long first_empty_ = 0;       // the first empty line after the last data line, 0 if none
+  bool first_content_ = true;  // no header or data line seen yet
+  bool any_row_ = false;
+  long header_line_ = 0;
+  std::size_t header_count_ = 0;
+  std::string header_text_;
+};
+
 /// Calls on_row(line_number, fields) for every data line of comma-separated `in` (see the
 /// layout at the top). `path` names the input in error messages. `comment`, unless '\0', is the
 /// character that starts a comment line. `kind` names the data lines and their field counts.
 template <typename OnRow>
 void for_each_csv_row(std::istream& in, const std::string& path, OnRow&& on_row,
                       char comment = '\0', const RowKind& kind = RowKind{}) {
-  std::string text;
-  std::vector<std::string_view> fields;
-  long number = 0;
-  long first_empty = 0;  // the first empty line after the last data line, 0 if none
-  bool first_content = true;  // no header or data line seen yet
-  bool any_row = false;
-  long header_line = 0;
-  std::size_t header_count = 0;
-  std::string header_text;
-  const auto not_a_header = [&](long at, std::string_view line) {
-    return ParseError(path, at,
-                      concat("line ", at, " is not a header and not a ", kind.name, ": '",
-                             excerpt(trim(line)), "'"));
-  };
-  while (std::getline(in, text)) {
-    ++number;
-    std::string_view line(text);
-    if (number == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
-    const auto content = trim(line);
-    if (content.empty()) {
-      if (first_empty == 0) first_empty = number;
-      continue;
-    }
-    if (comment != '\0' && content.front() == comment) continue;
-    if (first_empty != 0)
-      throw ParseError(path, first_empty,
-                       "empty line before more data (only trailing empty lines are allowed)");
-    split_fields(line, fields);
-    const bool header = first_content && is_header(line, fields);
-    first_content = false;
-    if (header) {
-      if (!looks_like_header(line)) throw not_a_header(number, line);
-      header_line = number;
-      header_count = fields.size();
-      header_text = std::string(line);
-      continue;
-    }
-    any_row = true;
-    on_row(number, static_cast<const std::vector<std::string_view>&>(fields));
-  }
-  if (in.bad()) throw IoError("error while reading '" + path + "'");
-  // A lone "header" is only one when it has the fields of a data line; rows confirm it otherwise.
-  if (header_line != 0 && !any_row && !kind.counts.empty() &&
-      std::find(kind.counts.begin(), kind.counts.end(), header_count) == kind.counts.end())
-    throw not_a_header(header_line, header_text);
+  CsvRows rows(in, path, comment, kind);
+  while (rows.next()) on_row(rows.line(), rows.fields());
 }
 
 }  // namespace pedtrack::detail

@@ -34,6 +34,7 @@
 #include <numeric>
 #include <random>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <unordered_map>
 #include <utility>
@@ -157,41 +158,116 @@ struct BoxRows {
   std::size_t field_count = 0;
 };
 
+/// One row of a detection or result file.
+struct BoxRow {
+  int frame = 0;
+  int id = 0;
+  double box[4] = {};    // left, top, width, height
+  double score = 0.0;
+  double world[3] = {};  // x, y, z when the file has 10 fields
+};
+
+/// The rules of the frame and id columns: `min_id` is the smallest id accepted and `max_frame`
+/// the largest frame (0: no limit); `row_name` names a line in errors.
+struct BoxRowRules {
+  long min_id = std::numeric_limits<int>::min();
+  int max_frame = 0;
+  const char* row_name = "detection row";
+  std::string frame_rule = max_frame > 0
+                               ? pedtrack::detail::concat("an integer in [1, ", max_frame, "]")
+                               : std::string("an integer >= 1");
+  std::string id_rule = min_id == std::numeric_limits<int>::min()
+                            ? std::string("an integer")
+                            : pedtrack::detail::concat("an integer >= ", min_id);
+};
+
+/// Parses frame, id, left, top, width, height, score[, x, y, z] of one data line;
+/// `field_count`/`first_line` carry the first line's field count (see check_field_count).
+inline BoxRow parse_box_row(const std::string& path, long line,
+                            const std::vector<std::string_view>& fields, const BoxRowRules& rules,
+                            std::size_t& field_count, long& first_line) {
+  pedtrack::detail::check_field_count(path, line, fields.size(), {7, 10}, field_count,
+                                      first_line);
+  const FieldReader f(path, line, fields);
+  BoxRow row;
+  row.frame = f.integer(0, "frame", 1,
+                        rules.max_frame > 0 ? rules.max_frame : std::numeric_limits<int>::max(),
+                        rules.frame_rule);
+  row.id = f.integer(1, "id", rules.min_id, std::numeric_limits<int>::max(), rules.id_rule);
+  row.box[0] = f.finite(2, "left");
+  row.box[1] = f.finite(3, "top");
+  row.box[2] = f.non_negative(4, "width");
+  row.box[3] = f.non_negative(5, "height");
+  row.score = f.finite(6, "score");
+  if (fields.size() == 10) {
+    row.world[0] = f.finite(7, "x");
+    row.world[1] = f.finite(8, "y");
+    row.world[2] = f.finite(9, "z");
+  }
+  return row;
+}
+
 /// Reads frame, id, left, top, width, height, score[, x, y, z]. `min_id` is the smallest id
 /// accepted and `max_frame` the largest frame (0: no limit); `row_name` names a line in errors.
 inline BoxRows parse_box_rows(std::istream& in, const std::string& path, long min_id,
                               int max_frame, const char* row_name) {
   BoxRows rows;
   long first_line = 0;
-  const std::string frame_rule =
-      max_frame > 0 ? pedtrack::detail::concat("an integer in [1, ", max_frame, "]")
-                    : std::string("an integer >= 1");
-  const std::string id_rule = min_id == std::numeric_limits<int>::min()
-                                  ? std::string("an integer")
-                                  : pedtrack::detail::concat("an integer >= ", min_id);
+  const BoxRowRules rules{min_id, max_frame, row_name};
   pedtrack::detail::for_each_csv_row(
       in, path, [&](long line, const std::vector<std::string_view>& fields) {
-        pedtrack::detail::check_field_count(path, line, fields.size(), {7, 10}, rows.field_count,
-                                            first_line);
-        const FieldReader f(path, line, fields);
-        rows.frame.push_back(f.integer(0, "frame", 1,
-                                       max_frame > 0 ? max_frame : std::numeric_limits<int>::max(),
-                                       frame_rule));
-        rows.id.push_back(f.integer(1, "id", min_id, std::numeric_limits<int>::max(), id_rule));
-        rows.boxes.push_back(f.finite(2, "left"));
-        rows.boxes.push_back(f.finite(3, "top"));
-        rows.boxes.push_back(f.non_negative(4, "width"));
-        rows.boxes.push_back(f.non_negative(5, "height"));
-        rows.scores.push_back(f.finite(6, "score"));
-        if (fields.size() == 10) {
-          rows.world.push_back(f.finite(7, "x"));
-          rows.world.push_back(f.finite(8, "y"));
-          rows.world.push_back(f.finite(9, "z"));
-        }
+        const BoxRow row = parse_box_row(path, line, fields, rules, rows.field_count, first_line);
+        rows.frame.push_back(row.frame);
+        rows.id.push_back(row.id);
+        rows.boxes.insert(rows.boxes.end(), row.box, row.box + 4);
+        rows.scores.push_back(row.score);
+        if (fields.size() == 10) rows.world.insert(rows.world.end(), row.world, row.world + 3);
         rows.line.push_back(line);
       },
       '\0', pedtrack::detail::RowKind{row_name, {7, 10}});
   return rows;
+}
+
+/// Exactly repeated detection rows within one frame: same frame, same box and same score (the
+/// tracker sees nothing else of a row, so a repeat doubles a detection; a file concatenated
+/// onto itself repeats every row). Feed the rows of one frame, clear() before the next frame.
+class RepeatedRows {
+ public:
+  void clear() { seen_.clear(); }
+  /// The line of an earlier row of this frame equal to (box, score), or 0 (then it is kept).
+  long add(const double* box, double score, long line) {
+    Key key{};
+    for (int c = 0; c < 4; ++c) key.v[c] = box[c] == 0.0 ? 0.0 : box[c];  // -0 equals 0
+    key.v[4] = score == 0.0 ? 0.0 : score;
+    const auto [it, inserted] = seen_.emplace(key, line);
+    return inserted ? 0 : it->second;
+  }
+
+ private:
+  struct Key {
+    double v[5];
+    bool operator==(const Key& o) const {
+      return std::equal(std::begin(v), std::end(v), std::begin(o.v));
+    }
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const noexcept {
+      std::size_t h = 0;
+      for (const double x : k.v) h = h * 1000003u ^ std::hash<double>{}(x);
+      return h;
+    }
+  };
+  std::unordered_map<Key, long, Hash> seen_;
+};
+
+/// The error for a detection row on `line` that repeats the row on `first_line` exactly.
+inline ParseError repeated_row_error(const std::string& path, long line, long first_line,
+                                     int frame) {
+  return ParseError(path, line,
+                    pedtrack::detail::concat(
+                        "detection row repeats line ", first_line, " exactly (frame ", frame,
+                        ", same box and score), which would track the detection twice; was the "
+                        "file concatenated onto itself? Remove the repeated rows"));
 }
 
 /// Shortest round-trip text of `value`, with -0 written as 0.
@@ -213,44 +289,88 @@ inline const char* file_kind(std::filesystem::file_type type) {
   }
 }
 
-/// Writes `text` to a temporary file next to `path`, then renames it over `path`. An existing
+/// A file written to a temporary file next to `path` (same folder, so the rename cannot cross
+/// file systems) and renamed over `path` by commit(): until then an existing `path` is left as
+/// it was, and a writer destroyed without commit() removes its temporary file. An existing
 /// `path` must be a regular file: renaming over a symbolic link, FIFO, device, socket or folder
 /// would replace it by a regular file, so that throws IoError naming the path and its kind.
-inline void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  namespace fs = std::filesystem;
-  {
-    std::error_code status_error;
-    const auto type = fs::symlink_status(path, status_error).type();
-    if (type != fs::file_type::not_found && type != fs::file_type::none &&
-        type != fs::file_type::regular)
-      throw IoError("cannot write '" + path.string() + "': it is " + file_kind(type) +
-                    ", not a regular file");
-  }
-  static std::atomic<unsigned long> counter{0};
-  std::random_device random;
-  const std::string suffix = pedtrack::detail::concat(
-      ".tmp-", random(), "-", counter.fetch_add(1, std::memory_order_relaxed));
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + suffix);
-  std::error_code ignored;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw IoError("cannot write '" + path.string() + "': cannot create the temporary file '" +
-                    tmp.string() + "'");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    if (out.fail()) {
-      fs::remove(tmp, ignored);
-      throw IoError("cannot write '" + path.string() + "': writing '" + tmp.string() +
-                    "' failed");
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
+    namespace fs = std::filesystem;
+    {
+      std::error_code status_error;
+      const auto type = fs::symlink_status(path_, status_error).type();
+      if (type != fs::file_type::not_found && type != fs::file_type::none &&
+          type != fs::file_type::regular)
+        throw IoError("cannot write '" + path_.string() + "': it is " + file_kind(type) +
+                      ", not a regular file");
     }
+    static std::atomic<unsigned long> counter{0};
+    std::random_device random;
+    const std::string suffix = pedtrack::detail::concat(
+        ".tmp-", random(), "-", counter.fetch_add(1, std::memory_order_relaxed));
+    tmp_ = path_.parent_path() / ("." + path_.filename().string() + suffix);
+    out_.open(tmp_, std::ios::binary | std::ios::trunc);
+    if (!out_)
+      throw IoError("cannot write '" + path_.string() + "': cannot create the temporary file '" +
+                    tmp_.string() + "'");
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ignored);
-    throw IoError("cannot write '" + path.string() + "': " + ec.message());
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile() { discard(); }
+
+  const std::filesystem::path& path() const noexcept { return path_; }
+
+  /// Appends `text` (buffered). Throws IoError when the temporary file cannot be written.
+  void write(std::string_view text) {
+    PEDTRACK_CHECK(!done_, "'", path_.string(), "' was already committed or discarded");
+    out_.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (out_.fail()) fail_write();
   }
+
+  /// Closes the temporary file and renames it over `path`. Throws IoError (the temporary file
+  /// removed, `path` left as it was) when that fails.
+  void commit() {
+    PEDTRACK_CHECK(!done_, "'", path_.string(), "' was already committed or discarded");
+    out_.close();
+    if (out_.fail()) fail_write();
+    std::error_code ec;
+    std::filesystem::rename(tmp_, path_, ec);
+    if (ec) {
+      discard();
+      throw IoError("cannot write '" + path_.string() + "': " + ec.message());
+    }
+    done_ = true;
+  }
+
+  /// Removes the temporary file; `path` is left as it was. Idempotent.
+  void discard() noexcept {
+    if (done_) return;
+    done_ = true;
+    if (out_.is_open()) out_.close();
+    std::error_code ignored;
+    std::filesystem::remove(tmp_, ignored);
+  }
+
+ private:
+  [[noreturn]] void fail_write() {
+    discard();
+    throw IoError("cannot write '" + path_.string() + "': writing '" + tmp_.string() +
+                  "' failed");
+  }
+
+  std::filesystem::path path_;
+  std::filesystem::path tmp_;
+  std::ofstream out_;
+  bool done_ = false;
+};
+
+/// Writes `text` to a temporary file next to `path`, then renames it over `path` (AtomicFile).
+inline void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  AtomicFile file(path);
+  file.write(text);
+  file.commit();
 }
 
 }  // namespace detail
@@ -269,6 +389,25 @@ inline DetectionTable parse_detections(std::istream& in, const std::string& path
   table.scores = detail::permuted_vector(rows.scores, order);
   table.world = detail::permuted_rows(rows.world, rows.field_count == 10 ? 3 : 0, order);
   table.line = detail::permuted(rows.line, order);
+  // Exactly repeated rows (see RepeatedRows): the error names the repeat that comes first in the
+  // file, as a reader going through the file would meet it.
+  detail::RepeatedRows repeated;
+  long repeat_line = 0, repeat_first = 0;
+  int repeat_frame = 0;
+  for (Eigen::Index r = 0; r < table.size(); ++r) {
+    const auto i = static_cast<std::size_t>(r);
+    if (r == 0 || table.frame[i] != table.frame[i - 1]) repeated.clear();
+    const double box[4] = {table.boxes(r, 0), table.boxes(r, 1), table.boxes(r, 2),
+                           table.boxes(r, 3)};
+    const long first = repeated.add(box, table.scores(r), table.line[i]);
+    if (first != 0 && (repeat_line == 0 || table.line[i] < repeat_line)) {
+      repeat_line = table.line[i];
+      repeat_first = first;
+      repeat_frame = table.frame[i];
+    }
+  }
+  if (repeat_line != 0) throw detail::repeated_row_error(path, repeat_line, repeat_first,
+                                                         repeat_frame);
   return table;
 }
 
@@ -380,6 +519,44 @@ inline void write_results(const std::filesystem::path& path, const std::vector<i
 inline void write_results(const std::filesystem::path& path, const ResultTable& table) {
   write_results(path, table.frame, table.id, table.boxes, table.scores);
 }
+
+/// A result file written frame by frame: rows go to a temporary file next to `path` as they
+/// come (constant memory in the sequence length) and commit() renames it over `path`, so the
+/// file is replaced atomically as by write_results, byte for byte the same text for the same
+/// rows. A writer destroyed without commit() (a run that failed) removes its temporary file and
+/// leaves an existing `path` as it was. Throws IoError at construction when `path` exists and is
+/// no regular file or its folder does not exist or is not writable.
+class ResultWriter {
+ public:
+  explicit ResultWriter(const std::filesystem::path& path) : file_(path) {}
+
+  /// Appends rows (format_results's checks; frames must not go back, so the file stays sorted by
+  /// frame and (frame, id) unique when each frame comes in one call).
+  void write(const std::vector<int>& frame, const std::vector<int>& id,
+             const Eigen::Ref<const RowMatrixXd>& boxes,
+             const Eigen::Ref<const VectorXd>& scores) {
+    if (frame.empty()) return;
+    const auto [lo, hi] = std::minmax_element(frame.begin(), frame.end());
+    PEDTRACK_CHECK(*lo == *hi && *lo > last_frame_, "write() takes the rows of one frame after ",
+                   "frame ", last_frame_, ", got frames ", *lo, " to ", *hi);
+    file_.write(format_results(frame, id, boxes, scores));
+    last_frame_ = *lo;
+    rows_ += static_cast<long>(frame.size());
+  }
+
+  /// Rows written so far.
+  long rows() const noexcept { return rows_; }
+  const std::filesystem::path& path() const noexcept { return file_.path(); }
+  /// Renames the written rows over the target (see AtomicFile::commit).
+  void commit() { file_.commit(); }
+  /// Drops the written rows; the target is left as it was.
+  void discard() noexcept { file_.discard(); }
+
+ private:
+  detail::AtomicFile file_;
+  int last_frame_ = 0;
+  long rows_ = 0;
+};
 
 // ---- Ground truth -------------------------------------------------------------------------
 
@@ -505,11 +682,16 @@ inline SequenceInfo parse_seqinfo(std::istream& in, const std::string& path) {
   };
   const auto integer_value = [&](int k) {
     double v = 0.0;
-    if (!pedtrack::detail::parse_number(entries[k].value, v) || !std::isfinite(v) ||
-        std::floor(v) != v || v < 1.0 || v > std::numeric_limits<int>::max())
+    const bool integral = pedtrack::detail::parse_number(entries[k].value, v) &&
+                          std::isfinite(v) && std::floor(v) == v;
+    if (!integral || v < 1.0 || v > std::numeric_limits<int>::max())
       throw ParseError(path, entries[k].line,
-                       concat("key '", kKeys[k], "' must be an integer >= 1, got '",
-                              pedtrack::detail::excerpt(entries[k].value), "'"));
+                       concat("key '", kKeys[k], "' must be an integer ",
+                              // an integer beyond the int range breaks the upper bound
+                              integral && v > 1.0
+                                  ? concat("in [1, ", std::numeric_limits<int>::max(), "]")
+                                  : std::string(">= 1"),
+                              ", got '", pedtrack::detail::excerpt(entries[k].value), "'"));
     return static_cast<int>(v);
   };
   SequenceInfo info;
