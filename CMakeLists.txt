@@ -24,6 +24,9 @@ option(PEDTRACK_BUILD_APPS "Build the standalone executables" ${PEDTRACK_MASTER_
 option(PEDTRACK_BUILD_PYTHON "Build the pybind11 module pedtrack_cpp._core" ${_pedtrack_skbuild})
 option(PEDTRACK_PYTHON_INPLACE "Write _core next to python/pedtrack_cpp (development)" OFF)
 option(PEDTRACK_BUILD_BENCHMARKS "Build the C++ benchmarks (needs libbenchmark-dev)" OFF)
+option(PEDTRACK_SANITIZE
+  "Build the tests, executables and fuzzers with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(PEDTRACK_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 
 include(GNUInstallDirs)
 
@@ -54,6 +57,21 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(pedtrack_warnings INTERFACE -Wall -Wextra -Werror)
 endif()
 
+# Sanitizers for the project's own executables (tests, apps, fuzzers) when PEDTRACK_SANITIZE is
+# on: ASan + UBSan, every report fatal (-fno-sanitize-recover=all), -O1 to keep the compile time
+# down. PEDTRACK_SANITIZED tells tests that read memory figures (the flat-memory soak in
+# tests/cpp/test_tracker.cpp) that freed blocks sit in ASan's quarantine.
+add_library(pedtrack_sanitizers INTERFACE)
+if(PEDTRACK_SANITIZE)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    message(FATAL_ERROR "PEDTRACK_SANITIZE needs gcc or clang")
+  endif()
+  target_compile_options(pedtrack_sanitizers INTERFACE -fsanitize=address,undefined
+    -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)
+  target_link_options(pedtrack_sanitizers INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(pedtrack_sanitizers INTERFACE PEDTRACK_SANITIZED=1)
+endif()
+
 # ---- Executables ------------------------------------------------------------------------------
 if(PEDTRACK_BUILD_APPS OR SKBUILD)
   # The executables parse their command lines with CLI11 (Debian/Ubuntu: libcli11-dev); without
@@ -72,7 +90,8 @@ if(PEDTRACK_BUILD_APPS OR SKBUILD)
       string(REPLACE "_" "-" _app_output ${_app})
       add_executable(${_app} ${_app_src})
       set_target_properties(${_app} PROPERTIES OUTPUT_NAME ${_app_output})
-      target_link_libraries(${_app} PRIVATE pedtrack::pedtrack pedtrack_warnings CLI11::CLI11)
+      target_link_libraries(${_app} PRIVATE pedtrack::pedtrack pedtrack_warnings
+        pedtrack_sanitizers CLI11::CLI11)
       list(APPEND PEDTRACK_APP_TARGETS ${_app})
     endforeach()
   endif()
@@ -170,6 +189,10 @@ endif()
 if(PEDTRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+endif()
+
+if(PEDTRACK_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(PEDTRACK_BUILD_BENCHMARKS)

@@ -5,7 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-APT_PACKAGES=(libeigen3-dev libgtest-dev libbenchmark-dev libcli11-dev g++ python3-venv)
+# clang and libclang-rt-dev (libFuzzer's runtime): the sanitizer + fuzzer build of scripts/test.sh.
+APT_PACKAGES=(libeigen3-dev libgtest-dev libbenchmark-dev libcli11-dev g++ python3-venv clang
+  libclang-rt-dev)
 missing=()
 for pkg in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test: the C++ GoogleTest suite and the CMake consumer projects (ctest), then the
-# Python suite (pytest) against the installed package. Run scripts/setup.sh first (make test does).
+# Python suite (pytest) against the installed package, then the sanitizer build (ASan + UBSan:
+# GoogleTest, pedtrack-mot) and the fuzzers for a bounded time. Run scripts/setup.sh first (make
+# test does).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV_PY=.venv/bin/python
@@ -17,3 +19,33 @@ if [ -x "$BUILD/pedtrack-mot" ]; then
 fi
 # Run pytest from outside the source tree's python/ folder so the installed package is tested.
 "$VENV_PY" -m pytest -p no:cacheprovider tests/python "$@"
+
+# Sanitizers and fuzzers (README "Sanitizers and fuzzing"): the GoogleTest suite, pedtrack-mot and
+# the libFuzzer targets of tests/fuzz, built with clang, ASan + UBSan (-O1, every report fatal).
+ASAN=build/asan
+cmake -S . -B "$ASAN" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
+  -DPEDTRACK_SANITIZE=ON -DPEDTRACK_BUILD_FUZZERS=ON -DPEDTRACK_BUILD_TESTS=ON \
+  -DPEDTRACK_BUILD_APPS=ON -DPEDTRACK_INSTALL=OFF
+cmake --build "$ASAN"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# The consumer projects build without sanitizers: the release run above covers them.
+(cd "$ASAN" && ctest --output-on-failure --no-tests=error -E '^consumer_')
+# pedtrack-mot under the sanitizers: the streaming, hostile-input and executable tests.
+PEDTRACK_MOT_EXE="$PWD/$ASAN/pedtrack-mot" "$VENV_PY" -m pytest -p no:cacheprovider -q \
+  tests/python/test_streaming.py tests/python/test_executable.py
+# Each fuzzer for 15 s from its checked-in seed corpus; new inputs go to a scratch corpus, and a
+# crash stops the run with its input saved (the path is printed).
+FUZZ_WORK=$(mktemp -d)
+for target in detections seqinfo config tracker_step; do
+  mkdir -p "$FUZZ_WORK/$target"
+  if ! "$ASAN/fuzz_$target" -max_total_time=15 -timeout=10 -rss_limit_mb=2048 \
+      -artifact_prefix="$FUZZ_WORK/$target-" "$FUZZ_WORK/$target" "tests/fuzz/corpus/$target" \
+      2> "$FUZZ_WORK/$target.log"; then
+    tail -n 60 "$FUZZ_WORK/$target.log"
+    echo "fuzz_$target found a failure; its input is in $FUZZ_WORK" >&2
+    exit 1
+  fi
+  grep -E "^Done|#[0-9]+ *DONE" "$FUZZ_WORK/$target.log" | tail -n 1 | sed "s/^/fuzz_$target: /"
+done
+rm -rf "$FUZZ_WORK"

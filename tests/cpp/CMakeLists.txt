@@ -5,8 +5,8 @@ include(GoogleTest)
 file(GLOB _pedtrack_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(pedtrack_tests ${_pedtrack_test_sources})
 target_include_directories(pedtrack_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pedtrack_tests PRIVATE pedtrack::pedtrack pedtrack_warnings GTest::gtest
-  GTest::gtest_main)
+target_link_libraries(pedtrack_tests PRIVATE pedtrack::pedtrack pedtrack_warnings
+  pedtrack_sanitizers GTest::gtest GTest::gtest_main)
 target_compile_definitions(pedtrack_tests PRIVATE
   PEDTRACK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(pedtrack_tests DISCOVERY_TIMEOUT 60)

@@ -8,6 +8,10 @@
 #include <random>
 #include <string>
 
+#ifdef PEDTRACK_SANITIZED
+#include <sanitizer/allocator_interface.h>
+#endif
+
 #include "eigen_matchers.hpp"
 #include "pedtrack/tracker.hpp"
 
@@ -15,6 +19,17 @@ using namespace pedtrack;
 
 namespace {
 
+// The memory the flat-memory check reads, in KiB. Release: the resident set (VmRSS). Under
+// AddressSanitizer (PEDTRACK_SANITIZE=ON defines PEDTRACK_SANITIZED) freed blocks sit in the
+// quarantine (256 MiB by default) before they are reused, so the resident set grows by up to
+// that much in a healthy run; the check then reads the heap still allocated by the program,
+// __sanitizer_get_current_allocated_bytes() (blocks freed into the quarantine are not counted),
+// against the same 4 MiB bound.
+#ifdef PEDTRACK_SANITIZED
+long resident_kib() {
+  return static_cast<long>(__sanitizer_get_current_allocated_bytes() / 1024);
+}
+#else
 long resident_kib() {
   std::ifstream status("/proc/self/status");
   std::string line;
@@ -22,6 +37,7 @@ long resident_kib() {
     if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
   return -1;
 }
+#endif
 
 // Walkers bouncing inside a 30 m x 30 m area, detected with P_D = 0.9, plus Poisson clutter.
 void run_scene(Method method, int frames) {

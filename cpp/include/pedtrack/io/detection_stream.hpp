@@ -165,7 +165,7 @@ class DetectionSource {
         if (pending_row_.frame < frame)
           throw IoError(pedtrack::detail::concat(
               "'", rows_.path(), "' changed while being read: line ", pending_line_,
-              " has frame ", pending_row_.frame, " after frame ", frame - 1, " was read"));
+              " has frame ", pending_row_.frame, " after frame ", frame));
         out.push_back(pending_row_);
         lines.push_back(pending_line_);
         pending_ = false;
