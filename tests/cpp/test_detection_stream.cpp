@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-class DetectionStream : public testing::TempDirTest {};
+class DetectionStream : public pedtrack::testing::TempDirTest {};
 
 /// Two walkers over `frames` frames (frame 3 empty), one row per walker and frame.
 std::string walkers_text(int frames) {

@@ -212,7 +212,7 @@ class SequenceRunner {
       stats_.largest_cluster = std::max(stats_.largest_cluster, size);
     stats_.approximated_clusters += res.approximated_clusters;
     const bool jipda = config_.method == Method::kJipda;
-    const std::size_t first = out_.frame.size();
+    const std::size_t before = out_.frame.size();
     for (std::size_t j = 0; j < res.ids.size(); ++j) {
       if (!reported(res, j, config_.report, jipda)) continue;
       const auto b = res.boxes.row(static_cast<Eigen::Index>(j));
@@ -221,8 +221,8 @@ class SequenceRunner {
       flat_boxes_.insert(flat_boxes_.end(), {b(0), b(1), b(2) - b(0), b(3) - b(1)});
       scores_.push_back(jipda ? res.existence(static_cast<Eigen::Index>(j)) : 1.0);
     }
-    rows_ += static_cast<long>(out_.frame.size() - first);
-    if (writer_ != nullptr && first == 0 && !out_.frame.empty()) {
+    rows_ += static_cast<long>(out_.frame.size() - before);
+    if (writer_ != nullptr && !out_.frame.empty()) {  // this frame's rows, then forget them
       const auto n = static_cast<Eigen::Index>(scores_.size());
       writer_->write(out_.frame, out_.id, Eigen::Map<const RowMatrixXd>(flat_boxes_.data(), n, 4),
                      Eigen::Map<const VectorXd>(scores_.data(), n));

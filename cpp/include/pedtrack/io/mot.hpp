@@ -737,7 +737,7 @@ inline std::vector<FrameRange> frame_ranges(const std::vector<int>& frame, int n
   PEDTRACK_CHECK(n == 0 || frame.back() <= num_frames, "num_frames must be >= the last frame ",
                  n == 0 ? 0 : frame.back(), ", got ", num_frames);
   Eigen::Index row = 0;
-  for (int f = 1; f <= num_frames; ++f) {
+  for (long f = 1; f <= num_frames; ++f) {  // long: no overflow at num_frames = INT_MAX
     auto& range = ranges[static_cast<std::size_t>(f - 1)];
     range.begin = row;
     while (row < n && frame[static_cast<std::size_t>(row)] == f) ++row;
