@@ -39,7 +39,7 @@ PEDTRACK_MOT_EXE="$PWD/$ASAN/pedtrack-mot" "$VENV_PY" -m pytest -p no:cacheprovi
 FUZZ_WORK=$(mktemp -d)
 for target in detections seqinfo config tracker_step; do
   mkdir -p "$FUZZ_WORK/$target"
-  if ! "$ASAN/fuzz_$target" -max_total_time=15 -timeout=10 -rss_limit_mb=2048 \
+  if ! "$ASAN/tests/fuzz/fuzz_$target" -max_total_time=15 -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix="$FUZZ_WORK/$target-" "$FUZZ_WORK/$target" "tests/fuzz/corpus/$target" \
       2> "$FUZZ_WORK/$target.log"; then
     tail -n 60 "$FUZZ_WORK/$target.log"

@@ -9,6 +9,10 @@ target_link_libraries(pedtrack_tests PRIVATE pedtrack::pedtrack pedtrack_warning
   pedtrack_sanitizers GTest::gtest GTest::gtest_main)
 target_compile_definitions(pedtrack_tests PRIVATE
   PEDTRACK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# test_fuzz_regressions.cpp replays found inputs through the fuzz targets' checks (tests/fuzz).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_fuzz_regressions.cpp PROPERTIES
+  INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR}/tests/fuzz
+  COMPILE_DEFINITIONS PEDTRACK_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")
 gtest_discover_tests(pedtrack_tests DISCOVERY_TIMEOUT 60)
 
 # Consumer projects: one builds against an installed prefix with find_package(pedtrack), one

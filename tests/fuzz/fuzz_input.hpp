@@ -5,11 +5,20 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <string>
 
 namespace pedtrack::fuzz {
+
+/// A finding: the oracle at file:line does not hold. Aborts, so libFuzzer saves the input (and
+/// a GoogleTest replaying it dies with the location).
+[[noreturn]] inline void fuzz_fail(const char* file, int line) {
+  std::fprintf(stderr, "fuzz oracle failed at %s:%d\n", file, line);
+  std::abort();
+}
 
 class Bytes {
  public:

@@ -58,7 +58,9 @@ class JipdaAssociator {
     JipdaAssociationOptions options = options_;
     if (learning_ && detector != nullptr) {
       if (log_ratio.size() == 0) log_ratio = RowMatrixXd::Zero(t, m.size());
-      for (Eigen::Index i = 0; i < m.size(); ++i)
+      // No column of a 0 x n matrix is taken: with no tracks its data pointer is null, and
+      // col(i) would offset it (undefined behaviour; found by tests/fuzz/fuzz_tracker_step).
+      for (Eigen::Index i = 0; t > 0 && i < m.size(); ++i)
         log_ratio.col(i).array() += detector->log_score_ratio(ranks(i));
       options.p_detect = detector->p_detect();
       options.clutter_density = detector->clutter_count() / surveillance_area_;
