@@ -13,6 +13,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <system_error>
 
 #include "pedtrack/io/detection_stream.hpp"
 #include "pedtrack/io/mot.hpp"
@@ -20,12 +21,18 @@
 
 namespace pedtrack::fuzz::detections_detail {
 
-/// A file of this process for the bytes (the streamed reader reads a path).
+/// A file of this process for the bytes (the streamed reader reads a path), removed at exit.
 inline const std::filesystem::path& scratch() {
-  static const std::filesystem::path path =
-      std::filesystem::temp_directory_path() /
-      ("pedtrack_fuzz_detections_" + std::to_string(::getpid()) + ".txt");
-  return path;
+  struct Scratch {
+    std::filesystem::path path;
+    ~Scratch() {
+      std::error_code ignored;
+      std::filesystem::remove(path, ignored);
+    }
+  };
+  static const Scratch file{std::filesystem::temp_directory_path() /
+                            ("pedtrack_fuzz_detections_" + std::to_string(::getpid()) + ".txt")};
+  return file.path;
 }
 
 template <typename F>
