@@ -39,13 +39,13 @@ PEDTRACK_MOT_EXE="$PWD/$ASAN/pedtrack-mot" "$VENV_PY" -m pytest -p no:cacheprovi
 FUZZ_WORK=$(mktemp -d)
 for target in detections seqinfo config tracker_step; do
   mkdir -p "$FUZZ_WORK/$target"
-  if ! "$ASAN/tests/fuzz/fuzz_$target" -max_total_time=15 -timeout=10 -rss_limit_mb=2048 \
-      -artifact_prefix="$FUZZ_WORK/$target-" "$FUZZ_WORK/$target" "tests/fuzz/corpus/$target" \
+  if ! "$ASAN/tests/fuzz/fuzz_$target" -seed=1 -max_total_time=15 -timeout=10 \
+      -rss_limit_mb=2048 -artifact_prefix="$FUZZ_WORK/$target-" "$FUZZ_WORK/$target" "tests/fuzz/corpus/$target" \
       2> "$FUZZ_WORK/$target.log"; then
     tail -n 60 "$FUZZ_WORK/$target.log"
     echo "fuzz_$target found a failure; its input is in $FUZZ_WORK" >&2
     exit 1
   fi
-  grep -E "^Done|#[0-9]+ *DONE" "$FUZZ_WORK/$target.log" | tail -n 1 | sed "s/^/fuzz_$target: /"
+  { grep -E "^Done " "$FUZZ_WORK/$target.log" || true; } | sed "s/^/fuzz_$target: /"
 done
 rm -rf "$FUZZ_WORK"
