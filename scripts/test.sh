@@ -40,8 +40,8 @@ FUZZ_WORK=$(mktemp -d)
 for target in detections seqinfo config tracker_step; do
   mkdir -p "$FUZZ_WORK/$target"
   if ! "$ASAN/tests/fuzz/fuzz_$target" -seed=1 -max_total_time=15 -timeout=10 \
-      -rss_limit_mb=2048 -artifact_prefix="$FUZZ_WORK/$target-" "$FUZZ_WORK/$target" "tests/fuzz/corpus/$target" \
-      2> "$FUZZ_WORK/$target.log"; then
+      -rss_limit_mb=2048 -artifact_prefix="$FUZZ_WORK/$target-" "$FUZZ_WORK/$target" \
+      "tests/fuzz/corpus/$target" 2> "$FUZZ_WORK/$target.log"; then
     tail -n 60 "$FUZZ_WORK/$target.log"
     echo "fuzz_$target found a failure; its input is in $FUZZ_WORK" >&2
     exit 1
