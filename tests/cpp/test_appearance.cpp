@@ -71,8 +71,10 @@ TEST(Appearance, DensityIntegratesToOneAndHasTheLangevinMeanAndVariance) {
 TEST(Appearance, MeanSimilarityIsContinuousAcrossTheSeriesSwitch) {
   const double below = std::nextafter(0.05, 0.0);
   EXPECT_NEAR(appearance::mean_similarity(below), appearance::mean_similarity(0.05), 1e-14);
+  // 3e-14: the series and the closed form round differently by compiler (1.4e-14 apart with
+  // clang 14, the sanitizer build of scripts/test.sh), far below any jump at the switch.
   EXPECT_NEAR(appearance::similarity_variance(below), appearance::similarity_variance(0.05),
-              1e-14);
+              3e-14);
   // L(k) = coth k - 1/k in long double away from the switch.
   for (const double k : {0.2, 1.0, 3.0, 30.0}) {
     const long double kl = k;
