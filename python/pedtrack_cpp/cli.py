@@ -189,10 +189,13 @@ def _check_output_is_no_input(output: Path, inputs: dict[str, Path]) -> None:
                              "refusing to overwrite an input")
 
 
-def _track_one(args: argparse.Namespace, seq_dir: Path) -> dict:
+def _track_one(args: argparse.Namespace, seq_dir: Path, out: Path | None = None) -> dict:
     """One sequence's result dict (track_sequence's); module level, so that the process pool
-    and Ray can run it (parallel.py)."""
-    from ._core import track_sequence
+    and Ray can run it (parallel.py). With `out` (in-process runs), the plain detection-file
+    path streams: detections read and results written to <out>/<seq>.txt frame by frame
+    (constant memory), and the dict has rows, stats and path instead of the rows."""
+    from ._core import track_sequence, track_sequence_to_file
+    from .mot import results_path
 
     det, seqinfo = seq_dir / "det" / args.det, seq_dir / "seqinfo.ini"
     for path in (seqinfo, det):
@@ -220,14 +223,20 @@ def _track_one(args: argparse.Namespace, seq_dir: Path) -> dict:
             method=args.cmc if args.cmc != "off" else "flow", area_from_seqinfo=False,
             embedder=_cached_embedder(args.embedding) if args.embedding else None,
         )
+    if out is not None:  # detections read and results written frame by frame
+        path = results_path(out, seq_dir.name)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        result = track_sequence_to_file(det, seqinfo, config, path, area_from_seqinfo=False)
+        return {**result, "path": path}
     return track_sequence(det, seqinfo, config, area_from_seqinfo=False)
 
 
-def _track_or_error(args: argparse.Namespace, seq_dir: Path) -> dict | Exception:
+def _track_or_error(args: argparse.Namespace, seq_dir: Path,
+                    out: Path | None = None) -> dict | Exception:
     """_track_one's result, or the exception it raised (returned, so that a failed sequence does
     not stop the pool or Ray from delivering the others; split_run.py reports it)."""
     try:
-        return _track_one(args, seq_dir)
+        return _track_one(args, seq_dir, out)
     except Exception as err:  # noqa: BLE001 -- re-raised in the driver, in sequence order
         return err
 
@@ -266,18 +275,25 @@ def _run_track(args: argparse.Namespace) -> int:
     in_process = args.workers <= 1 and args.ray is None
     worker_args = args if in_process else argparse.Namespace(**{**vars(args),
                                                                 "calibration_data": None})
-    outcomes = map_ordered(functools.partial(_track_or_error, worker_args), sequences,
-                           workers=args.workers, ray_address=args.ray)
+    # In this process, plain runs stream straight to their files (constant memory); workers
+    # send their rows back.
+    outcomes = map_ordered(functools.partial(_track_or_error, worker_args,
+                                             out=out if in_process else None),
+                           sequences, workers=args.workers, ray_address=args.ray)
 
     def track_one(seq_dir: Path) -> None:  # called in the order of `sequences`
         result = next(outcomes)
         if isinstance(result, BaseException):
             raise result
-        path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
-                                      result["boxes"], result["scores"],
-                                      result.get("world"))  # fmt: skip
+        if "path" in result:  # streamed to its file
+            path, rows = result["path"], result["rows"]
+        else:
+            path = write_sequence_results(out, seq_dir.name, result["frame"], result["ids"],
+                                          result["boxes"], result["scores"],
+                                          result.get("world"))  # fmt: skip
+            rows = len(result["frame"])
         stats = result["stats"]
-        message = (f"wrote {path}: {len(result['frame'])} rows, {stats['frames']} frames, "
+        message = (f"wrote {path}: {rows} rows, {stats['frames']} frames, "
                    f"{stats['used_detections']} of {stats['detections']} detections used, "
                    f"{stats['births']} tracks born")  # fmt: skip
         (bar.write if hasattr(bar, "write") else print)(message)

@@ -271,3 +271,54 @@ def test_a_failed_sequence_is_named_in_a_summary(tmp_path: Path,
     assert len(err) == 3
     assert (out / "c-bad.txt").read_text() == "an earlier result\n"  # never deleted
     assert sorted(p.name for p in out.iterdir()) == ["a-good.txt", "c-bad.txt", "d-good.txt"]
+
+
+# ---- Ctrl-C in a whole-sequence run ------------------------------------------------------------
+
+_SLOW_SEQUENCE = textwrap.dedent("""
+    import sys, numpy as np, pedtrack_cpp as pt
+    from pathlib import Path
+    mode, folder = sys.argv[1], Path(sys.argv[2])
+    # 200 frames of one clump of 15 detections (jitter 1 px): once 15 tracks live there, each
+    # frame is one all-gated 15 x 15 cluster solved exactly (a tree just under
+    # jipda.max_exact_nodes): a tenth of a second or more a frame, tens of seconds in all.
+    rng = np.random.default_rng(0)
+    rows = []
+    for f in range(1, 201):
+        for xy in 500.0 + rng.normal(0.0, 1.0, (15, 2)):
+            rows.append(f"{f},-1,{xy[0] - 20:.3f},{xy[1] - 50:.3f},40,100,1")
+    (folder / "det.txt").write_text("\\n".join(rows) + "\\n")
+    (folder / "seqinfo.ini").write_text("[Sequence]\\nname=clump\\nimDir=img1\\nframeRate=30\\n"
+                                        "seqLength=200\\nimWidth=1000\\nimHeight=1000\\n"
+                                        "imExt=.jpg\\n")
+    out = folder / "out.txt"
+    out.write_text("an earlier result\\n")
+    config = pt.TrackerConfig.image_plane()
+    print("ready", flush=True)
+    if mode == "file":
+        pt.track_sequence_to_file(folder / "det.txt", folder / "seqinfo.ini", config, out)
+    else:
+        pt.SequenceRunner(folder / "det.txt", folder / "seqinfo.ini", config).run()
+    print("finished before the signal", flush=True)
+""")
+
+
+@pytest.mark.parametrize("mode", ["file", "runner"])
+def test_ctrl_c_cancels_a_sequence_run_and_keeps_the_earlier_output(mode: str,
+                                                                      tmp_path: Path) -> None:
+    child = subprocess.Popen([sys.executable, "-c", _SLOW_SEQUENCE, mode, str(tmp_path)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env=os.environ.copy())
+    try:
+        assert child.stdout.readline().strip() == "ready"
+        time.sleep(2.0)  # inside the run by now
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=20)  # a failure bound only, not a timing claim
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.communicate()
+    assert "finished before the signal" not in out
+    assert child.returncode != 0 and "KeyboardInterrupt" in err, err
+    assert (tmp_path / "out.txt").read_text() == "an earlier result\n"
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.txt")]  # no temp file

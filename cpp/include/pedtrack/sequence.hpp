@@ -10,13 +10,10 @@
 // it, feeding per frame what they computed (an affine camera motion, embeddings), so they write
 // identical files for identical inputs. It owns the input checks, the report filtering and the
 // statistics.
-//
-// An *open* runner (SequenceRunner::open) has no detection table and no length: each frame's
-// detections are handed to step_detections() as they arrive (video, camera, stream, a detector
-// run frame by frame), converted and time-stamped exactly as the table's rows are, so a video
-// fed the rows of a detection file reports the rows of the sequence run.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -28,6 +25,7 @@
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
 #include "pedtrack/ground_plane.hpp"
+#include "pedtrack/io/detection_stream.hpp"
 #include "pedtrack/io/mot.hpp"
 #include "pedtrack/tracker.hpp"
 
@@ -71,56 +69,95 @@ inline bool reported(const FrameResult& res, std::size_t j, const ReportConfig& 
   return true;
 }
 
-/// A Tracker stepped frame by frame over one sequence's detection table, collecting the
-/// reported rows. Construction checks the table (positive box sizes, no frame beyond
-/// `num_frames`; ParseError naming `source` and the line).
+/// What SequenceRunner needs of every detection row beyond the file format: box corners within
+/// +-kMaxBoxCoordinate (validate_frame's bound) and width, height > 0 (zero-size boxes are legal
+/// in the file format but cannot be tracked). Empty when the box is fine.
+inline std::string tracking_box_problem(const double* b) {
+  const double x2 = b[0] + b[2];
+  const double y2 = b[1] + b[3];
+  if (!(std::abs(b[0]) <= kMaxBoxCoordinate && std::abs(b[1]) <= kMaxBoxCoordinate &&
+        std::abs(x2) <= kMaxBoxCoordinate && std::abs(y2) <= kMaxBoxCoordinate)) {
+    return detail::concat("box corners must be within +-", kMaxBoxCoordinate,
+                          " px (kMaxBoxCoordinate), got left ", b[0], ", top ", b[1], ", width ",
+                          b[2], ", height ", b[3]);
+  }
+  if (!(b[2] > 0.0 && b[3] > 0.0))
+    return detail::concat("box width and height must be > 0 to be tracked, got ", b[2], " x ",
+                          b[3]);
+  return {};
+}
+
+/// A Tracker stepped frame by frame over one sequence's detections, collecting the reported
+/// rows or writing them to a ResultWriter frame by frame. The detections come from a table in
+/// memory or from a file streamed frame by frame (io::DetectionSource::open: constant memory in
+/// the sequence length); either way construction checks every row (positive box sizes, no
+/// frame beyond `num_frames`; ParseError naming `source` and the line) before any frame is
+/// stepped, and nothing is allocated per frame of the sequence.
 class SequenceRunner {
  public:
   SequenceRunner(io::DetectionTable detections, int num_frames, double frame_rate,
                  const TrackerConfig& config, std::string source = "detections")
-      : detections_(std::move(detections)), frame_rate_(frame_rate), config_(config),
-        source_(std::move(source)), tracker_(config) {
+      : SequenceRunner(io::DetectionSource(std::move(detections), source, tracking_box_problem),
+                       num_frames, frame_rate, config) {}
+
+  /// Steps over `detections`, whose rows were checked with tracking_box_problem (the sources
+  /// of open_detections() and of the table constructor are).
+  SequenceRunner(io::DetectionSource detections, int num_frames, double frame_rate,
+                 const TrackerConfig& config)
+      : detections_(std::move(detections)), num_frames_(num_frames), frame_rate_(frame_rate),
+        config_(config), tracker_(config) {
+    PEDTRACK_CHECK(num_frames >= 0, "num_frames must be >= 0, got ", num_frames);
     PEDTRACK_CHECK(frame_rate > 0.0 && std::isfinite(frame_rate),
                    "frame_rate must be positive and finite, got ", frame_rate);
-    check_table(num_frames);
-    ranges_ = io::frame_ranges(detections_.frame, num_frames);
-    stats_.detections = static_cast<long>(detections_.size());
+    if (detections_.size() > 0 && detections_.last_frame() > num_frames) {
+      throw ParseError(detections_.source(), detections_.last_line(),
+                       detail::concat("frame ", detections_.last_frame(),
+                                      " is beyond the sequence length ", num_frames));
+    }
+    stats_.detections = detections_.size();
   }
 
   /// An open runner: no table, no length; every frame's detections come with
   /// step_detections(). Frame k (1-based) has time stamp (k - 1) / frame_rate.
   static SequenceRunner open(double frame_rate, const TrackerConfig& config,
                              std::string source = "frames") {
-    SequenceRunner runner(io::DetectionTable{}, 0, frame_rate, config, std::move(source));
+    io::DetectionTable none;
+    none.boxes.resize(0, 4);
+    none.scores.resize(0);
+    SequenceRunner runner(std::move(none), 0, frame_rate, config, std::move(source));
     runner.open_ = true;
     return runner;
   }
 
-  /// Frames of the sequence (seqLength); for an open runner the frames stepped so far.
-  int num_frames() const noexcept {
-    return open_ ? frames_done() : static_cast<int>(ranges_.size());
+  /// The detections of the file at `path`, streamed, with the runner's row checks.
+  static io::DetectionSource open_detections(const std::filesystem::path& path) {
+    return io::DetectionSource::open(path, tracking_box_problem);
   }
+
+  /// Frames of the sequence (seqLength); for an open runner the frames stepped so far.
+  int num_frames() const noexcept { return open_ ? frames_done() : num_frames_; }
   /// Frames stepped so far; the next frame to step is number frames_done() + 1.
   int frames_done() const noexcept { return stats_.frames; }
   /// Every frame stepped (never for an open runner).
   bool done() const noexcept { return !open_ && frames_done() >= num_frames(); }
   /// Whether the runner is open (SequenceRunner::open): frames come with step_detections().
   bool is_open() const noexcept { return open_; }
-  /// Rows reported so far.
-  std::size_t rows() const noexcept { return scores_.size(); }
   const TrackerConfig& config() const noexcept { return config_; }
   const Tracker& tracker() const noexcept { return tracker_; }
   const SequenceStats& stats() const noexcept { return stats_; }
+  /// Rows reported so far (collected or written).
+  long rows() const noexcept { return rows_; }
   /// The rows reported so far (frame, id, left, top, width, height, confidence[, world x, y]):
-  /// a copy. From row `first_row` on (rows reported by later frames; 0: all).
+  /// a copy (empty when they go to a ResultWriter). From collected row `first_row` on (rows
+  /// reported by later frames; 0: all).
   io::ResultTable results(std::size_t first_row = 0) const {
-    PEDTRACK_CHECK(first_row <= rows(), "first_row must be <= the rows reported (", rows(),
-                   "), got ", first_row);
+    PEDTRACK_CHECK(first_row <= scores_.size(), "first_row must be <= the rows collected (",
+                   scores_.size(), "), got ", first_row);
     io::ResultTable out;
     const auto first = static_cast<std::ptrdiff_t>(first_row);
     out.frame.assign(out_.frame.begin() + first, out_.frame.end());
     out.id.assign(out_.id.begin() + first, out_.id.end());
-    const auto n = static_cast<Eigen::Index>(rows() - first_row);
+    const auto n = static_cast<Eigen::Index>(scores_.size() - first_row);
     out.boxes = Eigen::Map<const RowMatrixXd>(flat_boxes_.data() + 4 * first_row, n, 4);
     out.scores = Eigen::Map<const VectorXd>(scores_.data() + first_row, n);
     if (ground_) out.world = Eigen::Map<const RowMatrixXd>(world_.data() + 2 * first_row, n, 2);
@@ -146,6 +183,14 @@ class SequenceRunner {
 
   bool ground_plane() const noexcept { return ground_; }
 
+  /// From now on the reported rows go to `writer`, frame by frame, instead of being collected
+  /// (the runner keeps none). Call it before the first step; `writer` must outlive the run.
+  void write_results_to(io::ResultWriter& writer) {
+    PEDTRACK_CHECK(frames_done() == 0, "write_results_to() must come before the first step, ",
+                   frames_done(), " frames were stepped");
+    writer_ = &writer;
+  }
+
   /// The next frame's detections: boxes (n x 4, x1, y1, x2, y2) and scores (n), in file order.
   /// Throws InvalidArgument when every frame has been stepped.
   std::pair<RowMatrixXd, VectorXd> next_detections() const {
@@ -153,10 +198,16 @@ class SequenceRunner {
                    "detections to step_detections()");
     PEDTRACK_CHECK(!done(), "every frame of the sequence (", num_frames(),
                    ") has been stepped already");
-    const auto range = ranges_[static_cast<std::size_t>(frames_done())];
-    const Eigen::Index n = range.size();
-    return {ltwh_to_xyxy(detections_.boxes.middleRows(range.begin, n)),
-            detections_.scores.segment(range.begin, n)};
+    const auto& frame = load_next();
+    const Eigen::Index n = frame.size();
+    RowMatrixXd boxes(n, 4);
+    VectorXd scores(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto row = frame.boxes.row(i);
+      boxes.row(i) << row(0), row(1), row(0) + row(2), row(1) + row(3);
+      scores(i) = frame.scores(i);
+    }
+    return {std::move(boxes), std::move(scores)};
   }
 
   /// Steps the next frame. `camera_motion`, when given, maps the tracks from the previous
@@ -166,8 +217,7 @@ class SequenceRunner {
   const FrameResult& step(const std::optional<Affine>& camera_motion = std::nullopt,
                           const Eigen::Ref<const RowMatrixXd>& embeddings = RowMatrixXd(0, 0)) {
     auto [boxes, scores] = next_detections();
-    return step_boxes(boxes, scores, camera_motion, embeddings,
-                      ranges_[static_cast<std::size_t>(frames_done())].begin);
+    return step_boxes(boxes, scores, camera_motion, embeddings, &next_.line);
   }
 
   /// Steps the next frame of an open runner with its detections: `ltwh` (n x 4) left, top,
@@ -184,48 +234,27 @@ class SequenceRunner {
                    "boxes must have shape (N, 4) left, top, width, height, got (", ltwh.rows(),
                    ", ", ltwh.cols(), ")");
     const RowMatrixXd boxes = ltwh.rows() == 0 ? RowMatrixXd(0, 4) : ltwh_to_xyxy(ltwh);
-    const FrameResult& res = step_boxes(boxes, scores, camera_motion, embeddings);
+    const FrameResult& res = step_boxes(boxes, scores, camera_motion, embeddings, nullptr);
     stats_.detections += static_cast<long>(boxes.rows());
     return res;
   }
 
- private:
-  /// `first_row`: the table row of the frame's first detection (error lines), -1 when the
-  /// detections come from step_detections().
-  const FrameResult& step_boxes(const RowMatrixXd& boxes, const VectorXd& scores,
-                                const std::optional<Affine>& camera_motion,
-                                const Eigen::Ref<const RowMatrixXd>& embeddings,
-                                Eigen::Index first_row = -1) {
-    if (camera_motion) validate_camera_motion(*camera_motion);
-    PEDTRACK_CHECK(!(ground_ && camera_motion),
-                   "camera motion is an image-plane correction; it cannot move ground-plane tracks");
-    const RowMatrixXd none(0, 0);
-    RowMatrixXd positions(0, 0);
-    RowMatrixXd covariances(0, 0);
-    if (ground_) map_to_ground(boxes, first_row, positions, covariances);
-    const FrameView view{boxes, scores, embeddings, positions, frames_done() / frame_rate_,
-                         covariances};
-    // Validate before the camera motion moves the tracks, so a rejected frame changes nothing.
-    validate_frame(view, tracker_.embedding_dim(), tracker_.last_timestamp());
-    if (boxes.rows() > 0) {  // a crowded frame (pedtrack/limits.hpp), named by file and line
-      try {
-        check_detection_count(view, tracker_.config().detection);
-      } catch (const InvalidArgument& e) {
-        const std::string what = detail::concat("frame ", frames_done() + 1, ": ", e.what());
-        if (first_row >= 0) throw ParseError(source_, line_of(first_row), what);
-        throw InvalidArgument(what);
+  /// Steps every remaining frame with no per-frame inputs. Once no detection is left and no
+  /// track is alive, the remaining frames cannot report anything: they count as done without
+  /// being stepped (a seqLength of 2^31 - 1 with a short file ends at once). `interrupt` is
+  /// polled once per frame and inside each step (pedtrack/interrupt.hpp): a cancelled run
+  /// throws the check's exception after the last whole frame (the cancelled frame is not
+  /// stepped).
+  void run(const Interrupt& interrupt = Interrupt{}) {
+    while (!done()) {
+      if (frames_done() >= detections_.last_frame() && tracker_.tracks().empty() && !open_) {
+        stats_.frames = num_frames();
+        break;
       }
+      interrupt.poll();
+      auto [boxes, scores] = next_detections();
+      step_boxes(boxes, scores, std::nullopt, RowMatrixXd(0, 0), &next_.line, interrupt);
     }
-    if (camera_motion) tracker_.apply_camera_motion(*camera_motion);
-    last_ = tracker_.step(view);
-    record(last_);
-    return last_;
-  }
-
- public:
-  /// Steps every remaining frame with no per-frame inputs.
-  void run() {
-    while (!done()) step();
   }
 
   /// The reported rows (moves them out; the runner keeps none).
@@ -240,36 +269,42 @@ class SequenceRunner {
   }
 
  private:
-  void check_table(int num_frames) const {
-    // Zero-size boxes are legal in the file format but cannot be tracked, nor can boxes beyond
-    // kMaxBoxCoordinate (validate_frame's bound): name the line.
-    for (Eigen::Index r = 0; r < detections_.size(); ++r) {
-      const auto b = detections_.boxes.row(r);
-      const double x2 = b(0) + b(2);
-      const double y2 = b(1) + b(3);
-      if (!(std::abs(b(0)) <= kMaxBoxCoordinate && std::abs(b(1)) <= kMaxBoxCoordinate &&
-            std::abs(x2) <= kMaxBoxCoordinate && std::abs(y2) <= kMaxBoxCoordinate)) {
-        throw ParseError(source_, line_of(r),
-                         detail::concat("box corners must be within +-", kMaxBoxCoordinate,
-                                        " px (kMaxBoxCoordinate), got left ", b(0), ", top ",
-                                        b(1), ", width ", b(2), ", height ", b(3)));
-      }
-      if (!(detections_.boxes(r, 2) > 0.0 && detections_.boxes(r, 3) > 0.0)) {
-        throw ParseError(source_, line_of(r),
-                         detail::concat("box width and height must be > 0 to be tracked, got ",
-                                        detections_.boxes(r, 2), " x ", detections_.boxes(r, 3)));
+  /// `lines`: the source line of each detection (error messages), null when the detections
+  /// come from step_detections().
+  const FrameResult& step_boxes(const RowMatrixXd& boxes, const VectorXd& scores,
+                                const std::optional<Affine>& camera_motion,
+                                const Eigen::Ref<const RowMatrixXd>& embeddings,
+                                const std::vector<long>* lines,
+                                const Interrupt& interrupt = Interrupt{}) {
+    if (camera_motion) validate_camera_motion(*camera_motion);
+    PEDTRACK_CHECK(!(ground_ && camera_motion),
+                   "camera motion is an image-plane correction; it cannot move ground-plane tracks");
+    RowMatrixXd positions(0, 0);
+    RowMatrixXd covariances(0, 0);
+    if (ground_) map_to_ground(boxes, lines, positions, covariances);
+    const FrameView view{boxes, scores, embeddings, positions, frames_done() / frame_rate_,
+                         covariances};
+    // Validate before the camera motion moves the tracks, so a rejected frame changes nothing.
+    validate_frame(view, tracker_.embedding_dim(), tracker_.last_timestamp());
+    if (boxes.rows() > 0) {  // a crowded frame (pedtrack/limits.hpp), named by file and line
+      try {
+        check_detection_count(view, tracker_.config().detection);
+      } catch (const InvalidArgument& e) {
+        const std::string what = detail::concat("frame ", frames_done() + 1, ": ", e.what());
+        if (lines != nullptr && !lines->empty())
+          throw ParseError(detections_.source(), lines->front(), what);
+        throw InvalidArgument(what);
       }
     }
-    if (detections_.size() > 0 && detections_.frame.back() > num_frames) {
-      throw ParseError(source_, line_of(detections_.size() - 1),
-                       detail::concat("frame ", detections_.frame.back(),
-                                      " is beyond the sequence length ", num_frames));
-    }
+    if (camera_motion) tracker_.apply_camera_motion(*camera_motion);
+    last_ = tracker_.step(view, interrupt);
+    record(last_);
+    return last_;
   }
 
   /// Foot points of `boxes` (x1, y1, x2, y2) on the ground: positions n x 2, covariances n x 4.
-  void map_to_ground(const RowMatrixXd& boxes, Eigen::Index first_row, RowMatrixXd& positions,
-                     RowMatrixXd& covariances) const {
+  void map_to_ground(const RowMatrixXd& boxes, const std::vector<long>* lines,
+                     RowMatrixXd& positions, RowMatrixXd& covariances) const {
     positions.resize(boxes.rows(), 2);
     covariances.resize(boxes.rows(), 4);
     for (Eigen::Index i = 0; i < boxes.rows(); ++i) {
@@ -279,15 +314,19 @@ class SequenceRunner {
         covariances.row(i) << c(0, 0), c(0, 1), c(1, 0), c(1, 1);
       } catch (const InvalidArgument& e) {
         const std::string what = std::string(e.what()) + " of " + calibration_;
-        if (first_row >= 0) throw ParseError(source_, line_of(first_row + i), what);
+        const auto k = static_cast<std::size_t>(i);
+        if (lines != nullptr && k < lines->size())
+          throw ParseError(detections_.source(), (*lines)[k], what);
         throw InvalidArgument(detail::concat("detection ", i, ": ", what));
       }
     }
   }
 
-  long line_of(Eigen::Index r) const {
-    const bool has_line = static_cast<std::size_t>(r) < detections_.line.size();
-    return has_line ? detections_.line[static_cast<std::size_t>(r)] : static_cast<long>(r + 1);
+  /// The rows of frame frames_done() + 1, read once from the source.
+  const io::DetectionFrame& load_next() const {
+    const int frame = frames_done() + 1;
+    if (next_.frame != frame) detections_.read(frame, next_);
+    return next_;
   }
 
   void record(const FrameResult& res) {
@@ -298,6 +337,7 @@ class SequenceRunner {
       stats_.largest_cluster = std::max(stats_.largest_cluster, size);
     stats_.approximated_clusters += res.approximated_clusters;
     const bool jipda = config_.method == Method::kJipda;
+    const std::size_t before = out_.frame.size();
     for (std::size_t j = 0; j < res.ids.size(); ++j) {
       if (!reported(res, j, config_.report, jipda)) continue;
       const auto b = res.boxes.row(static_cast<Eigen::Index>(j));
@@ -310,6 +350,18 @@ class SequenceRunner {
         world_.insert(world_.end(), {p(0), p(1)});
       }
     }
+    rows_ += static_cast<long>(out_.frame.size() - before);
+    if (writer_ != nullptr && !out_.frame.empty()) {  // this frame's rows, then forget them
+      const auto n = static_cast<Eigen::Index>(scores_.size());
+      writer_->write(out_.frame, out_.id, Eigen::Map<const RowMatrixXd>(flat_boxes_.data(), n, 4),
+                     Eigen::Map<const VectorXd>(scores_.data(), n),
+                     Eigen::Map<const RowMatrixXd>(world_.data(), ground_ ? n : 0, 2));
+      out_.frame.clear();
+      out_.id.clear();
+      flat_boxes_.clear();
+      scores_.clear();
+      world_.clear();
+    }
   }
 
   void fill_matrices(io::ResultTable& out) const {
@@ -319,35 +371,68 @@ class SequenceRunner {
     if (ground_) out.world = Eigen::Map<const RowMatrixXd>(world_.data(), rows, 2);
   }
 
-  io::DetectionTable detections_;
+  mutable io::DetectionSource detections_;
+  mutable io::DetectionFrame next_;  // the rows of the frame to step next (read once)
+  int num_frames_;
   double frame_rate_;
   TrackerConfig config_;
-  std::string source_;
   Tracker tracker_;
-  std::vector<io::FrameRange> ranges_;
   SequenceStats stats_;
+  long rows_ = 0;
+  io::ResultWriter* writer_ = nullptr;
   FrameResult last_;
   io::ResultTable out_;
   std::vector<double> flat_boxes_;
   std::vector<double> scores_;
   bool open_ = false;
   bool ground_ = false;
-  GroundPlane plane_;               ///< ground-plane tracking only (use_ground_plane)
+  GroundPlane plane_;          ///< ground-plane tracking only (use_ground_plane)
   FootPointNoise noise_;
   std::string calibration_;
-  std::vector<double> world_;       ///< reported world x, y (ground plane only)
+  std::vector<double> world_;  ///< reported world x, y (ground plane only)
 };
 
 /// Tracks a whole sequence. `num_frames` is the sequence length (seqinfo's seqLength); frames of
-/// the table beyond it are an error. `source` names the detection file in error messages.
+/// the table beyond it are an error. `source` names the detection file in error messages;
+/// `interrupt` as SequenceRunner::run.
 inline io::ResultTable track_sequence(const io::DetectionTable& detections, int num_frames,
                                       double frame_rate, const TrackerConfig& config,
                                       const std::string& source = "detections",
-                                      SequenceStats* stats = nullptr) {
+                                      SequenceStats* stats = nullptr,
+                                      const Interrupt& interrupt = Interrupt{}) {
   SequenceRunner runner(detections, num_frames, frame_rate, config, source);
-  runner.run();
+  runner.run(interrupt);
   if (stats) *stats = runner.stats();
   return runner.take_results();
+}
+
+/// Tracks the detection file `detections` into the result file `output`, both frame by frame:
+/// constant memory in the sequence length, and the same bytes as track_sequence + write_results.
+/// The output is replaced atomically when the run succeeds and left as it was when it fails
+/// (its folder must exist). `camera_motion(frame)`, when set, gives the motion into each frame.
+/// Returns the rows written; `stats` gets the run's statistics. `interrupt` as
+/// SequenceRunner::run (a cancelled run leaves the output as it was).
+inline long track_sequence_to_file(
+    const std::filesystem::path& detections, const std::filesystem::path& output,
+    int num_frames, double frame_rate, const TrackerConfig& config,
+    SequenceStats* stats = nullptr,
+    const std::function<std::optional<Affine>(int)>& camera_motion = {},
+    const Interrupt& interrupt = Interrupt{}) {
+  SequenceRunner runner(SequenceRunner::open_detections(detections), num_frames, frame_rate,
+                        config);
+  io::ResultWriter writer(output);
+  runner.write_results_to(writer);
+  if (camera_motion) {
+    while (!runner.done()) {
+      interrupt.poll();
+      runner.step(camera_motion(runner.frames_done() + 1));
+    }
+  } else {
+    runner.run(interrupt);
+  }
+  writer.commit();
+  if (stats) *stats = runner.stats();
+  return writer.rows();
 }
 
 }  // namespace pedtrack

@@ -10,6 +10,7 @@
 
 #include "affine_arg.hpp"
 #include "common.hpp"
+#include "interrupt.hpp"
 #include "locked.hpp"
 #include "pedtrack/sequence.hpp"
 
@@ -25,6 +26,8 @@ using pedtrack::bindings::with_lock;
 
 namespace {
 
+py::dict stats_dict(const SequenceStats& stats);
+
 py::dict results_dict(const io::ResultTable& out, const SequenceStats& stats) {
   py::dict d;
   d["frame"] = int64_array(out.frame);
@@ -32,6 +35,23 @@ py::dict results_dict(const io::ResultTable& out, const SequenceStats& stats) {
   d["boxes"] = out.boxes;
   d["scores"] = out.scores;
   if (out.world.cols() > 0) d["world"] = out.world;  // ground-plane runs: (R, 2) x, y [m]
+  d["stats"] = stats_dict(stats);
+  return d;
+}
+
+// Bound with its own lock, as Tracker (locked.hpp): Python threads may share a runner.
+using LockedRunner = Locked<SequenceRunner>;
+
+SequenceRunner make_runner(const std::filesystem::path& detections,
+                           const std::filesystem::path& seqinfo, const TrackerConfig& config,
+                           bool area_from_seqinfo) {
+  const auto info = io::read_seqinfo(seqinfo);
+  const TrackerConfig c = area_from_seqinfo ? config_for_sequence(config, info) : config;
+  return SequenceRunner(SequenceRunner::open_detections(detections), info.seq_length,
+                        info.frame_rate, c);
+}
+
+py::dict stats_dict(const SequenceStats& stats) {
   py::dict s;
   s["frames"] = stats.frames;
   s["detections"] = stats.detections;
@@ -39,21 +59,7 @@ py::dict results_dict(const io::ResultTable& out, const SequenceStats& stats) {
   s["births"] = stats.births;
   s["largest_cluster"] = stats.largest_cluster;
   s["approximated_clusters"] = stats.approximated_clusters;
-  d["stats"] = s;
-  return d;
-}
-
-// Bound with its own lock, as Tracker (locked.hpp): Python threads may share a runner.
-using LockedRunner = Locked<SequenceRunner>;
-
-std::unique_ptr<LockedRunner> make_runner(const std::filesystem::path& detections,
-                                          const std::filesystem::path& seqinfo,
-                                          const TrackerConfig& config, bool area_from_seqinfo) {
-  const auto info = io::read_seqinfo(seqinfo);
-  auto table = io::read_detections(detections);
-  const TrackerConfig c = area_from_seqinfo ? config_for_sequence(config, info) : config;
-  return std::make_unique<LockedRunner>(std::move(table), info.seq_length, info.frame_rate, c,
-                                        detections.string());
+  return s;
 }
 
 }  // namespace
@@ -71,17 +77,12 @@ void bind_sequence(py::module_& m) {
       "track_sequence",
       [](const std::filesystem::path& detections, const std::filesystem::path& seqinfo,
          const TrackerConfig& config, bool area_from_seqinfo) {
-        const auto info = io::read_seqinfo(seqinfo);
-        const auto table = io::read_detections(detections);
-        const TrackerConfig c = area_from_seqinfo ? config_for_sequence(config, info) : config;
-        SequenceStats stats;
-        io::ResultTable out;
+        SequenceRunner runner = make_runner(detections, seqinfo, config, area_from_seqinfo);
         {
           py::gil_scoped_release release;
-          out = track_sequence(table, info.seq_length, info.frame_rate, c, detections.string(),
-                               &stats);
+          runner.run(bindings::python_interrupt());  // Ctrl-C cancels the run
         }
-        return results_dict(out, stats);
+        return results_dict(runner.take_results(), runner.stats());
       },
       py::arg("detections"), py::arg("seqinfo"), py::arg("config"),
       py::arg("area_from_seqinfo") = true,
@@ -90,6 +91,33 @@ void bind_sequence(py::module_& m) {
       "height, scores (R,) and stats (dict). Pass frame, ids, boxes, scores to write_results().\n"
       "With area_from_seqinfo the surveillance area is the image area and the default time\n"
       "step 1 / frameRate.");
+
+  m.def(
+      "track_sequence_to_file",
+      [](const std::filesystem::path& detections, const std::filesystem::path& seqinfo,
+         const TrackerConfig& config, const std::filesystem::path& output,
+         bool area_from_seqinfo) {
+        const auto info = io::read_seqinfo(seqinfo);
+        const TrackerConfig c = area_from_seqinfo ? config_for_sequence(config, info) : config;
+        SequenceStats stats;
+        long rows = 0;
+        {
+          py::gil_scoped_release release;
+          rows = track_sequence_to_file(detections, output, info.seq_length, info.frame_rate, c,
+                                        &stats, {}, bindings::python_interrupt());
+        }
+        py::dict d;
+        d["rows"] = rows;
+        d["stats"] = stats_dict(stats);
+        return d;
+      },
+      py::arg("detections"), py::arg("seqinfo"), py::arg("config"), py::arg("output"),
+      py::arg("area_from_seqinfo") = true,
+      "track_sequence() writing its rows to the result file `output` as write_results() would\n"
+      "(the same bytes), reading the detections and writing the rows frame by frame: constant\n"
+      "memory in the sequence length. The file is replaced atomically when the run succeeds\n"
+      "and left as it was when it fails; its folder must exist. Returns a dict: rows (int) and\n"
+      "stats (track_sequence's).");
 
   py::class_<LockedRunner>(
       m, "SequenceRunner",
@@ -100,7 +128,13 @@ void bind_sequence(py::module_& m) {
       "        boxes, scores = runner.next_detections()   # (n, 4) x1, y1, x2, y2; (n,)\n"
       "        runner.step(camera_motion=affine_or_None, embeddings=emb_or_None)\n"
       "    result = runner.results()                      # as track_sequence() returns")
-      .def(py::init(&make_runner), py::arg("detections"), py::arg("seqinfo"), py::arg("config"),
+      .def(py::init([](const std::filesystem::path& detections,
+                       const std::filesystem::path& seqinfo, const TrackerConfig& config,
+                       bool area_from_seqinfo) {
+             return std::make_unique<LockedRunner>(
+                 make_runner(detections, seqinfo, config, area_from_seqinfo));
+           }),
+           py::arg("detections"), py::arg("seqinfo"), py::arg("config"),
            py::arg("area_from_seqinfo") = true,
            "Read and check the detection file (ValueError naming the file and line) and the\n"
            "seqinfo.ini; with area_from_seqinfo the config gets config_for_sequence().")
@@ -222,7 +256,9 @@ void bind_sequence(py::module_& m) {
           "inputs or for a runner with a detection table.")
       .def(
           "run",
-          [](LockedRunner& r) { with_lock(r, [](SequenceRunner& x) { x.run(); }); },
+          [](LockedRunner& r) {
+            with_lock(r, [](SequenceRunner& x) { x.run(bindings::python_interrupt()); });
+          },
           "Step every remaining frame with no per-frame inputs.")
       .def(
           "results",
