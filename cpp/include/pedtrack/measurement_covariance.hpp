@@ -5,6 +5,9 @@
 // factorisation per pair instead of one per track:
 //
 //   d^2_ij   = nu_ij^T S_ij^{-1} nu_ij,   log|S_ij|           pairwise_gating
+//            (sparse_pairwise_gating: the same values for the pairs that can be inside the gate,
+//            found by the bound of pedtrack/sparse_gating.hpp with g(S_ij) <= g(H P_j H^T) +
+//            max_i g(R_i); the other pairs get d^2 = +inf and log|S_ij| = NaN, never read)
 //   g_ij     = N(z_i; z^_j, S_ij) / P_G inside the gate         gated_likelihoods (log_det)
 //   PDA      the Gaussian mixture of the per-measurement Kalman posteriors, reduced to its
 //            first two moments (Bar-Shalom, Daum and Huang, "The probabilistic data association
@@ -16,9 +19,12 @@
 // The fixed-R path (no covariances given) does not use this header.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <limits>
 #include <vector>
 
 #include "pedtrack/kalman.hpp"
+#include "pedtrack/sparse_gating.hpp"
 #include "pedtrack/track.hpp"
 #include "pedtrack/types.hpp"
 
@@ -39,6 +45,39 @@ inline void pairwise_gating(const std::vector<Track>& tracks,
       d2(j, i) = mahalanobis_squared(inn, Measurement(m.z.row(i).transpose()));
       log_det(j, i) = inn.log_det;
     }
+  }
+}
+
+/// pairwise_gating for the pairs that can lie inside `gate` (the same d2 and log_det, computed
+/// by the same calls), d2 = +inf and log_det = NaN for the others (see the header).
+inline void sparse_pairwise_gating(const std::vector<Track>& tracks,
+                                   const MeasurementMatrix<kMeasurementDim, kStateDim>& h,
+                                   const Measurements& m, double gate, RowMatrixXd& d2,
+                                   RowMatrixXd& log_det, GateSweep& sweep) {
+  PEDTRACK_CHECK(gate >= 0.0, "gate must be >= 0, got ", gate);
+  const auto t = static_cast<Eigen::Index>(tracks.size());
+  d2.resize(t, m.size());
+  d2.setConstant(std::numeric_limits<double>::infinity());
+  log_det.resize(t, m.size());
+  log_det.setConstant(std::numeric_limits<double>::quiet_NaN());
+  if (t == 0 || m.size() == 0) return;
+  double noise_bound = 0.0;  // max_i g(R_i)
+  for (Eigen::Index i = 0; i < m.size(); ++i)
+    noise_bound = std::max(noise_bound, largest_eigenvalue_bound<kMeasurementDim>(m.covariance(i)));
+  sweep.build(m.z);
+  for (Eigen::Index j = 0; j < t; ++j) {
+    const Track& track = tracks[static_cast<std::size_t>(j)];
+    const Measurement predicted = h * track.state.mean;
+    const Covariance<kMeasurementDim> hph = h * track.state.covariance * h.transpose();
+    const double r2 =
+        candidate_radius2(gate, largest_eigenvalue_bound<kMeasurementDim>(hph) + noise_bound);
+    sweep.for_each_in_strip(predicted(0), std::sqrt(r2), [&](Eigen::Index i) {
+      const Measurement z = m.z.row(i).transpose();
+      if (!((z - predicted).squaredNorm() <= r2) && std::isfinite(r2)) return;
+      const auto inn = innovate<kStateDim, kMeasurementDim>(track.state, h, m.covariance(i));
+      d2(j, i) = mahalanobis_squared(inn, z);
+      log_det(j, i) = inn.log_det;
+    });
   }
 }
 

@@ -4,7 +4,9 @@
 // header and is usable alone:
 //   measurements   Measurements::assign                       pedtrack/track.hpp
 //   predict        TrackModel::predict, LifecycleRules::predict  track.hpp, lifecycle.hpp
-//   gate           TrackModel::innovate, squared_mahalanobis_matrix  track.hpp, gating.hpp
+//   gate           TrackModel::innovate, sparse_squared_mahalanobis_matrix  track.hpp,
+//                  sparse_gating.hpp (dense squared_mahalanobis_matrix, gating.hpp, where d^2
+//                  outside the gate is read: GNN with appearance and no kinematic gate)
 //   associate      JipdaAssociator | GnnAssociator -> Association   associator.hpp
 //   update         update_track (PDA or hard, appearance memory)    update.hpp
 //   lifecycle      LifecycleRules: hit/miss, confirm, birth, delete lifecycle.hpp
@@ -72,6 +74,7 @@
 #include "pedtrack/interrupt.hpp"
 #include "pedtrack/lifecycle.hpp"
 #include "pedtrack/measurement_covariance.hpp"
+#include "pedtrack/sparse_gating.hpp"
 #include "pedtrack/limits.hpp"
 #include "pedtrack/track.hpp"
 #include "pedtrack/types.hpp"
@@ -213,11 +216,32 @@ class Tracker {
       kinematic_innovations_.push_back(inn.kinematic);
       size_innovations_.push_back(inn.size);
     }
+    // Sparse gating (pedtrack/sparse_gating.hpp) wherever d^2 outside the gate is never read:
+    // the same gate decisions and in-gate values, +inf for the pairs left out.
+    const std::optional<double> gate = sparse_gate();
     if (measurements_.has_covariances()) {  // S_ij = H P_j H^T + R_i per pair
-      pairwise_gating(tracks_, model_.h(), measurements_, d2_, pair_log_det_);
+      if (gate) {
+        sparse_pairwise_gating(tracks_, model_.h(), measurements_, *gate, d2_, pair_log_det_,
+                               sweep_);
+      } else {
+        pairwise_gating(tracks_, model_.h(), measurements_, d2_, pair_log_det_);
+      }
+    } else if (gate) {
+      sparse_squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z, *gate, d2_,
+                                        sweep_, interrupt);
     } else {
       d2_ = squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z, interrupt);
     }
+  }
+
+  /// The gate gamma when the associator reads d^2 only inside it (JIPDA: g_ij = 0 outside; GNN
+  /// when it gates kinematically), none when it needs d^2 everywhere (GNN with appearance and no
+  /// kinematic gate).
+  std::optional<double> sparse_gate() const {
+    if (const auto* jipda = std::get_if<JipdaAssociator>(&associator_)) return jipda->gate();
+    const auto& gnn = std::get<GnnAssociator>(associator_);
+    if (config_.gnn.kinematic_gate || !measurements_.has_embeddings()) return gnn.gate();
+    return std::nullopt;
   }
 
   void update(const Association& association, const FrameView& f) {
@@ -327,6 +351,7 @@ class Tracker {
   std::vector<Innovation<2, 2>> size_innovations_;
   RowMatrixXd d2_;
   RowMatrixXd pair_log_det_;  ///< log|S_ij| with per-measurement noise
+  GateSweep sweep_;           ///< measurements sorted for sparse gating
 };
 
 }  // namespace pedtrack
