@@ -91,3 +91,42 @@ TEST(Likelihood, RejectsMismatchedShapes) {
   EXPECT_THROW_MSG(gated_likelihoods(inns, d2, 1.0, 0.9, none), InvalidArgument,
                    "d2 must have one row per innovation (1), got 2");
 }
+
+TEST(Likelihood, ColumnLogRatioEqualsAMatrixOfEqualColumnsBitForBit) {
+  // The Tracker's score evidence without appearance is a per-measurement term c_i; passing it
+  // as a vector must give the same bits as the T x n matrix whose column i is 0 + c_i, and
+  // every entry of a reused (garbage-filled) output is written.
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const auto h = position_measurement_matrix();
+  std::vector<Innovation<kStateDim, kMeasurementDim>> inns;
+  for (int j = 0; j < 5; ++j) {
+    StateGaussian g;
+    g.mean << 2.0 * n(rng), 0.0, 2.0 * n(rng), 0.0;
+    g.covariance = StateCovariance::Identity() * (0.5 + j);
+    inns.push_back(innovate<kStateDim, kMeasurementDim>(g, h, Covariance<2>::Identity()));
+  }
+  RowMatrixXd z(8, 2);
+  for (int i = 0; i < 8; ++i) z.row(i) << 2.0 * n(rng), 2.0 * n(rng);
+  VectorXd c(8);
+  for (int i = 0; i < 8; ++i) c(i) = 3.0 * n(rng);
+  const double p_gate = 0.99;
+  const double gate = gate_threshold(p_gate, 2);
+  const RowMatrixXd d2 = squared_mahalanobis_matrix(inns, z);
+  RowMatrixXd columns = RowMatrixXd::Zero(5, 8);
+  for (int i = 0; i < 8; ++i) columns.col(i).array() += c(i);
+  const RowMatrixXd expected = gated_likelihoods(inns, d2, gate, p_gate, columns);
+  RowMatrixXd got = RowMatrixXd::Constant(5, 8, std::nan(""));
+  gated_likelihoods_into(inns, d2, gate, p_gate, RowMatrixXd(0, 0), nullptr, got, &c);
+  int inside = 0;
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 8; ++i) {
+      EXPECT_EQ(got(j, i), expected(j, i)) << j << ", " << i;
+      inside += expected(j, i) > 0.0;
+    }
+  EXPECT_GT(inside, 5);
+  const VectorXd short_c = VectorXd::Zero(3);
+  EXPECT_THROW(gated_likelihoods_into(inns, d2, gate, p_gate, RowMatrixXd(0, 0), nullptr, got,
+                                      &short_c),
+               InvalidArgument);
+}

@@ -22,6 +22,7 @@
 #include "pedtrack/gnn.hpp"
 #include "pedtrack/jipda.hpp"
 #include "pedtrack/likelihood.hpp"
+#include "pedtrack/sparse_gating.hpp"
 #include "pedtrack/track.hpp"
 
 namespace pedtrack {
@@ -60,15 +61,25 @@ class JipdaAssociator {
     }
     JipdaAssociationOptions options = options_;
     options.interrupt = interrupt;
+    const VectorXd* column_log_ratio = nullptr;  // score evidence without appearance
     if (learning_ && detector != nullptr) {
-      if (log_ratio.size() == 0) log_ratio = RowMatrixXd::Zero(t, m.size());
+      score_log_ratio_.resize(m.size());
       for (Eigen::Index i = 0; i < m.size(); ++i)
-        log_ratio.col(i).array() += detector->log_score_ratio(ranks(i));
+        score_log_ratio_(i) = detector->log_score_ratio(ranks(i));
+      if (log_ratio.size() == 0) {
+        // 0 + c_i = c_i exactly: the same log g_ij as a T x n matrix of columns c_i.
+        column_log_ratio = &score_log_ratio_;
+      } else {
+        for (Eigen::Index i = 0; i < m.size(); ++i) log_ratio.col(i).array() += score_log_ratio_(i);
+      }
       options.p_detect = detector->p_detect();
       options.clutter_density = detector->clutter_count() / surveillance_area_;
     }
-    const RowMatrixXd likelihood =
-        gated_likelihoods(innovations, d2, gate_, options.p_gate, log_ratio, pair_log_det);
+    // Into a buffer kept between frames (the associator belongs to one Tracker, whose steps
+    // never run at once).
+    const Eigen::Map<RowMatrixXd> likelihood = likelihood_buffer_.shape(t, m.size());
+    gated_likelihoods_into(innovations, d2, gate_, options.p_gate, log_ratio, pair_log_det,
+                           likelihood, column_log_ratio);
     VectorXd existence(t);
     for (Eigen::Index j = 0; j < t; ++j) existence(j) = tracks[static_cast<std::size_t>(j)].existence;
     JipdaAssociation jipda = jipda_association(likelihood, existence, options);
@@ -94,6 +105,8 @@ class JipdaAssociator {
   double surveillance_area_;
   bool learning_;
   JipdaAssociationOptions options_;
+  mutable MatrixBuffer likelihood_buffer_;  ///< g_ij of the current frame
+  mutable VectorXd score_log_ratio_;        ///< log score ratio of each measurement (learning)
 };
 
 /// Global nearest neighbour association (the paper's appearance tracker, or kinematic).

@@ -40,16 +40,15 @@ inline RowMatrixXd appearance_log_ratios(const std::vector<const AppearanceMemor
   return out;
 }
 
-/// g_ij (T x n) from the innovations, their squared distances d2 (T x n) and the gate gamma;
-/// `log_ratio` (T x n, or empty) is added to log g_ij inside the gate. `pair_log_det` (T x n,
-/// or nullptr) replaces log|S_j| by log|S_ij| (per-measurement noise,
-/// pedtrack/measurement_covariance.hpp). Throws InvalidArgument on mismatched shapes or a p_gate
-/// outside (0, 1).
+/// gated_likelihoods into `g` (T x n, already of d2's shape; every entry is written).
+/// `column_log_ratio` (n, or nullptr) is added to log g_ij after `log_ratio`: a term that depends
+/// on the measurement only (the score evidence of detector_model.hpp), without a T x n matrix.
 template <int N, int M>
-RowMatrixXd gated_likelihoods(const std::vector<Innovation<N, M>>& innovations,
-                              const Eigen::Ref<const RowMatrixXd>& d2, double gate, double p_gate,
-                              const Eigen::Ref<const RowMatrixXd>& log_ratio,
-                              const RowMatrixXd* pair_log_det = nullptr) {
+void gated_likelihoods_into(const std::vector<Innovation<N, M>>& innovations,
+                            const Eigen::Ref<const RowMatrixXd>& d2, double gate, double p_gate,
+                            const Eigen::Ref<const RowMatrixXd>& log_ratio,
+                            const RowMatrixXd* pair_log_det, Eigen::Ref<RowMatrixXd> g,
+                            const VectorXd* column_log_ratio = nullptr) {
   const auto t = static_cast<Eigen::Index>(innovations.size());
   PEDTRACK_CHECK(d2.rows() == t, "d2 must have one row per innovation (", t, "), got ",
                  d2.rows());
@@ -61,20 +60,40 @@ RowMatrixXd gated_likelihoods(const std::vector<Innovation<N, M>>& innovations,
   PEDTRACK_CHECK(pair_log_det == nullptr ||
                      (pair_log_det->rows() == t && pair_log_det->cols() == d2.cols()),
                  "pair_log_det must have the shape of d2");
+  PEDTRACK_CHECK(g.rows() == t && g.cols() == d2.cols(), "g must have the shape of d2");
+  PEDTRACK_CHECK(column_log_ratio == nullptr || column_log_ratio->size() == d2.cols(),
+                 "column_log_ratio must have one entry per column of d2 (", d2.cols(), ")");
   const double log_p_gate = std::log(p_gate);
-  RowMatrixXd g = RowMatrixXd::Zero(t, d2.cols());
   for (Eigen::Index j = 0; j < t; ++j) {
     const auto& inn = innovations[static_cast<std::size_t>(j)];
     for (Eigen::Index i = 0; i < d2.cols(); ++i) {
-      if (!(d2(j, i) <= gate)) continue;
+      if (!(d2(j, i) <= gate)) {
+        g(j, i) = 0.0;
+        continue;
+      }
       double log_g = (pair_log_det != nullptr
                           ? -0.5 * (M * kLog2Pi + (*pair_log_det)(j, i) + d2(j, i))
                           : log_likelihood_from_distance(inn, d2(j, i))) -
                      log_p_gate;
       if (appearance) log_g += log_ratio(j, i);
+      if (column_log_ratio != nullptr) log_g += (*column_log_ratio)(i);
       g(j, i) = std::exp(log_g);
     }
   }
+}
+
+/// g_ij (T x n) from the innovations, their squared distances d2 (T x n) and the gate gamma;
+/// `log_ratio` (T x n, or empty) is added to log g_ij inside the gate. `pair_log_det` (T x n,
+/// or nullptr) replaces log|S_j| by log|S_ij| (per-measurement noise,
+/// pedtrack/measurement_covariance.hpp). Throws InvalidArgument on mismatched shapes or a p_gate
+/// outside (0, 1).
+template <int N, int M>
+RowMatrixXd gated_likelihoods(const std::vector<Innovation<N, M>>& innovations,
+                              const Eigen::Ref<const RowMatrixXd>& d2, double gate, double p_gate,
+                              const Eigen::Ref<const RowMatrixXd>& log_ratio,
+                              const RowMatrixXd* pair_log_det = nullptr) {
+  RowMatrixXd g(d2.rows(), d2.cols());  // a d2 of the wrong shape is rejected, named, below
+  gated_likelihoods_into(innovations, d2, gate, p_gate, log_ratio, pair_log_det, g);
   return g;
 }
 

@@ -94,14 +94,37 @@ inline double candidate_radius2(double gate, double eigen_bound) {
   return std::isfinite(r2) ? r2 : std::numeric_limits<double>::infinity();
 }
 
-/// d^2 into `d2` (T x count): squared_mahalanobis_matrix's value for every pair that can be inside
-/// the gate `gate`, +inf for the others (see the header). Entries <= gate are exactly the dense
-/// ones. `sweep` is scratch (reused between calls). Throws InvalidArgument like
-/// squared_mahalanobis_matrix, or for a negative or NaN gate.
+/// A row-major T x n scratch matrix that keeps its storage between frames: shape() reuses the
+/// buffer (growing it only when a frame is larger than every earlier one), so a Tracker's
+/// per-frame matrices do not return to the allocator (and the kernel's page faults) each frame.
+class MatrixBuffer {
+ public:
+  /// A rows x cols view of the buffer; its entries are unspecified until written.
+  Eigen::Map<RowMatrixXd> shape(Eigen::Index rows, Eigen::Index cols) {
+    const auto n = static_cast<std::size_t>(rows * cols);
+    if (storage_.size() < n) storage_.resize(n);
+    rows_ = rows;
+    cols_ = cols;
+    return {storage_.data(), rows, cols};
+  }
+  /// The view of the last shape().
+  Eigen::Map<const RowMatrixXd> view() const { return {storage_.data(), rows_, cols_}; }
+
+ private:
+  std::vector<double> storage_;
+  Eigen::Index rows_ = 0;
+  Eigen::Index cols_ = 0;
+};
+
+/// d^2 into `d2` (T x count, already of that shape): squared_mahalanobis_matrix's value for
+/// every pair that can be inside the gate `gate`, +inf for the others (see the header). Entries
+/// <= gate are exactly the dense ones. `sweep` is scratch (reused between calls). Throws
+/// InvalidArgument like squared_mahalanobis_matrix, for a negative or NaN gate, or for a d2 of
+/// another shape.
 template <int N, int M>
 void sparse_squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& innovations,
                                        const Eigen::Ref<const RowMatrixXd>& measurements,
-                                       double gate, RowMatrixXd& d2, GateSweep& sweep,
+                                       double gate, Eigen::Ref<RowMatrixXd> d2, GateSweep& sweep,
                                        const Interrupt* interrupt = nullptr) {
   PEDTRACK_CHECK(gate >= 0.0, "gate must be >= 0, got ", gate);
   PEDTRACK_CHECK(measurements.cols() == M, "measurements must have ", M, " columns, got ",
@@ -114,7 +137,8 @@ void sparse_squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& inno
     }
   }
   const auto targets = static_cast<Eigen::Index>(innovations.size());
-  d2.resize(targets, count);
+  PEDTRACK_CHECK(d2.rows() == targets && d2.cols() == count, "d2 must have shape (", targets,
+                 ", ", count, "), got (", d2.rows(), ", ", d2.cols(), ")");
   d2.setConstant(std::numeric_limits<double>::infinity());
   if (targets == 0 || count == 0) return;
   sweep.build(measurements);
@@ -128,6 +152,17 @@ void sparse_squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& inno
       d2(j, i) = mahalanobis_squared(inn, z);
     });
   }
+}
+
+/// The same into a matrix resized to T x count.
+template <int N, int M>
+void sparse_squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& innovations,
+                                       const Eigen::Ref<const RowMatrixXd>& measurements,
+                                       double gate, RowMatrixXd& d2, GateSweep& sweep,
+                                       const Interrupt* interrupt = nullptr) {
+  d2.resize(static_cast<Eigen::Index>(innovations.size()), measurements.rows());
+  sparse_squared_mahalanobis_matrix(innovations, measurements, gate, Eigen::Ref<RowMatrixXd>(d2),
+                                    sweep, interrupt);
 }
 
 }  // namespace pedtrack

@@ -166,7 +166,7 @@ class Tracker {
     gate(interrupt);
     const Association association = std::visit(
         [&](const auto& associate) {
-          return associate(tracks_, kinematic_innovations_, d2_, measurements_,
+          return associate(tracks_, kinematic_innovations_, d2(), measurements_,
                            learning_ ? &detector_ : nullptr, ranks_,
                            measurements_.has_covariances() ? &pair_log_det_ : nullptr, interrupt);
         },
@@ -227,11 +227,21 @@ class Tracker {
         pairwise_gating(tracks_, model_.h(), measurements_, d2_, pair_log_det_);
       }
     } else if (gate) {
-      sparse_squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z, *gate, d2_,
-                                        sweep_, interrupt);
+      sparse_squared_mahalanobis_matrix(
+          kinematic_innovations_, measurements_.z, *gate,
+          d2_buffer_.shape(static_cast<Eigen::Index>(tracks_.size()), measurements_.size()),
+          sweep_, interrupt);
     } else {
-      d2_ = squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z, interrupt);
+      const RowMatrixXd dense =
+          squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z, interrupt);
+      d2_buffer_.shape(dense.rows(), dense.cols()) = dense;
     }
+  }
+
+  /// This frame's d^2 (T x n): pair-wise with per-measurement noise, else the reused buffer.
+  Eigen::Map<const RowMatrixXd> d2() const {
+    if (measurements_.has_covariances()) return {d2_.data(), d2_.rows(), d2_.cols()};
+    return d2_buffer_.view();
   }
 
   /// The gate gamma when the associator reads d^2 only inside it (JIPDA: g_ij = 0 outside; GNN
@@ -349,7 +359,8 @@ class Tracker {
   Measurements measurements_;
   std::vector<Innovation<kStateDim, kMeasurementDim>> kinematic_innovations_;
   std::vector<Innovation<2, 2>> size_innovations_;
-  RowMatrixXd d2_;
+  RowMatrixXd d2_;            ///< d^2 with per-measurement noise
+  MatrixBuffer d2_buffer_;    ///< d^2 otherwise (storage kept between frames)
   RowMatrixXd pair_log_det_;  ///< log|S_ij| with per-measurement noise
   GateSweep sweep_;           ///< measurements sorted for sparse gating
 };
