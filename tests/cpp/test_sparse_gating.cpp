@@ -5,7 +5,6 @@
 // left out is outside the gate by the dense computation.
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -52,10 +51,13 @@ RowMatrixXd scene_measurements(std::mt19937& rng, const std::vector<Inn>& inns, 
   std::vector<Vector<2>> points;
   for (int k = 0; k < clutter; ++k) points.emplace_back(side * u(rng), side * u(rng));
   for (const auto& inn : inns) {
-    const Eigen::SelfAdjointEigenSolver<Covariance<2>> eig(inn.covariance);
+    // Principal axes of S in closed form: angle theta = atan2(2 S01, S00 - S11) / 2.
+    const Covariance<2>& s = inn.covariance;
+    const double theta = 0.5 * std::atan2(2.0 * s(0, 1), s(0, 0) - s(1, 1));
     for (int k = 0; k < 6; ++k) {
-      Vector<2> dir = k < 2 ? Vector<2>(eig.eigenvectors().col(k))
-                            : Vector<2>(u(rng) - 0.5, u(rng) - 0.5).normalized();
+      Vector<2> dir = k == 0   ? Vector<2>(std::cos(theta), std::sin(theta))
+                      : k == 1 ? Vector<2>(-std::sin(theta), std::cos(theta))
+                               : Vector<2>(u(rng) - 0.5, u(rng) - 0.5).normalized();
       // Scale so that d^2 = gate (1 + eps): d^2 of t*dir is t^2 dir^T S^{-1} dir.
       const double q = dir.dot(inn.factor.solve(dir));
       for (const double eps : {-4e-15, -1e-15, 0.0, 1e-15, 4e-15, 1e-9}) {
@@ -96,13 +98,25 @@ TEST(SparseGating, GershgorinBoundsTheLargestEigenvalue) {
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0.0, 1.0);
   for (int k = 0; k < 200; ++k) {
-    Matrix<3, 3> a;
+    // 2 x 2: the closed-form largest eigenvalue (a + d) / 2 + sqrt(((a - d) / 2)^2 + b^2).
+    Matrix<2, 2> a2;
+    a2 << n(rng), n(rng), n(rng), n(rng);
+    const Covariance<2> s2 = a2 * a2.transpose();
+    const double half = 0.5 * (s2(0, 0) - s2(1, 1));
+    const double lmax2 = 0.5 * (s2(0, 0) + s2(1, 1)) + std::hypot(half, s2(0, 1));
+    EXPECT_GE(largest_eigenvalue_bound<2>(s2), lmax2 * (1.0 - 1e-14));
+    // 3 x 3: above every Rayleigh quotient v^T S v / |v|^2 (each a lower bound on lambda_max).
+    Matrix<3, 3> a3;
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) a(r, c) = n(rng);
-    const Covariance<3> s = a * a.transpose() + 1e-3 * Covariance<3>::Identity();
-    const double lmax = Eigen::SelfAdjointEigenSolver<Covariance<3>>(s).eigenvalues().maxCoeff();
-    EXPECT_GE(largest_eigenvalue_bound<3>(s), lmax * (1.0 - 1e-14));
+      for (int c = 0; c < 3; ++c) a3(r, c) = n(rng);
+    const Covariance<3> s3 = a3 * a3.transpose();
+    for (int v = 0; v < 50; ++v) {
+      const Vector<3> x(n(rng), n(rng), n(rng));
+      EXPECT_GE(largest_eigenvalue_bound<3>(s3), x.dot(s3 * x) / x.squaredNorm() * (1.0 - 1e-14));
+    }
   }
+  // Diagonal: the bound is the largest entry exactly.
+  EXPECT_EQ(largest_eigenvalue_bound<2>(Vector<2>(3.0, 5.0).asDiagonal().toDenseMatrix()), 5.0);
 }
 
 TEST(SparseGating, MatchesTheDenseGateOnRandomScenes) {
@@ -170,7 +184,9 @@ TEST(SparseGating, PerMeasurementCovariancesMatchPairwiseGating) {
     expect_same_gate(d2, sparse_d2, gate);
     for (Eigen::Index j = 0; j < d2.rows(); ++j)
       for (Eigen::Index i = 0; i < d2.cols(); ++i)
-        if (d2(j, i) <= gate) EXPECT_EQ(sparse_log_det(j, i), log_det(j, i));
+        if (d2(j, i) <= gate) {
+          EXPECT_EQ(sparse_log_det(j, i), log_det(j, i));
+        }
   }
 }
 
