@@ -177,18 +177,24 @@ _SLOW_STEP = textwrap.dedent("""
 """)
 
 
-def test_ctrl_c_cancels_a_long_step() -> None:
-    child = subprocess.Popen([sys.executable, "-c", _SLOW_STEP], stdout=subprocess.PIPE,
+def _interrupted(args: list[str], wait: float) -> tuple[subprocess.Popen, str, str]:
+    """Run `python -c ARGS...`, send SIGINT `wait` s after it prints "ready"; (child, out, err)."""
+    child = subprocess.Popen([sys.executable, "-c", *args], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True, env=os.environ.copy())
     try:
         assert child.stdout.readline().strip() == "ready"
-        time.sleep(1.0)  # inside a step by now
+        time.sleep(wait)  # inside the long call by now
         child.send_signal(signal.SIGINT)
         out, err = child.communicate(timeout=20)  # a failure bound only, not a timing claim
     finally:
         if child.poll() is None:
             child.kill()
             child.communicate()
+    return child, out, err
+
+
+def test_ctrl_c_cancels_a_long_step() -> None:
+    child, out, err = _interrupted([_SLOW_STEP], 1.0)
     assert child.returncode != 0
     assert "KeyboardInterrupt" in err
     assert "interrupted, tracker unchanged: True" in out, out
@@ -306,18 +312,7 @@ _SLOW_SEQUENCE = textwrap.dedent("""
 @pytest.mark.parametrize("mode", ["file", "runner"])
 def test_ctrl_c_cancels_a_sequence_run_and_keeps_the_earlier_output(mode: str,
                                                                       tmp_path: Path) -> None:
-    child = subprocess.Popen([sys.executable, "-c", _SLOW_SEQUENCE, mode, str(tmp_path)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             env=os.environ.copy())
-    try:
-        assert child.stdout.readline().strip() == "ready"
-        time.sleep(2.0)  # inside the run by now
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=20)  # a failure bound only, not a timing claim
-    finally:
-        if child.poll() is None:
-            child.kill()
-            child.communicate()
+    child, out, err = _interrupted([_SLOW_SEQUENCE, mode, str(tmp_path)], 2.0)
     assert "finished before the signal" not in out
     assert child.returncode != 0 and "KeyboardInterrupt" in err, err
     assert (tmp_path / "out.txt").read_text() == "an earlier result\n"

@@ -215,12 +215,9 @@ inline double gate_threshold(double p_gate, int measurement_dim) {
 
 /// d^2_ij for every target j (row) and measurement i (column): result T x count with
 /// d2(j, i) = (z_i - z^_j)^T S_j^{-1} (z_i - z^_j), reusing each innovation's Cholesky factor.
-/// `measurements` is count x M (one measurement per row). Throws InvalidArgument on a column
-/// count other than M or a non-finite measurement.
-template <int N, int M>
-RowMatrixXd squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& innovations,
-                                       const Eigen::Ref<const RowMatrixXd>& measurements,
-                                       const Interrupt* interrupt = nullptr) {
+/// Throws InvalidArgument unless `measurements` has M columns and finite entries.
+template <int M>
+void check_measurements(const Eigen::Ref<const RowMatrixXd>& measurements) {
   PEDTRACK_CHECK(measurements.cols() == M, "measurements must have ", M, " columns, got ",
                  measurements.cols());
   const Eigen::Index count = measurements.rows();
@@ -230,6 +227,16 @@ RowMatrixXd squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& inno
                      "] must be finite, got ", measurements(i, c));
     }
   }
+}
+
+/// `measurements` is count x M (one measurement per row). Throws InvalidArgument on a column
+/// count other than M or a non-finite measurement.
+template <int N, int M>
+RowMatrixXd squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& innovations,
+                                       const Eigen::Ref<const RowMatrixXd>& measurements,
+                                       const Interrupt* interrupt = nullptr) {
+  check_measurements<M>(measurements);
+  const Eigen::Index count = measurements.rows();
   const auto targets = static_cast<Eigen::Index>(innovations.size());
   RowMatrixXd d2(targets, count);
   // One fixed-size triangular solve per pair: the same arithmetic as mahalanobis_squared (so a

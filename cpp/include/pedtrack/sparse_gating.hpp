@@ -127,15 +127,8 @@ void sparse_squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& inno
                                        double gate, Eigen::Ref<RowMatrixXd> d2, GateSweep& sweep,
                                        const Interrupt* interrupt = nullptr) {
   PEDTRACK_CHECK(gate >= 0.0, "gate must be >= 0, got ", gate);
-  PEDTRACK_CHECK(measurements.cols() == M, "measurements must have ", M, " columns, got ",
-                 measurements.cols());
+  check_measurements<M>(measurements);
   const Eigen::Index count = measurements.rows();
-  for (Eigen::Index i = 0; i < count; ++i) {
-    for (Eigen::Index c = 0; c < M; ++c) {
-      PEDTRACK_CHECK(std::isfinite(measurements(i, c)), "measurements[", i, ", ", c,
-                     "] must be finite, got ", measurements(i, c));
-    }
-  }
   const auto targets = static_cast<Eigen::Index>(innovations.size());
   PEDTRACK_CHECK(d2.rows() == targets && d2.cols() == count, "d2 must have shape (", targets,
                  ", ", count, "), got (", d2.rows(), ", ", d2.cols(), ")");
