@@ -44,6 +44,7 @@ import numpy as np
 
 from ._core import SequenceRunner, TrackerConfig, format_results, frame_ranges, read_detections
 from .cache import FrameCache, cache_key, file_digest, join_frames, split_frames
+from .models.defaults import DETECTOR_MIN_SIZE
 from .sources import Source, SourceError
 
 __all__ = ["STAGES", "DetectorSpec", "EmbedderSpec", "FrameDetections", "RunFailed",
@@ -100,7 +101,7 @@ class DetectorSpec:
     download: bool = False
     device: Any = None
     score_threshold: float | None = None
-    min_size: int = 800
+    min_size: int = DETECTOR_MIN_SIZE
     max_size: int = 1333
     batch_size: int = DETECT_BATCH_FALLBACK
     #: most detections per frame (torchvision's box_detections_per_img, default 100)

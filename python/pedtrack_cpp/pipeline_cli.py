@@ -24,6 +24,8 @@ DETECTORS = ("maskrcnn",)
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the frame-source options to the ``track`` parser."""
     from .cache import default_cache_dir
+    from .models.defaults import DETECTOR_MIN_SIZE
+    from .sources import DEFAULT_FPS
 
     group = parser.add_argument_group(
         "video, image-folder and live sources (a SOURCE that is not a MOTChallenge folder)")
@@ -41,7 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--device", metavar="DEV",
                        help="torch device of the detector and the embedding net: cpu, cuda, "
                        "cuda:1 (default: cuda when present, else cpu)")
-    group.add_argument("--detector-size", type=int, default=800, metavar="PX",
+    group.add_argument("--detector-size", type=int, default=DETECTOR_MIN_SIZE, metavar="PX",
                        help="the detector's input size, shorter side in pixels (torchvision's "
                        "default %(default)s; the longer side is at most 5/3 of it)")
     group.add_argument("--detector-threshold", type=float, metavar="X",
@@ -52,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        "pedtrack_cpp.models.defaults.DETECT_BATCH_SIZE; live sources: 1)")
     group.add_argument("--fps", type=float, metavar="F",
                        help="frame rate (the tracker's time step): default the source's "
-                       "(seqinfo.ini, the video container), 30 for image folders")
+                       f"(seqinfo.ini, the video container), {DEFAULT_FPS:g} for image folders")
     group.add_argument("--video", metavar="OUT.mp4",
                        help="write an overlay video: tracks (ids in stable colours, trails, "
                        "JIPDA existence) on every frame, at the source's size (.mp4: mp4v, "
