@@ -47,6 +47,61 @@ TEST(ScoreRanks, MidRankOfTheWindowAndInvariantToIncreasingTransforms) {
   EXPECT_EQ(a.size(), 50u);
 }
 
+TEST(ScoreRanks, RanksAfterAddingEqualAddingThenRankingAndLeaveTheWindow) {
+  // ranks_after_adding (what a Tracker step computes before it can no longer be cancelled)
+  // against a copy that adds the frame and ranks it: the same ranks bit for bit, the window
+  // unchanged; frames larger than the window and ties included.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> level(0, 30);
+  std::uniform_int_distribution<int> frame_size(0, 12);
+  for (const int window : {1, 5, 50, 700}) {
+    ScoreRanks ranks(window);
+    for (int k = 0; k < 400; ++k) {
+      const int n = k % 37 == 0 ? window + 3 : frame_size(rng);
+      VectorXd s(n);
+      for (int i = 0; i < n; ++i) s(i) = level(rng) / 30.0;
+      ScoreRanks sequential = ranks;
+      for (int i = 0; i < n; ++i) sequential.add(s(i));
+      VectorXd u;
+      const double probe = level(rng) / 30.0;
+      const double before = ranks.rank(probe);
+      ranks.ranks_after_adding(s, u);
+      ASSERT_EQ(u.size(), n);
+      for (int i = 0; i < n; ++i) ASSERT_EQ(u(i), sequential.rank(s(i))) << "window " << window;
+      EXPECT_EQ(ranks.rank(probe), before);  // unchanged
+      for (int i = 0; i < n; ++i) ranks.add(s(i));
+      EXPECT_EQ(ranks.rank(probe), sequential.rank(probe));
+    }
+  }
+}
+
+TEST(ScoreRanks, LargeWindowMatchesBruteForceAcrossBlockSplits) {
+  // Enough scores that the sorted window splits into many blocks (ScoreRanks::kBlock), with
+  // heavy ties that straddle block boundaries.
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> level(0, 9);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int window = 3000;
+  ScoreRanks ranks(window);
+  std::vector<double> kept;
+  for (int k = 0; k < 9000; ++k) {
+    const double s = k % 3 == 0 ? level(rng) : normal(rng);
+    ranks.add(s);
+    kept.push_back(s);
+    if (kept.size() > static_cast<std::size_t>(window)) kept.erase(kept.begin());
+    if (k % 97 != 0) continue;
+    for (const double probe : {s, static_cast<double>(level(rng)), normal(rng), -1e9, 1e9}) {
+      double less = 0.0, equal = 0.0;
+      for (const double w : kept) {
+        less += w < probe;
+        equal += w == probe;
+      }
+      ASSERT_EQ(ranks.rank(probe), (less + 0.5 * (equal + 1.0)) / (kept.size() + 1.0));
+    }
+  }
+  EXPECT_EQ(ranks.size(), static_cast<std::size_t>(window));
+}
+
 TEST(DetectorModel, RecoversDetectionProbabilityClutterRateAndScoreDensities) {
   // Truth: 8 targets, P_D = 0.75, 5 clutter detections per frame; target scores N(2, 1),
   // clutter scores N(0, 1) (any scale: only ranks matter).

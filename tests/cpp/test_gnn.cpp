@@ -94,14 +94,15 @@ TEST(Gnn, AssociationIsTheBestMatchingAsZeroOneBetas) {
     for (int j = 0; j < t; ++j)
       for (int i = 0; i < n; ++i) cost(j, i) = u(rng) < 0.3 ? kInf : u(rng);
     const Association a = gnn_association(cost);
-    ASSERT_EQ(a.beta.rows(), t);
-    ASSERT_EQ(a.beta.cols(), n + 1);
+    const RowMatrixXd beta = a.dense_beta();
+    ASSERT_EQ(beta.rows(), t);
+    ASSERT_EQ(beta.cols(), n + 1);
     EXPECT_EQ(a.update, StateUpdate::kHard);
     int count = 0;
     double total = 0.0;
     Eigen::VectorXd column_use = Eigen::VectorXd::Zero(n);
     for (int j = 0; j < t; ++j) {
-      EXPECT_DOUBLE_EQ(a.beta.row(j).sum(), 1.0);
+      EXPECT_DOUBLE_EQ(beta.row(j).sum(), 1.0);
       EXPECT_TRUE(std::isnan(a.existence(j)));
       const auto i = a.best_measurement(j);
       if (i >= 0) {

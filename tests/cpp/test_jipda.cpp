@@ -7,6 +7,7 @@
 #include <limits>
 #include <numeric>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "eigen_matchers.hpp"
@@ -318,4 +319,95 @@ TEST(Jipda, MessagesNameArgumentAndEntry) {
   JipdaConfig config;
   config.max_exact_nodes = 0;
   EXPECT_THROW_MSG(config.validate(), InvalidArgument, "max_exact_nodes must be at least 1, got 0");
+}
+
+TEST(Jipda, SparseMarginalsMatchBruteForceAndReuseTheirStorage) {
+  // jipda_marginals (the Tracker's form, on the gated pairs only) against the brute force, with
+  // one JipdaMarginals and workspace reused across scenes of changing sizes.
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  JipdaMarginals m;
+  JipdaWorkspace ws;
+  for (int scene = 0; scene < 300; ++scene) {
+    const int t = scene % 6;
+    const int n = (scene / 6) % 6;
+    RowMatrixXd g = RowMatrixXd::Zero(t, n);
+    SparseRows pairs;
+    pairs.reset(n);
+    for (int j = 0; j < t; ++j) {
+      for (int i = 0; i < n; ++i)
+        if (u(rng) < 0.5) {
+          g(j, i) = std::exp(4.0 * u(rng) - 2.0);
+          pairs.push(i, g(j, i));
+        }
+      pairs.end_row();
+    }
+    VectorXd r(t);
+    for (int j = 0; j < t; ++j) r[j] = u(rng) < 0.1 ? 0.0 : u(rng);
+    const double pd = 0.5 + 0.5 * u(rng), pg = 0.9, lambda = std::exp(2.0 * u(rng) - 1.0);
+    const auto ref = BruteForce(g, r, pd, pg, lambda).run();
+    jipda_marginals(pairs, r, options(pd, pg, lambda), m, ws);
+    SCOPED_TRACE(scene);
+    ASSERT_EQ(m.beta.size(), pairs.nonzeros());
+    for (int j = 0; j < t; ++j) {
+      EXPECT_NEAR(m.missed[j], ref.beta(j, 0), 1e-10);
+      EXPECT_NEAR(m.existence[j], ref.existence[j], 1e-10);
+      for (int e = pairs.begin[j]; e < pairs.begin[j + 1]; ++e) {
+        EXPECT_NEAR(m.beta[e], ref.beta(j, 1 + pairs.col[e]), 1e-10);
+        EXPECT_NEAR(m.joint[e], ref.joint(j, pairs.col[e]), 1e-10);
+      }
+    }
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(m.measurement_unassigned[i], ref.unassigned[i], 1e-10);
+  }
+}
+
+TEST(Jipda, OneTrackClusterFactorsAreExactlyTheTreesOnes) {
+  // The closed form of a one-track cluster (every factor 1, two nodes) is what the hypothesis
+  // tree computes, bit for bit.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    detail::AssociationCluster c;
+    c.num_tracks = 1;
+    c.num_measurements = 1 + trial % 6;
+    c.edge_begin = {0, c.num_measurements};
+    for (int i = 0; i < c.num_measurements; ++i) {
+      c.edge_measurement.push_back(i);
+      c.assign_weight.push_back(u(rng));
+    }
+    c.miss_weight = {u(rng) + 1e-3};
+    detail::ClusterFactors f;
+    std::size_t nodes = 0;
+    ASSERT_TRUE(detail::tree_factors(c, 1000, f, nodes));
+    EXPECT_EQ(nodes, 2u);
+    EXPECT_EQ(f.miss, std::vector<double>{1.0});
+    EXPECT_EQ(f.assign, std::vector<double>(static_cast<std::size_t>(c.num_measurements), 1.0));
+  }
+}
+
+TEST(Jipda, SparseInputErrorsNameTheRowAndColumn) {
+  JipdaMarginals m;
+  JipdaWorkspace ws;
+  SparseRows pairs;
+  pairs.reset(3);
+  pairs.push(2, 0.5);
+  pairs.push(1, 0.5);  // out of order
+  pairs.end_row();
+  const VectorXd r = VectorXd::Constant(1, 0.5);
+  try {
+    jipda_marginals(pairs, r, options(0.9, 0.9, 1.0), m, ws);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("likelihood row 0 has column 1"), std::string::npos)
+        << e.what();
+  }
+  pairs.reset(3);
+  pairs.push(0, 0.0);  // a gated pair must have g > 0
+  pairs.end_row();
+  try {
+    jipda_marginals(pairs, r, options(0.9, 0.9, 1.0), m, ws);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("likelihood[0, 0]"), std::string::npos) << e.what();
+  }
 }

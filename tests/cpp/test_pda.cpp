@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <vector>
 
 #include "eigen_matchers.hpp"
 #include "pedtrack/kalman.hpp"
 #include "pedtrack/motion.hpp"
 #include "pedtrack/pda.hpp"
+#include "pedtrack/track.hpp"
 
 using namespace pedtrack;
 
@@ -67,6 +69,35 @@ TEST(Pda, SeveralMeasurementsEqualTheMomentMatchedMixtureOfKalmanPosteriors) {
     }
     EXPECT_EIGEN_NEAR(got.mean, mean, 1e-9 * (1.0 + mean.norm()));
     EXPECT_EIGEN_NEAR(got.covariance, cov, 1e-9 * (1.0 + cov.norm()));
+  }
+}
+
+TEST(Pda, SparseRowOfBetasEqualsTheDenseVectorBitForBit) {
+  // The Tracker's form (beta on the gated pairs only) adds the same terms in the same order.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const TrackerConfig config;
+  const TrackModel model(config);
+  for (int trial = 0; trial < 50; ++trial) {
+    Track track;
+    track.state.mean << 10 * u(rng), u(rng), 10 * u(rng), u(rng);
+    const auto inn = model.innovate(track).kinematic;
+    const int n = 1 + trial % 7;
+    RowMatrixXd z(n, 2);
+    for (int i = 0; i < n; ++i) z.row(i) << 10 * u(rng), 10 * u(rng);
+    Eigen::VectorXd dense = Eigen::VectorXd::Zero(n);
+    SparseRows rows;
+    rows.reset(n);
+    for (int i = 0; i < n; ++i)
+      if (u(rng) < 0.6) {
+        dense(i) = u(rng) / n;
+        rows.push(i, dense(i));
+      }
+    rows.end_row();
+    const StateGaussian a = pda_update<kStateDim, kMeasurementDim>(track.state, inn, z, dense);
+    const StateGaussian b = pda_update<kStateDim, kMeasurementDim>(track.state, inn, z, rows.row(0));
+    EXPECT_EQ(a.mean, b.mean);
+    EXPECT_EQ(a.covariance, b.covariance);
   }
 }
 

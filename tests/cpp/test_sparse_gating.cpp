@@ -146,6 +146,53 @@ TEST(SparseGating, MatchesTheDenseGateOnRandomScenes) {
   EXPECT_GT(inside_total, 1000);  // the boundary points make the comparison meaningful
 }
 
+TEST(SparseGating, GatedPairsAreTheDenseEntriesInsideTheGate) {
+  // sparse_gate_pairs (the JIPDA path: no T x n matrix) against the dense matrix: the same pairs
+  // (d^2 <= gamma), columns ascending, and the same d^2 bit for bit, on the boundary scenes.
+  const TrackerConfig config;
+  const TrackModel model(config);
+  GateSweep sweep;
+  SparseRows pairs;  // reused across scenes, as in the Tracker
+  int inside_total = 0;
+  for (const double p_gate : {0.5, 0.99, 0.999999}) {
+    const double gate = gate_threshold(p_gate, kMeasurementDim);
+    for (int seed = 0; seed < 20; ++seed) {
+      std::mt19937 rng(static_cast<unsigned>(100 + seed));
+      const double side = seed % 2 == 0 ? 5.0 : 50.0;
+      const int num_tracks = 1 + seed * 3;
+      std::vector<Inn> inns;
+      for (int j = 0; j < num_tracks; ++j) inns.push_back(model.innovate(random_track(rng, side)).kinematic);
+      const RowMatrixXd z = scene_measurements(rng, inns, side, gate, 5 * num_tracks);
+      const RowMatrixXd dense = squared_mahalanobis_matrix(inns, z);
+      sparse_gate_pairs(inns, z, gate, pairs, sweep);
+      ASSERT_EQ(pairs.rows(), num_tracks);
+      ASSERT_EQ(pairs.cols, z.rows());
+      for (int j = 0; j < num_tracks; ++j) {
+        std::vector<int> expected_cols;
+        std::vector<double> expected_d2;
+        for (Eigen::Index i = 0; i < z.rows(); ++i)
+          if (dense(j, i) <= gate) {
+            expected_cols.push_back(static_cast<int>(i));
+            expected_d2.push_back(dense(j, i));
+          }
+        const SparseRowView row = pairs.row(j);
+        ASSERT_EQ(std::vector<int>(row.col, row.col + row.size), expected_cols) << "track " << j;
+        for (int e = 0; e < row.size; ++e) EXPECT_EQ(row.value[e], expected_d2[e]);
+        inside_total += row.size;
+      }
+    }
+  }
+  EXPECT_GT(inside_total, 1000);
+  // No measurements: one empty row per track; no tracks: no rows.
+  sparse_gate_pairs(std::vector<Inn>(2, model.innovate(Track{}).kinematic), RowMatrixXd(0, 2), 9.0,
+                    pairs, sweep);
+  EXPECT_EQ(pairs.rows(), 2);
+  EXPECT_EQ(pairs.nonzeros(), 0u);
+  sparse_gate_pairs(std::vector<Inn>{}, RowMatrixXd::Zero(3, 2), 9.0, pairs, sweep);
+  EXPECT_EQ(pairs.rows(), 0);
+  EXPECT_EQ(pairs.cols, 3);
+}
+
 TEST(SparseGating, PerMeasurementCovariancesMatchPairwiseGating) {
   const TrackerConfig config;
   const TrackModel model(config);

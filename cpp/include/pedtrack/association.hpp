@@ -9,7 +9,7 @@
 //         track; existence is not modelled (NaN); a measurement is unassigned (1) or not (0);
 //         the state update is the Kalman update with the assigned measurement.
 // best_measurement() is the rule shared by both for "which detection updated the track":
-// the i with the largest beta_ij if it beats beta_0j.
+// the i with the largest beta_ij if it beats beta_0j. beta is kept sparse (the scored pairs).
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -31,10 +31,14 @@ enum class StateUpdate {
   kHard,  ///< a Kalman update with the best measurement (if any)
 };
 
-/// One frame's association of T tracks and n measurements.
+/// One frame's association of T tracks and n measurements. beta is sparse: its entries are the
+/// pairs the method scored (JIPDA: the gated pairs; GNN: the assigned pair), every other beta_ij
+/// is 0. The storage is reused when a Tracker passes the same object again.
 struct Association {
-  /// T x (n + 1): column 0 is beta_0j (missed), column 1 + i is beta_ij. Rows sum to 1.
-  RowMatrixXd beta;
+  /// T: beta_0j, the probability that track j took none of the measurements.
+  VectorXd missed;
+  /// T x n, beta_ij on the scored pairs; missed(j) plus row j sums to 1.
+  SparseRows beta;
   /// T posterior existence probabilities r_j^+ (NaN where the method does not model it).
   VectorXd existence;
   /// n: probability that measurement i belongs to no track.
@@ -48,31 +52,46 @@ struct Association {
   int approximated_clusters = 0;     ///< JIPDA: clusters past the exactness bound
   std::size_t hypothesis_nodes = 0;  ///< JIPDA: size of the exact computation
 
-  /// The measurement that most probably updated track j, or -1 when missing is as likely.
+  /// The measurement that most probably updated track j, or -1 when missing is as likely (the
+  /// first of equal largest beta_ij, by i).
   Eigen::Index best_measurement(Eigen::Index j) const {
     Eigen::Index best = -1;
-    double best_beta = beta(j, 0);
-    for (Eigen::Index i = 0; i + 1 < beta.cols(); ++i) {
-      if (beta(j, i + 1) > best_beta) {
-        best_beta = beta(j, i + 1);
-        best = i;
+    double best_beta = missed(j);
+    const SparseRowView row = beta.row(j);
+    for (int e = 0; e < row.size; ++e) {
+      if (row.value[e] > best_beta) {
+        best_beta = row.value[e];
+        best = row.col[e];
       }
     }
     return best;
   }
+
+  /// T x (n + 1): column 0 is beta_0j, column 1 + i is beta_ij (for inspection and tests).
+  RowMatrixXd dense_beta() const {
+    RowMatrixXd out(missed.size(), beta.cols + 1);
+    out.col(0) = missed;
+    out.rightCols(beta.cols) = beta.dense();
+    return out;
+  }
 };
 
-/// The Association of a JIPDA step (moves the marginals).
-inline Association association_from_jipda(JipdaAssociation&& a) {
-  Association out;
-  out.beta = std::move(a.beta);
-  out.existence = std::move(a.existence);
-  out.measurement_unassigned = std::move(a.measurement_unassigned);
+/// The Association of a JIPDA step: beta on the pattern of the likelihood it was computed from
+/// (into `out`, reusing its storage).
+inline void association_from_jipda(const SparseRows& likelihood, const JipdaMarginals& m,
+                                   Association& out) {
+  out.missed = m.missed;
+  out.beta.begin = likelihood.begin;
+  out.beta.col = likelihood.col;
+  out.beta.value = m.beta;
+  out.beta.cols = likelihood.cols;
+  out.existence = m.existence;
+  out.measurement_unassigned = m.measurement_unassigned;
   out.update = StateUpdate::kPda;
-  out.cluster_sizes = std::move(a.cluster_sizes);
-  out.approximated_clusters = a.approximated_clusters;
-  out.hypothesis_nodes = a.hypothesis_nodes;
-  return out;
+  out.hard_measurement.clear();
+  out.cluster_sizes = m.cluster_sizes;
+  out.approximated_clusters = m.approximated_clusters;
+  out.hypothesis_nodes = m.hypothesis_nodes;
 }
 
 /// The most likely joint association event of JIPDA (each track takes at most one measurement,
@@ -109,18 +128,20 @@ inline std::vector<Eigen::Index> most_likely_joint_event(
 inline Association association_from_assignment(const Assignment& assignment, Eigen::Index tracks,
                                                Eigen::Index measurements) {
   Association out;
-  out.beta = RowMatrixXd::Zero(tracks, measurements + 1);
+  out.missed = VectorXd::Zero(tracks);
+  out.beta.reset(measurements);
   out.existence = VectorXd::Constant(tracks, std::numeric_limits<double>::quiet_NaN());
   out.measurement_unassigned = VectorXd::Ones(measurements);
   out.update = StateUpdate::kHard;
   for (Eigen::Index j = 0; j < tracks; ++j) {
     const int i = assignment.row_to_col[static_cast<std::size_t>(j)];
     if (i >= 0) {
-      out.beta(j, 1 + i) = 1.0;
+      out.beta.push(i, 1.0);
       out.measurement_unassigned(i) = 0.0;
     } else {
-      out.beta(j, 0) = 1.0;
+      out.missed(j) = 1.0;
     }
+    out.beta.end_row();
   }
   return out;
 }

@@ -7,7 +7,7 @@
 //   GnnAssociator    cost matrix (pedtrack/gnn.hpp, appearance distances from each track's
 //                    memory) -> linear assignment (pedtrack/assignment.hpp)
 //
-// Both map (tracks, squared distances d2, measurements) to an Association
+// Both map (tracks, squared distances d2 or the gated pairs, measurements) to an Association
 // (pedtrack/association.hpp); the Tracker holds one of them in an std::variant.
 
 #include <Eigen/Core>
@@ -44,13 +44,14 @@ class JipdaAssociator {
 
   /// `detector`: the learned detector model (P_D, clutter rate, score densities) and `ranks` the
   /// score ranks u_i of the measurements, or nullptr to use the configured values.
-  /// `pair_log_det`: log|S_ij| with per-measurement noise (T x n), or nullptr.
-  Association operator()(const std::vector<Track>& tracks,
-                         const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
-                         const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
-                         const DetectorModel* detector, const VectorXd& ranks,
-                         const RowMatrixXd* pair_log_det = nullptr,
-                         const Interrupt* interrupt = nullptr) const {
+  /// `pair_log_det`: log|S_ij| with per-measurement noise (T x n), or nullptr. The gated pairs
+  /// come from `d2_pairs` (d^2 <= gamma, sparse gating) or, when it is nullptr, from the dense d2.
+  void operator()(const std::vector<Track>& tracks,
+                  const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
+                  const Eigen::Ref<const RowMatrixXd>& d2, const SparseRows* d2_pairs,
+                  const Measurements& m, const DetectorModel* detector, const VectorXd& ranks,
+                  const RowMatrixXd* pair_log_det, const Interrupt* interrupt,
+                  Association& out) const {
     const auto t = static_cast<Eigen::Index>(tracks.size());
     RowMatrixXd log_ratio;
     if (m.has_embeddings()) {
@@ -78,27 +79,30 @@ class JipdaAssociator {
       options.p_detect = detector->p_detect();
       options.clutter_density = detector->clutter_count() / surveillance_area_;
     }
-    // Into a buffer kept between frames (the associator belongs to one Tracker, whose steps
+    // Into buffers kept between frames (the associator belongs to one Tracker, whose steps
     // never run at once).
-    const Eigen::Map<RowMatrixXd> likelihood = likelihood_buffer_.shape(t, m.size());
-    gated_likelihoods_into(innovations, d2, gate_, options.p_gate, log_ratio, pair_log_det,
-                           likelihood, column_log_ratio);
-    VectorXd existence(t);
-    for (Eigen::Index j = 0; j < t; ++j) existence(j) = tracks[static_cast<std::size_t>(j)].existence;
-    JipdaAssociation jipda = jipda_association(likelihood, existence, options);
-    std::vector<Eigen::Index> hard;
+    if (d2_pairs == nullptr) {
+      gated_pairs_from_dense(d2, gate_, d2_pairs_);
+      d2_pairs = &d2_pairs_;
+    }
+    gated_likelihood_pairs(innovations, *d2_pairs, options.p_gate, log_ratio, pair_log_det,
+                           likelihood_, column_log_ratio);
+    existence_.resize(t);
+    for (Eigen::Index j = 0; j < t; ++j)
+      existence_(j) = tracks[static_cast<std::size_t>(j)].existence;
+    jipda_marginals(likelihood_, existence_, options, marginals_, workspace_);
+    association_from_jipda(likelihood_, marginals_, out);
     if (hard_in_clusters_ && t > 0) {
-      const auto event = most_likely_joint_event(likelihood, existence, options.p_detect,
-                                                 options.p_gate, options.clutter_density);
-      hard.assign(static_cast<std::size_t>(t), Association::kPdaUpdate);
-      for (std::size_t j = 0; j < hard.size(); ++j) {
-        const int cluster = jipda.cluster_of_track[j];
-        if (jipda.cluster_sizes[static_cast<std::size_t>(cluster)] > 1) hard[j] = event[j];
+      const auto event = most_likely_joint_event(likelihood_.dense(), existence_,
+                                                 options.p_detect, options.p_gate,
+                                                 options.clutter_density);
+      out.hard_measurement.assign(static_cast<std::size_t>(t), Association::kPdaUpdate);
+      for (std::size_t j = 0; j < out.hard_measurement.size(); ++j) {
+        const int cluster = marginals_.cluster_of_track[j];
+        if (marginals_.cluster_sizes[static_cast<std::size_t>(cluster)] > 1)
+          out.hard_measurement[j] = event[j];
       }
     }
-    Association out = association_from_jipda(std::move(jipda));
-    out.hard_measurement = std::move(hard);
-    return out;
   }
 
  private:
@@ -108,8 +112,13 @@ class JipdaAssociator {
   double surveillance_area_;
   bool learning_;
   JipdaAssociationOptions options_;
-  mutable MatrixBuffer likelihood_buffer_;  ///< g_ij of the current frame
-  mutable VectorXd score_log_ratio_;        ///< log score ratio of each measurement (learning)
+  // Per-frame storage kept between frames.
+  mutable SparseRows d2_pairs_;          ///< gated pairs of a dense d2
+  mutable SparseRows likelihood_;        ///< g_ij on the gated pairs
+  mutable VectorXd existence_;           ///< r_j
+  mutable JipdaMarginals marginals_;
+  mutable JipdaWorkspace workspace_;
+  mutable VectorXd score_log_ratio_;     ///< log score ratio of each measurement (learning)
 };
 
 /// Global nearest neighbour association (the paper's appearance tracker, or kinematic).
@@ -120,12 +129,12 @@ class GnnAssociator {
 
   double gate() const noexcept { return gate_; }
 
-  Association operator()(const std::vector<Track>& tracks,
-                         const std::vector<Innovation<kStateDim, kMeasurementDim>>& /*innovations*/,
-                         const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
-                         const DetectorModel* /*detector*/, const VectorXd& /*ranks*/,
-                         const RowMatrixXd* /*pair_log_det*/ = nullptr,
-                         const Interrupt* interrupt = nullptr) const {
+  void operator()(const std::vector<Track>& tracks,
+                  const std::vector<Innovation<kStateDim, kMeasurementDim>>& /*innovations*/,
+                  const Eigen::Ref<const RowMatrixXd>& d2, const SparseRows* /*d2_pairs*/,
+                  const Measurements& m, const DetectorModel* /*detector*/,
+                  const VectorXd& /*ranks*/, const RowMatrixXd* /*pair_log_det*/,
+                  const Interrupt* interrupt, Association& out) const {
     RowMatrixXd appearance;
     if (m.has_embeddings()) {
       appearance.resize(d2.rows(), d2.cols());
@@ -136,7 +145,7 @@ class GnnAssociator {
     }
     const RowMatrixXd cost = gnn_costs(d2, appearance, config_, gate_);
     if (interrupt != nullptr) interrupt->check_now();  // the assignment itself is not polled
-    return gnn_association(cost);
+    out = gnn_association(cost);
   }
 
  private:

@@ -43,7 +43,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-#include <deque>
+#include <utility>
 #include <vector>
 
 #include "pedtrack/config.hpp"
@@ -55,36 +55,136 @@ namespace pedtrack {
 /// The causal rank transform of scores over a sliding window (step 1 above).
 class ScoreRanks {
  public:
+  /// Largest block of the sorted window (a block splits in two past it).
+  static constexpr std::size_t kBlock = 256;
+
   explicit ScoreRanks(int window = 2048) : window_(static_cast<std::size_t>(window)) {
     PEDTRACK_CHECK(window >= 1, "score window must be >= 1, got ", window);
   }
 
   /// Adds scores to the window (oldest dropped first).
   void add(double s) {
-    sorted_.insert(std::upper_bound(sorted_.begin(), sorted_.end(), s), s);
-    order_.push_back(s);
-    if (order_.size() > window_) {
-      const double old = order_.front();
-      order_.pop_front();
-      sorted_.erase(std::lower_bound(sorted_.begin(), sorted_.end(), old));
+    insert(s);
+    if (order_.size() < window_) {
+      order_.push_back(s);
+      return;
     }
+    const double old = order_[head_];  // the window is full: the oldest goes
+    order_[head_] = s;
+    head_ = (head_ + 1) % window_;
+    erase(old);
   }
 
   /// u(s) in (0, 1): the mid-rank of s among the window's scores.
   double rank(double s) const {
-    const auto lo = std::lower_bound(sorted_.begin(), sorted_.end(), s);
-    const auto hi = std::upper_bound(lo, sorted_.end(), s);
-    const double less = static_cast<double>(lo - sorted_.begin());
-    const double equal = static_cast<double>(hi - lo);
-    return (less + 0.5 * (equal + 1.0)) / (static_cast<double>(sorted_.size()) + 1.0);
+    const auto [less, equal] = count(s);
+    return mid_rank(static_cast<double>(less), static_cast<double>(equal),
+                    static_cast<double>(size_));
   }
 
-  std::size_t size() const noexcept { return sorted_.size(); }
+  /// The ranks u_i that add(s_1) .. add(s_n) followed by rank(s_i) would give, without changing
+  /// the window: each count is the window's, less the oldest scores the additions would drop,
+  /// plus the added scores that would stay. Exact (counts of comparisons), so equal to the
+  /// sequential computation bit for bit.
+  void ranks_after_adding(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) const {
+    const std::size_t n = static_cast<std::size_t>(scores.size());
+    const std::size_t total = size_ + n;
+    const std::size_t drop = total > window_ ? total - window_ : 0;
+    const std::size_t drop_old = std::min(drop, size_);
+    dropped_.clear();
+    for (std::size_t k = 0; k < drop_old; ++k) dropped_.push_back(oldest(k));
+    kept_.clear();
+    for (std::size_t k = drop - drop_old; k < n; ++k)
+      kept_.push_back(scores(static_cast<Eigen::Index>(k)));
+    std::sort(dropped_.begin(), dropped_.end());
+    std::sort(kept_.begin(), kept_.end());
+    const double size_after = static_cast<double>(total - drop);
+    u.resize(scores.size());
+    for (Eigen::Index i = 0; i < scores.size(); ++i) {
+      const double s = scores(i);
+      auto [less, equal] = count(s);
+      const auto [dl, de] = count_sorted(dropped_, s);
+      const auto [kl, ke] = count_sorted(kept_, s);
+      less = less - dl + kl;
+      equal = equal - de + ke;
+      u(i) = mid_rank(static_cast<double>(less), static_cast<double>(equal), size_after);
+    }
+  }
+
+  std::size_t size() const noexcept { return size_; }
 
  private:
+  static double mid_rank(double less, double equal, double n) {
+    return (less + 0.5 * (equal + 1.0)) / (n + 1.0);
+  }
+
+  /// (#{w < s}, #{w = s}) in a sorted vector.
+  static std::pair<std::size_t, std::size_t> count_sorted(const std::vector<double>& v, double s) {
+    const auto lo = std::lower_bound(v.begin(), v.end(), s);
+    const auto hi = std::upper_bound(lo, v.end(), s);
+    return {static_cast<std::size_t>(lo - v.begin()), static_cast<std::size_t>(hi - lo)};
+  }
+
+  /// (#{w < s}, #{w = s}) over the window: whole blocks below s, then the blocks holding s.
+  std::pair<std::size_t, std::size_t> count(double s) const {
+    std::size_t less = 0, equal = 0;
+    std::size_t b = 0;
+    for (; b < blocks_.size() && blocks_[b].back() < s; ++b) less += blocks_[b].size();
+    for (; b < blocks_.size() && blocks_[b].front() <= s; ++b) {
+      const auto [l, e] = count_sorted(blocks_[b], s);
+      less += l;
+      equal += e;
+    }
+    return {less, equal};
+  }
+
+  /// The k-th oldest score of the window (0: the next to drop).
+  double oldest(std::size_t k) const {
+    return order_.size() < window_ ? order_[k] : order_[(head_ + k) % window_];
+  }
+
+  /// Into the sorted blocks: after every equal value, in the first block whose last value is
+  /// above s (or the last block); a block past kBlock values splits in two.
+  void insert(double s) {
+    ++size_;
+    if (blocks_.empty()) {
+      blocks_.emplace_back(1, s);
+      return;
+    }
+    std::size_t b = 0;
+    while (b + 1 < blocks_.size() && blocks_[b].back() <= s) ++b;
+    auto& block = blocks_[b];
+    block.insert(std::upper_bound(block.begin(), block.end(), s), s);
+    if (block.size() > kBlock) {
+      std::vector<double> upper(block.begin() + static_cast<std::ptrdiff_t>(kBlock / 2),
+                                block.end());
+      block.resize(kBlock / 2);
+      blocks_.insert(blocks_.begin() + static_cast<std::ptrdiff_t>(b) + 1, std::move(upper));
+    }
+  }
+
+  /// One copy of s out of the blocks (s is in the window); an emptied block goes.
+  void erase(double s) {
+    std::size_t b = 0;
+    while (blocks_[b].back() < s) ++b;
+    auto& block = blocks_[b];
+    const auto it = std::lower_bound(block.begin(), block.end(), s);
+    PEDTRACK_ASSERT(it != block.end() && *it == s);
+    block.erase(it);
+    --size_;
+    if (block.empty()) blocks_.erase(blocks_.begin() + static_cast<std::ptrdiff_t>(b));
+  }
+
   std::size_t window_;
-  std::vector<double> sorted_;
-  std::deque<double> order_;
+  std::size_t size_ = 0;
+  /// The window's scores in ascending order, in blocks of at most kBlock (a sorted list of
+  /// sorted blocks: an insertion or removal moves at most kBlock values, a count reads the
+  /// block sizes and searches at most the blocks holding s).
+  std::vector<std::vector<double>> blocks_;
+  /// The window's scores in arrival order: a ring of window_ values once full, head_ the oldest.
+  std::vector<double> order_;
+  std::size_t head_ = 0;
+  mutable std::vector<double> dropped_, kept_;  ///< scratch of ranks_after_adding
 };
 
 /// One frame's evidence for the M-step: the E-step's inputs.
@@ -108,7 +208,9 @@ class DetectorModel {
         births0_(learning.birth_rate), ranks_(learning.score_window),
         gamma_(1.0 - 1.0 / learning.memory_frames),
         target_(static_cast<std::size_t>(learning.score_bins), 0.0),
-        clutter_(static_cast<std::size_t>(learning.score_bins), 0.0) {}
+        clutter_(static_cast<std::size_t>(learning.score_bins), 0.0) {
+    update_totals();
+  }
 
   double p_detect() const {
     if (!c_.learn_rates) return p_detect0_;
@@ -128,15 +230,24 @@ class DetectorModel {
 
   /// Adds the frame's scores to the rank window, then returns their ranks u_i.
   VectorXd rank_frame(const Eigen::Ref<const VectorXd>& scores) {
-    for (Eigen::Index i = 0; i < scores.size(); ++i) ranks_.add(scores(i));
-    VectorXd u(scores.size());
-    for (Eigen::Index i = 0; i < scores.size(); ++i) u(i) = ranks_.rank(scores(i));
+    VectorXd u;
+    frame_ranks(scores, u);
+    add_scores(scores);
     return u;
+  }
+  /// The ranks u_i rank_frame(scores) would return, leaving the model unchanged (a Tracker
+  /// step computes them first and adds the scores once it can no longer be cancelled).
+  void frame_ranks(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) const {
+    ranks_.ranks_after_adding(scores, u);
+  }
+  /// Adds the frame's scores to the rank window.
+  void add_scores(const Eigen::Ref<const VectorXd>& scores) {
+    for (Eigen::Index i = 0; i < scores.size(); ++i) ranks_.add(scores(i));
   }
 
   /// p_T(u), p_C(u): piecewise-constant densities on (0, 1).
-  double target_density(double u) const { return density(target_, u, true); }
-  double clutter_density(double u) const { return density(clutter_, u, false); }
+  double target_density(double u) const { return density(target_, target_total_, u, true); }
+  double clutter_density(double u) const { return density(clutter_, clutter_total_, u, false); }
   /// log rho(u) = log p_T(u) - log p_C(u).
   double log_score_ratio(double u) const {
     return std::log(target_density(u)) - std::log(clutter_density(u));
@@ -152,7 +263,10 @@ class DetectorModel {
   void learn(const DetectorEvidence& e) {
     PEDTRACK_ASSERT(e.ranks.size() == e.unassigned.size());
     double detected = 0.0, births = 0.0, clutter = 0.0;
-    std::vector<double> t(target_.size(), 0.0), k(clutter_.size(), 0.0);
+    std::vector<double>& t = frame_target_;
+    std::vector<double>& k = frame_clutter_;
+    t.assign(target_.size(), 0.0);
+    k.assign(clutter_.size(), 0.0);
     for (Eigen::Index i = 0; i < e.ranks.size(); ++i) {
       const double un = std::clamp(e.unassigned(i), 0.0, 1.0);
       const double q = new_target_probability(e.ranks(i));
@@ -172,6 +286,7 @@ class DetectorModel {
       target_[b] = gamma_ * target_[b] + t[b];
       clutter_[b] = gamma_ * clutter_[b] + k[b];
     }
+    update_totals();
   }
 
  private:
@@ -187,10 +302,20 @@ class DetectorModel {
     return c_.prior_weight * (rising ? 2.0 * centre : 2.0 * (1.0 - centre)) / bins;
   }
 
-  double density(const std::vector<double>& counts, double u, bool rising) const {
+  /// sum_b (alpha_b + counts_b), the normaliser of a density.
+  double total(const std::vector<double>& counts, bool rising) const {
+    double sum = 0.0;
+    for (std::size_t b = 0; b < counts.size(); ++b) sum += prior(b, rising) + counts[b];
+    return sum;
+  }
+  /// The normalisers, once per change of the counts (density() is called per measurement).
+  void update_totals() {
+    target_total_ = total(target_, true);
+    clutter_total_ = total(clutter_, false);
+  }
+
+  double density(const std::vector<double>& counts, double total, double u, bool rising) const {
     if (!c_.score_evidence) return 1.0;
-    double total = 0.0;
-    for (std::size_t b = 0; b < counts.size(); ++b) total += prior(b, rising) + counts[b];
     const std::size_t b = bin(u);
     const double p = static_cast<double>(counts.size()) * (prior(b, rising) + counts[b]) / total;
     return std::max(p, kMinDensity);
@@ -201,6 +326,8 @@ class DetectorModel {
   ScoreRanks ranks_;
   double gamma_;
   std::vector<double> target_, clutter_;
+  double target_total_ = 0.0, clutter_total_ = 0.0;  ///< total() of target_, clutter_
+  std::vector<double> frame_target_, frame_clutter_;  ///< scratch of learn()
   double detected_ = 0.0, expected_ = 0.0, births_n_ = 0.0, clutter_n_ = 0.0, frames_ = 0.0;
 };
 

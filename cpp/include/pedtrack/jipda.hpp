@@ -66,6 +66,7 @@
 #include "pedtrack/detail/jipda_tree.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/interrupt.hpp"
+#include "pedtrack/sparse_rows.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
@@ -158,39 +159,106 @@ inline int find_root(std::vector<int>& parent, int x) {
 
 }  // namespace detail
 
-/// One JIPDA association step: beta, posterior existence and the birth marginal of every track
-/// and measurement (equations in the header comment). likelihood is T x M with g_ij >= 0 (0 =
-/// outside the gate), existence is r_j (T). Throws InvalidArgument on bad input.
-inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& likelihood,
-                                          const Eigen::Ref<const VectorXd>& existence,
-                                          const JipdaAssociationOptions& options) {
-  detail::check_jipda_inputs(likelihood, existence, options);
+/// Marginals of one association in the sparse form a Tracker uses: the values on the gated
+/// pairs, in the pattern of the likelihood (SparseRows) they came from. Storage is kept between
+/// frames when the same object is passed again.
+struct JipdaMarginals {
+  /// beta_0j (missed), T.
+  VectorXd missed;
+  /// beta_ij on each pair of the likelihood's pattern (its `value` order).
+  std::vector<double> beta;
+  /// P(H^j, H_i^j | Z) on each pair.
+  std::vector<double> joint;
+  /// r_j^+ = P_{k|k}(H^j | Z), T.
+  VectorXd existence;
+  /// 1 - sum_j P(H^j, H_i^j | Z), n.
+  VectorXd measurement_unassigned;
+  std::vector<int> cluster_of_track;  ///< as JipdaAssociation
+  std::vector<int> cluster_sizes;     ///< as JipdaAssociation
+  int largest_cluster = 0;
+  int approximated_clusters = 0;
+  std::size_t hypothesis_nodes = 0;
+};
+
+/// Scratch of jipda_marginals, kept between frames.
+struct JipdaWorkspace {
+  std::vector<int> parent, owner, cluster_of_root, cluster_begin, cluster_fill, cluster_tracks;
+  std::vector<int> local_of_meas, meas_of_local;
+  std::vector<double> log_weight, assigned;
+  detail::AssociationCluster cluster;
+  detail::ClusterFactors factors;
+};
+
+namespace detail {
+
+/// Checks the sparse arguments of jipda_marginals (the pattern is the caller's, e.g. from
+/// gating; its values must be the in-gate likelihoods, finite and > 0).
+inline void check_jipda_sparse_inputs(const SparseRows& likelihood,
+                                      const Eigen::Ref<const VectorXd>& existence,
+                                      const JipdaAssociationOptions& options) {
+  options.validate();
+  PEDTRACK_CHECK(existence.size() == likelihood.rows(), "existence must have ",
+                 likelihood.rows(), " entries (one per row of likelihood), got ",
+                 existence.size());
+  for (Eigen::Index j = 0; j < existence.size(); ++j)
+    PEDTRACK_CHECK(existence[j] >= 0.0 && existence[j] <= 1.0, "existence[", j,
+                   "] must be in [0, 1], got ", existence[j]);
+  for (Eigen::Index j = 0; j < likelihood.rows(); ++j)
+    for (int e = likelihood.begin[j]; e < likelihood.begin[j + 1]; ++e) {
+      const double g = likelihood.value[e];
+      const int i = likelihood.col[e];
+      PEDTRACK_CHECK(i >= 0 && i < likelihood.cols && (e == likelihood.begin[j] ||
+                                                       i > likelihood.col[e - 1]),
+                     "likelihood row ", j, " has column ", i,
+                     " out of order or outside [0, ", likelihood.cols, ")");
+      PEDTRACK_CHECK(std::isfinite(g) && g > 0.0, "likelihood[", j, ", ", i,
+                     "] must be finite and > 0 on a gated pair, got ", g);
+    }
+}
+
+}  // namespace detail
+
+/// One JIPDA association step on the gated pairs: the sparse form of jipda_association (the
+/// same equations and arithmetic, so the same values bit for bit). `likelihood` holds g_ij > 0 on
+/// the gated pairs only; `out` and `ws` are overwritten (their storage reused). Throws
+/// InvalidArgument on bad input.
+inline void jipda_marginals(const SparseRows& likelihood,
+                            const Eigen::Ref<const VectorXd>& existence,
+                            const JipdaAssociationOptions& options, JipdaMarginals& out,
+                            JipdaWorkspace& ws) {
+  detail::check_jipda_sparse_inputs(likelihood, existence, options);
   const int num_tracks = static_cast<int>(likelihood.rows());
-  const int num_meas = static_cast<int>(likelihood.cols());
+  const int num_meas = static_cast<int>(likelihood.cols);
   const double pdg = options.p_detect * options.p_gate;
   const double log_pdg = std::log(pdg);
   const double log_lambda = std::log(options.clutter_density);
   const double log_not_detected = std::log1p(-pdg);  // log(1 - P_D P_G), finite: P_G < 1
   using detail::kLinearMax;
   using detail::kLinearMin;
+  const std::vector<int>& row_begin = likelihood.begin;
+  const std::vector<int>& row_meas = likelihood.col;
+  const std::size_t pairs = likelihood.nonzeros();
 
-  JipdaAssociation out;
-  out.beta = RowMatrixXd::Zero(num_tracks, num_meas + 1);
-  out.existence = VectorXd::Zero(num_tracks);
-  out.joint = RowMatrixXd::Zero(num_tracks, num_meas);
-  out.measurement_unassigned = VectorXd::Ones(num_meas);
+  out.missed.setZero(num_tracks);
+  out.existence.setZero(num_tracks);
+  out.beta.assign(pairs, 0.0);
+  out.joint.assign(pairs, 0.0);
+  out.measurement_unassigned.setOnes(num_meas);
   out.cluster_of_track.assign(static_cast<std::size_t>(num_tracks), -1);
+  out.cluster_sizes.clear();
+  out.largest_cluster = 0;
+  out.approximated_clusters = 0;
+  out.hypothesis_nodes = 0;
 
-  // Gated measurements of each track (CSR) and the clusters, by union-find over measurements.
-  std::vector<int> row_begin(static_cast<std::size_t>(num_tracks) + 1, 0);
-  std::vector<int> row_meas;
-  std::vector<int> parent(static_cast<std::size_t>(num_tracks));
+  // Clusters, by union-find over the measurements each track gates.
+  auto& parent = ws.parent;
+  parent.resize(static_cast<std::size_t>(num_tracks));
   std::iota(parent.begin(), parent.end(), 0);
-  std::vector<int> owner(static_cast<std::size_t>(num_meas), -1);
-  for (int j = 0; j < num_tracks; ++j) {
-    for (int i = 0; i < num_meas; ++i) {
-      if (!(likelihood(j, i) > 0.0)) continue;
-      row_meas.push_back(i);
+  auto& owner = ws.owner;
+  owner.assign(static_cast<std::size_t>(num_meas), -1);
+  for (int j = 0; j < num_tracks; ++j)
+    for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
+      const int i = row_meas[e];
       if (owner[i] < 0) {
         owner[i] = j;
       } else {
@@ -199,9 +267,8 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
         if (a != b) parent[std::max(a, b)] = std::min(a, b);
       }
     }
-    row_begin[j + 1] = static_cast<int>(row_meas.size());
-  }
-  std::vector<int> cluster_of_root(static_cast<std::size_t>(num_tracks), -1);
+  auto& cluster_of_root = ws.cluster_of_root;
+  cluster_of_root.assign(static_cast<std::size_t>(num_tracks), -1);
   for (int j = 0; j < num_tracks; ++j) {
     const int root = detail::find_root(parent, j);
     if (cluster_of_root[root] < 0) {
@@ -212,40 +279,53 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
     ++out.cluster_sizes[cluster_of_root[root]];
   }
   for (const int size : out.cluster_sizes) out.largest_cluster = std::max(out.largest_cluster, size);
-  std::vector<std::vector<int>> cluster_tracks(out.cluster_sizes.size());
-  for (int j = 0; j < num_tracks; ++j) cluster_tracks[out.cluster_of_track[j]].push_back(j);
+  // Tracks of each cluster, ascending (a counting sort by cluster).
+  const std::size_t num_clusters = out.cluster_sizes.size();
+  ws.cluster_begin.assign(num_clusters + 1, 0);
+  for (std::size_t c = 0; c < num_clusters; ++c)
+    ws.cluster_begin[c + 1] = ws.cluster_begin[c] + out.cluster_sizes[c];
+  ws.cluster_fill.assign(ws.cluster_begin.begin(), ws.cluster_begin.end() - 1);
+  ws.cluster_tracks.resize(static_cast<std::size_t>(num_tracks));
+  for (int j = 0; j < num_tracks; ++j) ws.cluster_tracks[ws.cluster_fill[out.cluster_of_track[j]]++] = j;
 
-  // log(P_D P_G g_ij / lambda), the assignment weight without r_j: only on the rare log paths.
-  const auto log_detect = [&](int j, int i) {
-    return log_pdg + std::log(likelihood(j, i)) - log_lambda;
+  // log(P_D P_G g_ij / lambda) of pair e, the assignment weight without r_j: only on the rare
+  // log paths.
+  const auto log_detect = [&](int e) {
+    return log_pdg + std::log(likelihood.value[e]) - log_lambda;
   };
 
-  std::vector<int> local_of_meas(static_cast<std::size_t>(num_meas), -1);
-  std::vector<int> meas_of_local;
-  detail::AssociationCluster cluster;
-  detail::ClusterFactors factors;
-  std::vector<double> log_weight;
-  std::vector<double> assigned(static_cast<std::size_t>(num_meas), 0.0);  // sum_j joint
-  for (const auto& tracks : cluster_tracks) {
+  auto& local_of_meas = ws.local_of_meas;
+  local_of_meas.assign(static_cast<std::size_t>(num_meas), -1);
+  auto& meas_of_local = ws.meas_of_local;
+  detail::AssociationCluster& cluster = ws.cluster;
+  detail::ClusterFactors& factors = ws.factors;
+  std::vector<double>& log_weight = ws.log_weight;
+  std::vector<double>& assigned = ws.assigned;  // sum_j joint
+  assigned.assign(static_cast<std::size_t>(num_meas), 0.0);
+  for (std::size_t c = 0; c < num_clusters; ++c) {
+    const int* tracks = ws.cluster_tracks.data() + ws.cluster_begin[c];
     // Local problem with per-track rescaled weights.
-    const int n = static_cast<int>(tracks.size());
+    const int n = ws.cluster_begin[c + 1] - ws.cluster_begin[c];
     cluster.num_tracks = n;
     cluster.edge_begin.assign(1, 0);
     cluster.edge_measurement.clear();
     cluster.assign_weight.clear();
     cluster.miss_weight.clear();
     meas_of_local.clear();
-    for (const int j : tracks)
+    for (int t = 0; t < n; ++t) {
+      const int j = tracks[t];
       for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
         if (local_of_meas[row_meas[e]] < 0) {
           local_of_meas[row_meas[e]] = 0;
           meas_of_local.push_back(row_meas[e]);
         }
+    }
     std::sort(meas_of_local.begin(), meas_of_local.end());
     for (std::size_t k = 0; k < meas_of_local.size(); ++k)
       local_of_meas[meas_of_local[k]] = static_cast<int>(k);
     cluster.num_measurements = static_cast<int>(meas_of_local.size());
-    for (const int j : tracks) {
+    for (int t = 0; t < n; ++t) {
+      const int j = tracks[t];
       // Weights divided by their largest (step 2). Linear unless a weight leaves the range where
       // doubles keep full precision, then from logs.
       const double r = existence[j];
@@ -254,23 +334,23 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
       double top = miss;
       bool linear = true;
       for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
-        const double w = detect * likelihood(j, row_meas[e]);
+        const double w = detect * likelihood.value[e];
         linear = linear && (r == 0.0 || (w >= kLinearMin && w <= kLinearMax));
         top = std::max(top, w);
       }
       if (linear) {
         cluster.miss_weight.push_back(miss / top);
         for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-          cluster.assign_weight.push_back(detect * likelihood(j, row_meas[e]) / top);
+          cluster.assign_weight.push_back(detect * likelihood.value[e] / top);
       } else {
         const double log_r = std::log(r);
         const double log_miss = std::log(miss);
         double log_top = log_miss;
         for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-          log_top = std::max(log_top, log_detect(j, row_meas[e]) + log_r);
+          log_top = std::max(log_top, log_detect(e) + log_r);
         cluster.miss_weight.push_back(std::exp(log_miss - log_top));
         for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-          cluster.assign_weight.push_back(std::exp(log_detect(j, row_meas[e]) + log_r - log_top));
+          cluster.assign_weight.push_back(std::exp(log_detect(e) + log_r - log_top));
       }
       for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
         cluster.edge_measurement.push_back(local_of_meas[row_meas[e]]);
@@ -280,6 +360,13 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
     if (cluster.edge_measurement.empty()) {  // one track, no gated measurement
       factors.miss.assign(1, 1.0);
       factors.assign.clear();
+    } else if (n == 1 && options.max_exact_nodes >= 2) {
+      // One track: its events are "missed" and one per gated measurement, none excluding
+      // another, so every factor is 1 -- what the hypothesis tree's two nodes (root and leaf)
+      // give exactly (forward 1 at the root, backward 1 at the leaf).
+      factors.miss.assign(1, 1.0);
+      factors.assign.assign(cluster.edge_measurement.size(), 1.0);
+      out.hypothesis_nodes += 2;
     } else {
       std::size_t nodes = 0;
       if (detail::tree_factors(cluster, options.max_exact_nodes, factors, nodes,
@@ -298,6 +385,7 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
       const double r = existence[j];
       const int e0 = cluster.edge_begin[t];
       const int e1 = cluster.edge_begin[t + 1];
+      const int g0 = row_begin[j];  // the pair of local edge e is g0 + (e - e0)
       const double miss_mass = cluster.miss_weight[t] * factors.miss[t];
       double total = miss_mass;
       for (int e = e0; e < e1; ++e) total += cluster.assign_weight[e] * factors.assign[e];
@@ -307,19 +395,19 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
       const double p_exist_missed = existence_post;  // P(H^j, H_0^j | Z)
       for (int e = e0; e < e1; ++e) {
         const double p = cluster.assign_weight[e] * factors.assign[e] / total;
-        const int i = row_meas[row_begin[j] + (e - e0)];
-        out.joint(j, i) = p;
-        assigned[i] += p;
+        const int g = g0 + (e - e0);
+        out.joint[g] = p;
+        assigned[row_meas[g]] += p;
         existence_post += p;
       }
       out.existence[j] = existence_post;
       if (r == 0.0) {
-        out.beta(j, 0) = 1.0;
+        out.missed[j] = 1.0;
       } else if (existence_post >= kLinearMin) {
-        out.beta(j, 0) = p_exist_missed / existence_post;
+        out.missed[j] = p_exist_missed / existence_post;
         for (int e = e0; e < e1; ++e) {
-          const int i = row_meas[row_begin[j] + (e - e0)];
-          out.beta(j, 1 + i) = out.joint(j, i) / existence_post;
+          const int g = g0 + (e - e0);
+          out.beta[g] = out.joint[g] / existence_post;
         }
       } else {
         // r_j^+ (nearly) underflows: beta from (1 - P_D P_G) X_0 and P_D P_G g / lambda X_i.
@@ -327,16 +415,14 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
         log_weight.clear();
         double log_top = log_b0;
         for (int e = e0; e < e1; ++e) {
-          log_weight.push_back(log_detect(j, row_meas[row_begin[j] + (e - e0)]) +
-                               std::log(factors.assign[e]));
+          log_weight.push_back(log_detect(g0 + (e - e0)) + std::log(factors.assign[e]));
           log_top = std::max(log_top, log_weight.back());
         }
         double sum = std::exp(log_b0 - log_top);
         for (const double lw : log_weight) sum += std::exp(lw - log_top);
-        out.beta(j, 0) = std::exp(log_b0 - log_top) / sum;
+        out.missed[j] = std::exp(log_b0 - log_top) / sum;
         for (int e = e0; e < e1; ++e)
-          out.beta(j, 1 + row_meas[row_begin[j] + (e - e0)]) =
-              std::exp(log_weight[e - e0] - log_top) / sum;
+          out.beta[g0 + (e - e0)] = std::exp(log_weight[e - e0] - log_top) / sum;
       }
     }
     for (const int i : meas_of_local) {
@@ -344,6 +430,39 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
       local_of_meas[i] = -1;
     }
   }
+}
+
+/// One JIPDA association step: beta, posterior existence and the birth marginal of every track
+/// and measurement (equations in the header comment). likelihood is T x M with g_ij >= 0 (0 =
+/// outside the gate), existence is r_j (T). Throws InvalidArgument on bad input. The dense form
+/// of jipda_marginals (the pairs are the entries > 0).
+inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& likelihood,
+                                          const Eigen::Ref<const VectorXd>& existence,
+                                          const JipdaAssociationOptions& options) {
+  detail::check_jipda_inputs(likelihood, existence, options);
+  SparseRows pairs;
+  pairs.assign_positive(likelihood);
+  JipdaMarginals m;
+  JipdaWorkspace ws;
+  jipda_marginals(pairs, existence, options, m, ws);
+  const Eigen::Index num_tracks = likelihood.rows();
+  JipdaAssociation out;
+  out.beta = RowMatrixXd::Zero(num_tracks, likelihood.cols() + 1);
+  out.joint = RowMatrixXd::Zero(num_tracks, likelihood.cols());
+  for (Eigen::Index j = 0; j < num_tracks; ++j) {
+    out.beta(j, 0) = m.missed[j];
+    for (int e = pairs.begin[j]; e < pairs.begin[j + 1]; ++e) {
+      out.beta(j, 1 + pairs.col[e]) = m.beta[e];
+      out.joint(j, pairs.col[e]) = m.joint[e];
+    }
+  }
+  out.existence = std::move(m.existence);
+  out.measurement_unassigned = std::move(m.measurement_unassigned);
+  out.cluster_of_track = std::move(m.cluster_of_track);
+  out.cluster_sizes = std::move(m.cluster_sizes);
+  out.largest_cluster = m.largest_cluster;
+  out.approximated_clusters = m.approximated_clusters;
+  out.hypothesis_nodes = m.hypothesis_nodes;
   return out;
 }
 

@@ -19,6 +19,7 @@
 #include "pedtrack/embedding_memory.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/kalman.hpp"
+#include "pedtrack/sparse_rows.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
@@ -79,6 +80,62 @@ void gated_likelihoods_into(const std::vector<Innovation<N, M>>& innovations,
       if (column_log_ratio != nullptr) log_g += (*column_log_ratio)(i);
       g(j, i) = std::exp(log_g);
     }
+  }
+}
+
+/// gated_likelihoods on the pairs inside the gate only: `d2_pairs` holds d^2_ij <= gamma of each
+/// track's gated measurements (columns ascending); `g` gets g_ij on the pairs where it is > 0
+/// (the positive entries of the dense gated_likelihoods, the same values bit for bit).
+/// `log_ratio` (T x n, or empty), `pair_log_det` (T x n, or nullptr) and `column_log_ratio` (n, or
+/// nullptr) as there.
+template <int N, int M>
+void gated_likelihood_pairs(const std::vector<Innovation<N, M>>& innovations,
+                            const SparseRows& d2_pairs, double p_gate,
+                            const Eigen::Ref<const RowMatrixXd>& log_ratio,
+                            const RowMatrixXd* pair_log_det, SparseRows& g,
+                            const VectorXd* column_log_ratio = nullptr) {
+  const auto t = static_cast<Eigen::Index>(innovations.size());
+  const Eigen::Index n = d2_pairs.cols;
+  PEDTRACK_CHECK(d2_pairs.rows() == t, "d2 must have one row per innovation (", t, "), got ",
+                 d2_pairs.rows());
+  PEDTRACK_CHECK(p_gate > 0.0 && p_gate < 1.0, "p_gate must be in (0, 1), got ", p_gate);
+  const bool appearance = log_ratio.size() > 0;
+  PEDTRACK_CHECK(!appearance || (log_ratio.rows() == t && log_ratio.cols() == n),
+                 "log_ratio must have the shape of d2 (", t, ", ", n, "), got (",
+                 log_ratio.rows(), ", ", log_ratio.cols(), ")");
+  PEDTRACK_CHECK(pair_log_det == nullptr || (pair_log_det->rows() == t && pair_log_det->cols() == n),
+                 "pair_log_det must have the shape of d2");
+  PEDTRACK_CHECK(column_log_ratio == nullptr || column_log_ratio->size() == n,
+                 "column_log_ratio must have one entry per column of d2 (", n, ")");
+  const double log_p_gate = std::log(p_gate);
+  g.reset(n);
+  for (Eigen::Index j = 0; j < t; ++j) {
+    const auto& inn = innovations[static_cast<std::size_t>(j)];
+    const SparseRowView row = d2_pairs.row(j);
+    for (int e = 0; e < row.size; ++e) {
+      const int i = row.col[e];
+      const double d2 = row.value[e];
+      double log_g = (pair_log_det != nullptr ? -0.5 * (M * kLog2Pi + (*pair_log_det)(j, i) + d2)
+                                              : log_likelihood_from_distance(inn, d2)) -
+                     log_p_gate;
+      if (appearance) log_g += log_ratio(j, i);
+      if (column_log_ratio != nullptr) log_g += (*column_log_ratio)(i);
+      const double value = std::exp(log_g);
+      if (value > 0.0) g.push(i, value);
+    }
+    g.end_row();
+  }
+}
+
+/// The pairs of a dense d2 inside the gate (d^2 <= gamma), as the `d2_pairs` of
+/// gated_likelihood_pairs.
+inline void gated_pairs_from_dense(const Eigen::Ref<const RowMatrixXd>& d2, double gate,
+                                   SparseRows& out) {
+  out.reset(d2.cols());
+  for (Eigen::Index j = 0; j < d2.rows(); ++j) {
+    for (Eigen::Index i = 0; i < d2.cols(); ++i)
+      if (d2(j, i) <= gate) out.push(static_cast<int>(i), d2(j, i));
+    out.end_row();
   }
 }
 

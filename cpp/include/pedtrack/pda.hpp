@@ -16,9 +16,42 @@
 #include <Eigen/Core>
 
 #include "pedtrack/kalman.hpp"
+#include "pedtrack/sparse_rows.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
+
+namespace detail {
+
+/// The PDA update with the terms (i, beta_ij) that for_each_term(visit) passes to visit(i, b),
+/// in increasing i; terms with b = 0 are skipped (the dense and the sparse forms below add the
+/// same terms in the same order, so they agree bit for bit).
+template <int N, int M, typename MeasurementsDerived, typename ForEachTerm>
+Gaussian<N> pda_update_terms(const Gaussian<N>& predicted, const Innovation<N, M>& inn,
+                             const Eigen::MatrixBase<MeasurementsDerived>& measurements,
+                             ForEachTerm&& for_each_term) {
+  PEDTRACK_ASSERT(measurements.cols() == M);
+  Vector<M> nu = Vector<M>::Zero();
+  Covariance<M> spread = Covariance<M>::Zero();
+  double associated = 0.0;
+  for_each_term([&](Eigen::Index i, double b) {
+    if (b == 0.0) return;
+    const Vector<M> nu_i = measurements.row(i).transpose() - inn.predicted_measurement;
+    nu.noalias() += b * nu_i;
+    spread.noalias() += b * nu_i * nu_i.transpose();
+    associated += b;
+  });
+  spread.noalias() -= nu * nu.transpose();
+  Gaussian<N> out;
+  out.mean = predicted.mean + inn.gain * nu;
+  Covariance<N> p = predicted.covariance;
+  p.noalias() -= associated * (inn.gain * inn.covariance * inn.gain.transpose());
+  p.noalias() += inn.gain * spread * inn.gain.transpose();
+  out.covariance = 0.5 * (p + p.transpose());
+  return out;
+}
+
+}  // namespace detail
 
 /// PDA update of a predicted density with weighted measurements.
 /// `measurements` is count x M (row-major); `beta` has one weight per row (the association
@@ -28,26 +61,22 @@ Gaussian<N> pda_update(const Gaussian<N>& predicted, const Innovation<N, M>& inn
                        const Eigen::MatrixBase<MeasurementsDerived>& measurements,
                        const Eigen::MatrixBase<BetaDerived>& beta) {
   PEDTRACK_ASSERT(measurements.rows() == beta.size());
-  PEDTRACK_ASSERT(measurements.cols() == M);
-  Vector<M> nu = Vector<M>::Zero();
-  Covariance<M> spread = Covariance<M>::Zero();
-  double associated = 0.0;
-  for (Eigen::Index i = 0; i < measurements.rows(); ++i) {
-    const double b = beta(i);
-    if (b == 0.0) continue;
-    const Vector<M> nu_i = measurements.row(i).transpose() - inn.predicted_measurement;
-    nu.noalias() += b * nu_i;
-    spread.noalias() += b * nu_i * nu_i.transpose();
-    associated += b;
-  }
-  spread.noalias() -= nu * nu.transpose();
-  Gaussian<N> out;
-  out.mean = predicted.mean + inn.gain * nu;
-  Covariance<N> p = predicted.covariance;
-  p.noalias() -= associated * (inn.gain * inn.covariance * inn.gain.transpose());
-  p.noalias() += inn.gain * spread * inn.gain.transpose();
-  out.covariance = 0.5 * (p + p.transpose());
-  return out;
+  return detail::pda_update_terms<N, M>(predicted, inn, measurements, [&](auto&& visit) {
+    for (Eigen::Index i = 0; i < measurements.rows(); ++i) visit(i, beta(i));
+  });
+}
+
+/// The same with the weights of one row of a sparse association (the track's gated pairs).
+template <int N, int M, typename MeasurementsDerived>
+Gaussian<N> pda_update(const Gaussian<N>& predicted, const Innovation<N, M>& inn,
+                       const Eigen::MatrixBase<MeasurementsDerived>& measurements,
+                       const SparseRowView& beta) {
+  return detail::pda_update_terms<N, M>(predicted, inn, measurements, [&](auto&& visit) {
+    for (int e = 0; e < beta.size; ++e) {
+      PEDTRACK_ASSERT(beta.col[e] < measurements.rows());
+      visit(beta.col[e], beta.value[e]);
+    }
+  });
 }
 
 }  // namespace pedtrack

@@ -26,11 +26,13 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 #include "pedtrack/errors.hpp"
 #include "pedtrack/interrupt.hpp"
 #include "pedtrack/kalman.hpp"
+#include "pedtrack/sparse_rows.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
@@ -83,9 +85,13 @@ class GateSweep {
       visit(order_[static_cast<std::size_t>(it - keys_.begin())]);
   }
 
+  /// Scratch for one track's in-gate pairs (sparse_gate_pairs).
+  std::vector<std::pair<int, double>>& row_scratch() { return row_; }
+
  private:
   std::vector<Eigen::Index> order_;
   std::vector<double> keys_;
+  std::vector<std::pair<int, double>> row_;
 };
 
 /// Squared candidate radius gamma g (1 + margin), +inf when that is not finite.
@@ -156,6 +162,38 @@ void sparse_squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& inno
   d2.resize(static_cast<Eigen::Index>(innovations.size()), measurements.rows());
   sparse_squared_mahalanobis_matrix(innovations, measurements, gate, Eigen::Ref<RowMatrixXd>(d2),
                                     sweep, interrupt);
+}
+
+/// The pairs inside the gate, d^2_ij <= gate, into `pairs` (T rows, count columns, columns
+/// ascending; storage reused): the entries <= gate of squared_mahalanobis_matrix, bit for bit,
+/// found by the same sweep, and no T x count matrix. Throws InvalidArgument as
+/// sparse_squared_mahalanobis_matrix.
+template <int N, int M>
+void sparse_gate_pairs(const std::vector<Innovation<N, M>>& innovations,
+                       const Eigen::Ref<const RowMatrixXd>& measurements, double gate,
+                       SparseRows& pairs, GateSweep& sweep, const Interrupt* interrupt = nullptr) {
+  PEDTRACK_CHECK(gate >= 0.0, "gate must be >= 0, got ", gate);
+  check_measurements<M>(measurements);
+  const Eigen::Index count = measurements.rows();
+  pairs.reset(count);
+  if (count > 0) sweep.build(measurements);
+  auto& row = sweep.row_scratch();
+  for (const auto& inn : innovations) {
+    if (interrupt != nullptr) interrupt->poll();
+    row.clear();
+    if (count > 0) {
+      const double r2 = candidate_radius2(gate, largest_eigenvalue_bound<M>(inn.covariance));
+      sweep.for_each_in_strip(inn.predicted_measurement(0), std::sqrt(r2), [&](Eigen::Index i) {
+        const Vector<M> z = measurements.row(i).transpose();
+        if (!((z - inn.predicted_measurement).squaredNorm() <= r2) && std::isfinite(r2)) return;
+        const double d2 = mahalanobis_squared(inn, z);
+        if (d2 <= gate) row.emplace_back(static_cast<int>(i), d2);
+      });
+      std::sort(row.begin(), row.end());
+    }
+    for (const auto& [i, d2] : row) pairs.push(i, d2);
+    pairs.end_row();
+  }
 }
 
 }  // namespace pedtrack

@@ -4,7 +4,8 @@
 // header and is usable alone:
 //   measurements   Measurements::assign                       pedtrack/track.hpp
 //   predict        TrackModel::predict, LifecycleRules::predict  track.hpp, lifecycle.hpp
-//   gate           TrackModel::innovate, sparse_squared_mahalanobis_matrix  track.hpp,
+//   gate           TrackModel::innovate, sparse_gate_pairs (JIPDA: the pairs inside the gate,
+//                  sparse_rows.hpp) or sparse_squared_mahalanobis_matrix (GNN)  track.hpp,
 //                  sparse_gating.hpp (dense squared_mahalanobis_matrix, gating.hpp, where d^2
 //                  outside the gate is read: GNN with appearance and no kinematic gate)
 //   associate      JipdaAssociator | GnnAssociator -> Association   associator.hpp
@@ -140,15 +141,15 @@ class Tracker {
     const double dt = last_timestamp_ ? t - *last_timestamp_ : 0.0;
     check_frame_time(t, dt);
     if (!interrupt.active()) return advance(f, t, dt, nullptr);
-    // What the steps before the last poll change, restored when a poll cancels.
-    std::vector<Track> tracks = tracks_;
-    DetectorModel detector = detector_;
+    // What the steps before the last poll change (the tracks, by prediction), restored when a
+    // poll cancels; copied into storage kept between frames. The detector model changes only
+    // after the last poll.
+    saved_tracks_ = tracks_;
     const Eigen::Index embedding_dim = embedding_dim_;
     try {
       return advance(f, t, dt, &interrupt);
     } catch (...) {
-      tracks_ = std::move(tracks);
-      detector_ = std::move(detector);
+      tracks_.swap(saved_tracks_);
       embedding_dim_ = embedding_dim;
       throw;
     }
@@ -159,19 +160,22 @@ class Tracker {
   FrameResult advance(const FrameView& f, double t, double dt, const Interrupt* interrupt) {
     if (f.embeddings.cols() > 0) embedding_dim_ = f.embeddings.cols();
     measurements_.assign(f, config_.detection.score_threshold, config_.measurement.anchor);
-    if (learning_) ranks_ = detector_.rank_frame(measurements_.scores);
+    if (learning_) detector_.frame_ranks(measurements_.scores, ranks_);
 
     FrameResult result;
     predict(dt, result.deaths);
     gate(interrupt);
-    const Association association = std::visit(
+    std::visit(
         [&](const auto& associate) {
-          return associate(tracks_, kinematic_innovations_, d2(), measurements_,
-                           learning_ ? &detector_ : nullptr, ranks_,
-                           measurements_.has_covariances() ? &pair_log_det_ : nullptr, interrupt);
+          associate(tracks_, kinematic_innovations_, d2(), use_pairs_ ? &d2_pairs_ : nullptr,
+                    measurements_, learning_ ? &detector_ : nullptr, ranks_,
+                    measurements_.has_covariances() ? &pair_log_det_ : nullptr, interrupt,
+                    association_);
         },
         associator_);
+    const Association& association = association_;
     if (interrupt != nullptr) interrupt->check_now();  // the last point a step can be cancelled
+    if (learning_) detector_.add_scores(measurements_.scores);
     update(association, f);
     const double expected_targets = learn_expected_targets(association);
     lifecycle(association, f, result);
@@ -219,6 +223,7 @@ class Tracker {
     // Sparse gating (pedtrack/sparse_gating.hpp) wherever d^2 outside the gate is never read:
     // the same gate decisions and in-gate values, +inf for the pairs left out.
     const std::optional<double> gate = sparse_gate();
+    use_pairs_ = false;
     if (measurements_.has_covariances()) {  // S_ij = H P_j H^T + R_i per pair
       if (gate) {
         sparse_pairwise_gating(tracks_, model_.h(), measurements_, *gate, d2_, pair_log_det_,
@@ -226,6 +231,12 @@ class Tracker {
       } else {
         pairwise_gating(tracks_, model_.h(), measurements_, d2_, pair_log_det_);
       }
+    } else if (gate && std::holds_alternative<JipdaAssociator>(associator_)) {
+      // JIPDA reads the pairs inside the gate only: no T x n matrix.
+      sparse_gate_pairs(kinematic_innovations_, measurements_.z, *gate, d2_pairs_, sweep_,
+                        interrupt);
+      d2_buffer_.shape(0, 0);
+      use_pairs_ = true;
     } else if (gate) {
       sparse_squared_mahalanobis_matrix(
           kinematic_innovations_, measurements_.z, *gate,
@@ -363,6 +374,10 @@ class Tracker {
   MatrixBuffer d2_buffer_;    ///< d^2 otherwise (storage kept between frames)
   RowMatrixXd pair_log_det_;  ///< log|S_ij| with per-measurement noise
   GateSweep sweep_;           ///< measurements sorted for sparse gating
+  SparseRows d2_pairs_;       ///< d^2 of the pairs inside the gate (JIPDA, sparse gating)
+  bool use_pairs_ = false;    ///< this frame's d^2 is d2_pairs_
+  Association association_;  ///< this frame's association
+  std::vector<Track> saved_tracks_;  ///< the tracks before a cancellable step
 };
 
 }  // namespace pedtrack

@@ -36,13 +36,17 @@ inline bool update_track(Track& track, const Innovation<kStateDim, kMeasurementD
   const bool pda = association.update == StateUpdate::kPda && hard == Association::kPdaUpdate;
   const Eigen::Index best = hard == Association::kPdaUpdate ? association.best_measurement(j) : hard;
   if (pda) {
-    const auto beta = association.beta.row(j).tail(n);
+    const SparseRowView beta = association.beta.row(j);
+    VectorXd dense_beta;  // beta_ij of every measurement, for the updates that read all n
+    if (m.has_covariances() || m.has_embeddings()) {
+      dense_beta.setZero(n);
+      for (int e = 0; e < beta.size; ++e) dense_beta(beta.col[e]) = beta.value[e];
+    }
     track.state = m.has_covariances()
-                      ? pda_update_per_measurement(track.state, model.h(), m, beta.transpose())
-                      : pda_update<kStateDim, kMeasurementDim>(track.state, kinematic, m.z,
-                                                               beta.transpose());
-    track.size = pda_update<2, 2>(track.size, size, m.sizes, beta.transpose());
-    if (m.has_embeddings()) track.appearance.blend(m.embeddings, beta.transpose(), memory.momentum);
+                      ? pda_update_per_measurement(track.state, model.h(), m, dense_beta)
+                      : pda_update<kStateDim, kMeasurementDim>(track.state, kinematic, m.z, beta);
+    track.size = pda_update<2, 2>(track.size, size, m.sizes, beta);
+    if (m.has_embeddings()) track.appearance.blend(m.embeddings, dense_beta, memory.momentum);
   } else if (best >= 0) {
     model.update_hard(track, kinematic, size, m, best);
     if (m.has_embeddings()) track.appearance.remember(m.embeddings.row(best), memory);
