@@ -121,7 +121,8 @@ class ScoreRanks {
   /// (#{w < s}, #{w = s}) in a sorted vector.
   static std::pair<std::size_t, std::size_t> count_sorted(const std::vector<double>& v, double s) {
     const auto lo = std::lower_bound(v.begin(), v.end(), s);
-    const auto hi = std::upper_bound(lo, v.end(), s);
+    auto hi = lo;
+    while (hi != v.end() && *hi == s) ++hi;  // ties are few: scan rather than search again
     return {static_cast<std::size_t>(lo - v.begin()), static_cast<std::size_t>(hi - lo)};
   }
 
@@ -129,11 +130,13 @@ class ScoreRanks {
   std::pair<std::size_t, std::size_t> count(double s) const {
     std::size_t less = 0, equal = 0;
     std::size_t b = 0;
-    for (; b < blocks_.size() && blocks_[b].back() < s; ++b) less += blocks_[b].size();
-    for (; b < blocks_.size() && blocks_[b].front() <= s; ++b) {
+    const std::size_t blocks = last_.size();
+    for (; b < blocks && last_[b] < s; ++b) less += blocks_[b].size();
+    for (; b < blocks && blocks_[b].front() <= s; ++b) {
       const auto [l, e] = count_sorted(blocks_[b], s);
       less += l;
       equal += e;
+      if (last_[b] > s) break;  // the next block starts at or above this one's last
     }
     return {less, equal};
   }
@@ -149,16 +152,20 @@ class ScoreRanks {
     ++size_;
     if (blocks_.empty()) {
       blocks_.emplace_back(1, s);
+      last_.push_back(s);
       return;
     }
     std::size_t b = 0;
-    while (b + 1 < blocks_.size() && blocks_[b].back() <= s) ++b;
+    while (b + 1 < last_.size() && last_[b] <= s) ++b;
     auto& block = blocks_[b];
     block.insert(std::upper_bound(block.begin(), block.end(), s), s);
+    last_[b] = block.back();
     if (block.size() > kBlock) {
       std::vector<double> upper(block.begin() + static_cast<std::ptrdiff_t>(kBlock / 2),
                                 block.end());
       block.resize(kBlock / 2);
+      last_[b] = block.back();
+      last_.insert(last_.begin() + static_cast<std::ptrdiff_t>(b) + 1, upper.back());
       blocks_.insert(blocks_.begin() + static_cast<std::ptrdiff_t>(b) + 1, std::move(upper));
     }
   }
@@ -166,13 +173,18 @@ class ScoreRanks {
   /// One copy of s out of the blocks (s is in the window); an emptied block goes.
   void erase(double s) {
     std::size_t b = 0;
-    while (blocks_[b].back() < s) ++b;
+    while (last_[b] < s) ++b;
     auto& block = blocks_[b];
     const auto it = std::lower_bound(block.begin(), block.end(), s);
     PEDTRACK_ASSERT(it != block.end() && *it == s);
     block.erase(it);
     --size_;
-    if (block.empty()) blocks_.erase(blocks_.begin() + static_cast<std::ptrdiff_t>(b));
+    if (block.empty()) {
+      blocks_.erase(blocks_.begin() + static_cast<std::ptrdiff_t>(b));
+      last_.erase(last_.begin() + static_cast<std::ptrdiff_t>(b));
+    } else {
+      last_[b] = block.back();
+    }
   }
 
   std::size_t window_;
@@ -181,6 +193,7 @@ class ScoreRanks {
   /// sorted blocks: an insertion or removal moves at most kBlock values, a count reads the
   /// block sizes and searches at most the blocks holding s).
   std::vector<std::vector<double>> blocks_;
+  std::vector<double> last_;  ///< the last (largest) value of each block, contiguous for the scans
   /// The window's scores in arrival order: a ring of window_ values once full, head_ the oldest.
   std::vector<double> order_;
   std::size_t head_ = 0;

@@ -230,9 +230,10 @@ inline void jipda_marginals(const SparseRows& likelihood,
   const int num_tracks = static_cast<int>(likelihood.rows());
   const int num_meas = static_cast<int>(likelihood.cols);
   const double pdg = options.p_detect * options.p_gate;
-  const double log_pdg = std::log(pdg);
-  const double log_lambda = std::log(options.clutter_density);
-  const double log_not_detected = std::log1p(-pdg);  // log(1 - P_D P_G), finite: P_G < 1
+  // Logs for the rare paths (weights outside the linear range), formed when first needed.
+  const auto log_pdg = [&] { return std::log(pdg); };
+  const auto log_lambda = [&] { return std::log(options.clutter_density); };
+  const auto log_not_detected = [&] { return std::log1p(-pdg); };  // finite: P_G < 1
   using detail::kLinearMax;
   using detail::kLinearMin;
   const std::vector<int>& row_begin = likelihood.begin;
@@ -291,7 +292,7 @@ inline void jipda_marginals(const SparseRows& likelihood,
   // log(P_D P_G g_ij / lambda) of pair e, the assignment weight without r_j: only on the rare
   // log paths.
   const auto log_detect = [&](int e) {
-    return log_pdg + std::log(likelihood.value[e]) - log_lambda;
+    return log_pdg() + std::log(likelihood.value[e]) - log_lambda();
   };
 
   auto& local_of_meas = ws.local_of_meas;
@@ -411,7 +412,7 @@ inline void jipda_marginals(const SparseRows& likelihood,
         }
       } else {
         // r_j^+ (nearly) underflows: beta from (1 - P_D P_G) X_0 and P_D P_G g / lambda X_i.
-        const double log_b0 = log_not_detected + std::log(factors.miss[t]);
+        const double log_b0 = log_not_detected() + std::log(factors.miss[t]);
         log_weight.clear();
         double log_top = log_b0;
         for (int e = e0; e < e1; ++e) {

@@ -64,8 +64,10 @@ class GateSweep {
     const auto n = static_cast<std::size_t>(measurements.rows());
     order_.resize(n);
     std::iota(order_.begin(), order_.end(), Eigen::Index{0});
-    std::stable_sort(order_.begin(), order_.end(), [&](Eigen::Index a, Eigen::Index b) {
-      return measurements(a, 0) < measurements(b, 0);
+    // Ties by row: the order of a stable sort, without its buffer.
+    std::sort(order_.begin(), order_.end(), [&](Eigen::Index a, Eigen::Index b) {
+      const double za = measurements(a, 0), zb = measurements(b, 0);
+      return za < zb || (!(zb < za) && a < b);
     });
     keys_.resize(n);
     for (std::size_t k = 0; k < n; ++k) keys_[k] = measurements(order_[k], 0);
