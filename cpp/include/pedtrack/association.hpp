@@ -77,20 +77,26 @@ inline Association association_from_jipda(JipdaAssociation&& a) {
 
 /// The most likely joint association event of JIPDA (each track takes at most one measurement,
 /// each measurement at most one track) maximising
-///     prod_{j missed} (1 - P_D P_G r_j)  prod_{j -> i} P_D P_G r_j g_ij / lambda
+///     prod_{j missed} (1 - P_D,j P_G r_j)  prod_{j -> i} P_D,j P_G r_j g_ij / lambda
 /// (the paper's eq:joint_event_prob), solved as a linear assignment of T tracks to the n
 /// measurements plus one "missed" column per track, with costs
-///     c_ij = -log(P_D P_G r_j g_ij / lambda),   c_j,miss(j) = -log(1 - P_D P_G r_j)
-/// (+inf for ungated pairs and other tracks' miss columns). Returns per track the measurement,
-/// or -1 for missed.
+///     c_ij = -log(P_D,j P_G r_j g_ij / lambda),   c_j,miss(j) = -log(1 - P_D,j P_G r_j)
+/// (+inf for ungated pairs and other tracks' miss columns). P_D,j = (*track_p_detect)[j] (T
+/// entries, as in JipdaAssociationOptions), or p_detect for every track when it is nullptr.
+/// Returns per track the measurement, or -1 for missed.
 inline std::vector<Eigen::Index> most_likely_joint_event(
     const Eigen::Ref<const RowMatrixXd>& likelihood, const Eigen::Ref<const VectorXd>& existence,
-    double p_detect, double p_gate, double clutter_density) {
+    double p_detect, double p_gate, double clutter_density,
+    const VectorXd* track_p_detect = nullptr) {
   const Eigen::Index t = likelihood.rows(), n = likelihood.cols();
+  PEDTRACK_CHECK(track_p_detect == nullptr || track_p_detect->size() == t,
+                 "track_p_detect must have ", t, " entries (one per row of likelihood), got ",
+                 track_p_detect == nullptr ? 0 : track_p_detect->size());
   constexpr double kForbidden = std::numeric_limits<double>::infinity();
   RowMatrixXd cost = RowMatrixXd::Constant(t, n + t, kForbidden);
   for (Eigen::Index j = 0; j < t; ++j) {
-    const double pd = p_detect * p_gate * existence(j);
+    const double pd_j = track_p_detect != nullptr ? (*track_p_detect)(j) : p_detect;
+    const double pd = pd_j * p_gate * existence(j);
     cost(j, n + j) = -std::log1p(-std::min(pd, 1.0 - 1e-300));
     for (Eigen::Index i = 0; i < n; ++i)
       if (likelihood(j, i) > 0.0 && pd > 0.0)

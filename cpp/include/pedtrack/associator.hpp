@@ -45,12 +45,15 @@ class JipdaAssociator {
   /// `detector`: the learned detector model (P_D, clutter rate, score densities) and `ranks` the
   /// score ranks u_i of the measurements, or nullptr to use the configured values.
   /// `pair_log_det`: log|S_ij| with per-measurement noise (T x n), or nullptr.
+  /// `detect_factors`: f_j in (0, 1] per track, P_D,j = P_D f_j (pedtrack/occlusion.hpp), or
+  /// nullptr for one P_D.
   Association operator()(const std::vector<Track>& tracks,
                          const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
                          const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
                          const DetectorModel* detector, const VectorXd& ranks,
                          const RowMatrixXd* pair_log_det = nullptr,
-                         const Interrupt* interrupt = nullptr) const {
+                         const Interrupt* interrupt = nullptr,
+                         const VectorXd* detect_factors = nullptr) const {
     const auto t = static_cast<Eigen::Index>(tracks.size());
     RowMatrixXd log_ratio;
     if (m.has_embeddings()) {
@@ -85,11 +88,17 @@ class JipdaAssociator {
                            likelihood, column_log_ratio);
     VectorXd existence(t);
     for (Eigen::Index j = 0; j < t; ++j) existence(j) = tracks[static_cast<std::size_t>(j)].existence;
+    VectorXd track_p_detect;
+    if (detect_factors != nullptr) {
+      track_p_detect = options.p_detect * *detect_factors;
+      options.track_p_detect = &track_p_detect;
+    }
     JipdaAssociation jipda = jipda_association(likelihood, existence, options);
     std::vector<Eigen::Index> hard;
     if (hard_in_clusters_ && t > 0) {
-      const auto event = most_likely_joint_event(likelihood, existence, options.p_detect,
-                                                 options.p_gate, options.clutter_density);
+      const auto event =
+          most_likely_joint_event(likelihood, existence, options.p_detect, options.p_gate,
+                                  options.clutter_density, options.track_p_detect);
       hard.assign(static_cast<std::size_t>(t), Association::kPdaUpdate);
       for (std::size_t j = 0; j < hard.size(); ++j) {
         const int cluster = jipda.cluster_of_track[j];
@@ -125,7 +134,8 @@ class GnnAssociator {
                          const Eigen::Ref<const RowMatrixXd>& d2, const Measurements& m,
                          const DetectorModel* /*detector*/, const VectorXd& /*ranks*/,
                          const RowMatrixXd* /*pair_log_det*/ = nullptr,
-                         const Interrupt* interrupt = nullptr) const {
+                         const Interrupt* interrupt = nullptr,
+                         const VectorXd* /*detect_factors*/ = nullptr) const {
     RowMatrixXd appearance;
     if (m.has_embeddings()) {
       appearance.resize(d2.rows(), d2.cols());

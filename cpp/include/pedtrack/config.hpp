@@ -306,6 +306,24 @@ struct LearningConfig {
   }
 };
 
+/// Occlusion-aware detection probability of JIPDA (pedtrack/occlusion.hpp): each track's P_D is
+/// P_D,j = P_D f(v_j), v_j the expected fraction of its predicted image box that no nearer track's
+/// box covers (nearer: lower bottom edge in the image; each coverer weighted by its existence),
+/// f(v) = min(1, v / full_visibility). An occluded track's misses then count as little evidence
+/// of its absence. Off in TrackerConfig{} and image_plane(); on in ground_plane().
+struct OcclusionConfig {
+  bool enabled = false;
+  /// v_full: the visible fraction from which a box is detected as often as an unoccluded one.
+  /// 1 (f(v) = v) is the default: no constant, and f then commutes with the expectation over the
+  /// coverers' existence. MOT17-09 with a Faster R-CNN supports f(v) = v to first order
+  /// (benchmarks/occlusion_detection_rate.py).
+  double full_visibility = 1.0;
+
+  void validate() const {
+    detail::check_probability_open_closed("occlusion.full_visibility", full_visibility);
+  }
+};
+
 /// Which tracks a sequence run writes to its result file (pedtrack/sequence.hpp).
 struct ReportConfig {
   /// Write only confirmed tracks.
@@ -344,6 +362,8 @@ struct TrackerConfig {
   AppearanceConfig appearance;
   /// JIPDA only: score evidence and parameters learned from the stream (off by default).
   LearningConfig learning;
+  /// JIPDA only: P_D of each track lowered by the nearer tracks covering it (off by default).
+  OcclusionConfig occlusion;
   /// Surveillance area V in squared position units (clutter density lambda = clutter_count / V).
   /// For image-plane tracking this is the image area in pixels^2.
   double surveillance_area = 1920.0 * 1080.0;
@@ -362,6 +382,7 @@ struct TrackerConfig {
     report.validate();
     appearance.validate();
     learning.validate();
+    occlusion.validate();
     detail::check_positive("surveillance_area", surveillance_area);
     detail::check_positive("default_dt", default_dt);
   }
@@ -405,12 +426,14 @@ struct TrackerConfig {
   /// pixel noise of its foot point (FootPointNoise, given per frame, not a field here) and, as
   /// in image_plane(), every detection kept with the score's rank as evidence and P_D, clutter
   /// and birth rates learned from the stream, so no value depends on the detector's scores.
-  /// jipda.p_detect and jipda.clutter_count stay as the priors' means.
+  /// jipda.p_detect and jipda.clutter_count stay as the priors' means. A track's P_D falls with
+  /// the share of its image box that nearer tracks cover (OcclusionConfig, f(v) = v).
   static TrackerConfig ground_plane() {
     TrackerConfig c;
     c.detection.score_threshold = -HUGE_VAL;  // every detection; the score is evidence
     c.learning.score_evidence = true;
     c.learning.learn_rates = true;
+    c.occlusion.enabled = true;
     return c;
   }
 

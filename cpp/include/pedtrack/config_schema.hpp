@@ -192,6 +192,11 @@ void for_each_config_section(F&& f) {
       "learning", "LearningConfig",
       "What JIPDA learns from the stream: the score's rank as evidence (target versus clutter\n"
       "score densities) and P_D, clutter and birth rates by online EM (detector_model.hpp)."}});
+  f(ConfigSection<&C::occlusion>{{
+      "occlusion", "OcclusionConfig",
+      "Occlusion-aware P_D of JIPDA: P_D,j = P_D f(v_j), v_j the expected visible fraction of\n"
+      "track j's image box behind nearer tracks' boxes, f(v) = min(1, v / full_visibility)\n"
+      "(occlusion.hpp)."}});
 }
 
 /// What the schema says about one field.
@@ -400,6 +405,16 @@ void for_each_config_field(F&& f) {
               ""});
   f(NestedField<&C::learning, &L::birth_rate>{},
     FieldInfo{"learning.birth_rate", "prior mean of new targets per frame", ""});
+  f(NestedField<&C::occlusion, &OcclusionConfig::enabled>{},
+    FieldInfo{"occlusion.enabled",
+              "JIPDA: lower each track's P_D by the share of its image box that nearer tracks "
+              "cover (true or false)",
+              ""});
+  f(NestedField<&C::occlusion, &OcclusionConfig::full_visibility>{},
+    FieldInfo{"occlusion.full_visibility",
+              "visible fraction from which a box is detected as often as an unoccluded one "
+              "(1: P_D,j = P_D v_j)",
+              ""});
   f(TopField<&C::surveillance_area>{},
     FieldInfo{"surveillance_area",
               "surveillance area V [unit^2]; a sequence run takes imWidth x imHeight of "

@@ -30,6 +30,13 @@
 //        T_b = sum_{i in bin b} (w_i + n_i),   K_b = sum_{i in bin b} c_i
 //    M-step (priors as pseudo-counts):
 //        P_D = (D + P_D0 prior_weight) / (R + prior_weight), clamped into [p_min, p_max]
+//    With the occlusion model (pedtrack/occlusion.hpp) track j is detected with P_D,j = P_D f_j,
+//    f_j its visibility factor, and P_D is the base (unoccluded) rate: R = P_G sum_j f_j r_j^+
+//    (the Tracker's expected_targets). Then E[D] = sum_j P_D f_j P_G r_j = P_D R, so D / R is the
+//    moment estimate of the base P_D (the exposure-weighted rate of a Poisson count; it is the
+//    maximum-likelihood estimate when every f_j is 0 or 1, and f_j = 1 gives the formula above).
+//    A fully hidden track (f_j -> 0) adds neither detections nor exposure, so occlusions no
+//    longer pull the learned P_D down.
 //        clutter_count = (C + c0 prior_frames) / (F + prior_frames), beta_N likewise
 //        p_T(b) = B (alpha_T,b + T_b) / sum_b (alpha_T,b + T_b), p_C likewise with K
 //    The parameters used for frame k are those learned from frames 1..k-1 (causal, streamable).
@@ -91,7 +98,8 @@ class ScoreRanks {
 struct DetectorEvidence {
   Eigen::Ref<const VectorXd> ranks;       ///< u_i of the frame's measurements
   Eigen::Ref<const VectorXd> unassigned;  ///< 1 - sum_j P(H^j, H_i^j | Z) per measurement
-  double expected_targets = 0.0;          ///< sum_j r_j^+ over the tracks that existed before
+  /// P_G sum_j f_j r_j^+ over the tracks that existed before (f_j = 1 without occlusion model)
+  double expected_targets = 0.0;
 };
 
 /// The learned detector and scene parameters (steps 2-5 above).

@@ -5,16 +5,18 @@
 // Correspondence Embeddings", Sec. "Joint Integrated Probabilistic Data Association"
 // (\label{sec:jipda}), after Musicki and Evans (2002). Symbols as in the paper: track j with
 // predicted existence P_{H^j} = P_{k|k-1}(H^j) =: r_j, measurement i, detection probability P_D,
-// gating probability P_G, clutter density lambda.
+// gating probability P_G, clutter density lambda. The detection probability may differ per track,
+// P_D,j (JipdaAssociationOptions::track_p_detect, e.g. an occluded track's, pedtrack/occlusion.hpp);
+// every P_D below is then track j's P_D,j. Without it P_D,j = P_D for every j (the paper).
 //
 //  eq:likelihood             g_ij = P_G^{-1} N(z_i; z^_j, S_j) inside the gate, 0 outside
 //                            (built by the caller: the `likelihood` argument, T x M).
-//  eq:joint_event_prob       P(A | Z) = C prod_{j in T0} (1 - P_D P_G r_j)
-//                                         prod_{j in T1} (P_D P_G r_j g_ij / lambda)
+//  eq:joint_event_prob       P(A | Z) = C prod_{j in T0} (1 - P_D,j P_G r_j)
+//                                         prod_{j in T1} (P_D,j P_G r_j g_ij / lambda)
 //                            over the joint events A: each track takes at most one measurement,
 //                            each measurement at most one track (T0 missed, T1 detected in A).
 //  eq:p_exist_detected_i     P(H^j, H_i^j | Z) = sum_{A in A(i,j)} P(A | Z)         -> joint
-//  eq:p_exist_not_detected   P(H^j, H_0^j | Z) = (1 - P_D P_G) r_j / (1 - P_D P_G r_j)
+//  eq:p_exist_not_detected   P(H^j, H_0^j | Z) = (1 - P_D,j P_G) r_j / (1 - P_D,j P_G r_j)
 //                                                 sum_{A in A(0,j)} P(A | Z)
 //  eq:a_posteriori_existence_prob
 //                            r_j^+ = P(H^j, H_0^j | Z) + sum_i P(H^j, H_i^j | Z)    -> existence
@@ -25,14 +27,14 @@
 // Rows of beta sum to 1. With r_j = 0 the track cannot exist: r_j^+ = 0 and beta_0j = 1.
 // When r_j^+ is so small (< 1e-280) that the division would lose precision, beta comes from the
 // same ratio without r_j: with X_0j, X_ij the weight of the rest of the events (see
-// detail/jipda_cluster.hpp), beta_ij : beta_0j = (P_D P_G g_ij / lambda) X_ij : (1 - P_D P_G) X_0j.
+// detail/jipda_cluster.hpp), beta_ij : beta_0j = (P_D,j P_G g_ij / lambda) X_ij : (1 - P_D,j P_G) X_0j.
 //
 // Computation.
 //  1. Clusters: connected components of the bipartite validation graph (g_ij > 0). Clusters are
 //     independent (the events factor over them) and numbered by their lowest track index. A
 //     track gating no measurement is a cluster of its own and gets the closed-form IPDA miss
-//     update r_j^+ = (1 - P_D P_G) r_j / (1 - P_D P_G r_j), beta_0j = 1.
-//  2. Per track, its weights 1 - P_D P_G r_j and P_D P_G r_j g_ij / lambda are divided by their
+//     update r_j^+ = (1 - P_D,j P_G) r_j / (1 - P_D,j P_G r_j), beta_0j = 1.
+//  2. Per track, its weights 1 - P_D,j P_G r_j and P_D,j P_G r_j g_ij / lambda are divided by their
 //     largest, which leaves every P(A | Z) unchanged (formed from logs when a weight is outside
 //     [1e-280, 1e280], so g_ij / lambda may overflow a double without harm).
 //  3. Exact marginals of a cluster by the hypothesis tree of Maskell et al. ("Fast mutual
@@ -76,6 +78,9 @@ namespace pedtrack {
 struct JipdaAssociationOptions {
   /// P_D in (0, 1].
   double p_detect = JipdaConfig{}.p_detect;
+  /// P_D,j of each track (T entries in (0, 1]), used instead of p_detect; nullptr: P_D,j = P_D
+  /// for every track. Not owned.
+  const VectorXd* track_p_detect = nullptr;
   /// P_G in (0, 1).
   double p_gate = JipdaConfig{}.p_gate;
   /// lambda > 0: expected clutter measurements per unit of measurement space.
@@ -140,6 +145,14 @@ inline void check_jipda_inputs(const Eigen::Ref<const RowMatrixXd>& likelihood,
   for (Eigen::Index j = 0; j < existence.size(); ++j)
     PEDTRACK_CHECK(existence[j] >= 0.0 && existence[j] <= 1.0, "existence[", j,
                    "] must be in [0, 1], got ", existence[j]);
+  if (options.track_p_detect != nullptr) {
+    const VectorXd& pd = *options.track_p_detect;
+    PEDTRACK_CHECK(pd.size() == likelihood.rows(), "track_p_detect must have ",
+                   likelihood.rows(), " entries (one per row of likelihood), got ", pd.size());
+    for (Eigen::Index j = 0; j < pd.size(); ++j)
+      PEDTRACK_CHECK(pd[j] > 0.0 && pd[j] <= 1.0, "track_p_detect[", j,
+                     "] must be in (0, 1], got ", pd[j]);
+  }
   for (Eigen::Index j = 0; j < likelihood.rows(); ++j)
     for (Eigen::Index i = 0; i < likelihood.cols(); ++i) {
       const double g = likelihood(j, i);
@@ -167,10 +180,12 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
   detail::check_jipda_inputs(likelihood, existence, options);
   const int num_tracks = static_cast<int>(likelihood.rows());
   const int num_meas = static_cast<int>(likelihood.cols());
-  const double pdg = options.p_detect * options.p_gate;
-  const double log_pdg = std::log(pdg);
+  // P_D,j P_G of track j (P_D P_G without per-track values).
+  const auto pdg_of = [&](int j) {
+    return (options.track_p_detect != nullptr ? (*options.track_p_detect)[j] : options.p_detect) *
+           options.p_gate;
+  };
   const double log_lambda = std::log(options.clutter_density);
-  const double log_not_detected = std::log1p(-pdg);  // log(1 - P_D P_G), finite: P_G < 1
   using detail::kLinearMax;
   using detail::kLinearMin;
 
@@ -215,9 +230,9 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
   std::vector<std::vector<int>> cluster_tracks(out.cluster_sizes.size());
   for (int j = 0; j < num_tracks; ++j) cluster_tracks[out.cluster_of_track[j]].push_back(j);
 
-  // log(P_D P_G g_ij / lambda), the assignment weight without r_j: only on the rare log paths.
+  // log(P_D,j P_G g_ij / lambda), the assignment weight without r_j: only on the rare log paths.
   const auto log_detect = [&](int j, int i) {
-    return log_pdg + std::log(likelihood(j, i)) - log_lambda;
+    return std::log(pdg_of(j)) + std::log(likelihood(j, i)) - log_lambda;
   };
 
   std::vector<int> local_of_meas(static_cast<std::size_t>(num_meas), -1);
@@ -249,7 +264,8 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
       // Weights divided by their largest (step 2). Linear unless a weight leaves the range where
       // doubles keep full precision, then from logs.
       const double r = existence[j];
-      const double miss = 1.0 - pdg * r;  // >= 1 - P_D P_G > 0
+      const double pdg = pdg_of(j);
+      const double miss = 1.0 - pdg * r;  // >= 1 - P_D,j P_G > 0
       const double detect = pdg * r / options.clutter_density;
       double top = miss;
       bool linear = true;
@@ -303,6 +319,7 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
       for (int e = e0; e < e1; ++e) total += cluster.assign_weight[e] * factors.assign[e];
       PEDTRACK_ASSERT(total > 0.0);
       const double p_missed = miss_mass / total;  // sum over A(0, j) of P(A | Z)
+      const double pdg = pdg_of(j);
       double existence_post = (1.0 - pdg) * r / (1.0 - pdg * r) * p_missed;
       const double p_exist_missed = existence_post;  // P(H^j, H_0^j | Z)
       for (int e = e0; e < e1; ++e) {
@@ -322,8 +339,8 @@ inline JipdaAssociation jipda_association(const Eigen::Ref<const RowMatrixXd>& l
           out.beta(j, 1 + i) = out.joint(j, i) / existence_post;
         }
       } else {
-        // r_j^+ (nearly) underflows: beta from (1 - P_D P_G) X_0 and P_D P_G g / lambda X_i.
-        const double log_b0 = log_not_detected + std::log(factors.miss[t]);
+        // r_j^+ (nearly) underflows: beta from (1 - P_D,j P_G) X_0 and P_D,j P_G g / lambda X_i.
+        const double log_b0 = std::log1p(-pdg) + std::log(factors.miss[t]);  // finite: P_G < 1
         log_weight.clear();
         double log_top = log_b0;
         for (int e = e0; e < e1; ++e) {

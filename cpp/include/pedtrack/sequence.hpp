@@ -176,6 +176,7 @@ class SequenceRunner {
     PEDTRACK_CHECK(frames_done() == 0, "use_ground_plane must be called before the first step");
     noise.validate();
     plane_ = plane;
+    tracker_.use_image_projection(plane);  // image boxes of the ground tracks (occlusion model)
     noise_ = noise;
     calibration_ = calibration;
     ground_ = true;

@@ -11,6 +11,7 @@
 //   update         update_track (PDA or hard, appearance memory)    update.hpp
 //   lifecycle      LifecycleRules: hit/miss, confirm, birth, delete lifecycle.hpp
 //   learn          DetectorModel: score ranks, P_D, clutter, births   detector_model.hpp
+//   occlusion      occlusion_detect_factors: P_D,j = P_D f(v_j)      occlusion.hpp
 //   report         FrameResult                                      frame.hpp
 //
 // Per frame (JIPDA, the paper's Sec. V):
@@ -18,6 +19,11 @@
 //   2. predict every track: x, P by the CV model; existence r_j <- P_S r_j
 //   3. innovate once per track (S factored once); gate d^2_ij <= gamma = chi2^-1(P_G, 2)
 //   4. likelihood g_ij = N(z_i; z^_j, S_j) / P_G inside the gate, 0 outside
+//   4b. with occlusion.enabled: each track's P_D,j = P_D f(v_j), v_j the expected visible
+//      fraction of its predicted image box behind the nearer tracks' boxes (occlusion.hpp; the
+//      boxes: box_from_anchor of the predicted state for image-plane tracks; for ground-plane
+//      tracks the predicted position mapped by use_image_projection(), else the last detection's
+//      box)
 //   5. jipda_association -> beta_ij, beta_0j, posterior existence r_j
 //   6. PDA update of state and box size with the betas
 //   7. birth: a measurement starts a track (existence w_init, zero velocity, inflated
@@ -71,9 +77,11 @@
 #include "pedtrack/detector_model.hpp"
 #include "pedtrack/frame.hpp"
 #include "pedtrack/gating.hpp"
+#include "pedtrack/ground_plane.hpp"
 #include "pedtrack/interrupt.hpp"
 #include "pedtrack/lifecycle.hpp"
 #include "pedtrack/measurement_covariance.hpp"
+#include "pedtrack/occlusion.hpp"
 #include "pedtrack/sparse_gating.hpp"
 #include "pedtrack/limits.hpp"
 #include "pedtrack/track.hpp"
@@ -129,6 +137,12 @@ class Tracker {
     }
   }
 
+  /// Ground-plane tracks (frames with positions) are placed in the image by `plane` for the
+  /// occlusion model (OcclusionConfig): the predicted ground position is the foot point of a box
+  /// of the track's filtered size. Without it (or where the position does not map to the image)
+  /// a ground track's image box is the last detection that updated it. Kept by reset().
+  void use_image_projection(const GroundPlane& plane) { image_projection_ = plane; }
+
   /// Processes one frame (call it for every frame, also with no detections). A rejected frame
   /// (InvalidArgument) leaves the tracker exactly as it was, and so does a step cancelled by
   /// `interrupt` (its check's exception is rethrown).
@@ -164,16 +178,18 @@ class Tracker {
     FrameResult result;
     predict(dt, result.deaths);
     gate(interrupt);
+    const VectorXd* detect_factors = occlusion(f.positions.cols() > 0);
     const Association association = std::visit(
         [&](const auto& associate) {
           return associate(tracks_, kinematic_innovations_, d2(), measurements_,
                            learning_ ? &detector_ : nullptr, ranks_,
-                           measurements_.has_covariances() ? &pair_log_det_ : nullptr, interrupt);
+                           measurements_.has_covariances() ? &pair_log_det_ : nullptr, interrupt,
+                           detect_factors);
         },
         associator_);
     if (interrupt != nullptr) interrupt->check_now();  // the last point a step can be cancelled
     update(association, f);
-    const double expected_targets = learn_expected_targets(association);
+    const double expected_targets = learn_expected_targets(association, detect_factors);
     lifecycle(association, f, result);
     if (learning_)
       detector_.learn({ranks_, association.measurement_unassigned, expected_targets});
@@ -265,10 +281,47 @@ class Tracker {
     }
   }
 
-  /// P_G sum_j r_j^+ over the tracks of the association: the expected detectable targets.
-  double learn_expected_targets(const Association& association) const {
+  /// P_G sum_j f_j r_j^+ over the tracks of the association (f_j = 1 without occlusion): the
+  /// expected detectable targets in units of the base P_D. E[detections of track j] =
+  /// P_D f_j P_G r_j, so D / (P_G sum_j f_j r_j^+) estimates the base P_D
+  /// (pedtrack/detector_model.hpp, step 4).
+  double learn_expected_targets(const Association& association,
+                                const VectorXd* detect_factors) const {
     if (!learning_) return 0.0;
-    return config_.jipda.p_gate * association.existence.sum();
+    if (detect_factors == nullptr) return config_.jipda.p_gate * association.existence.sum();
+    return config_.jipda.p_gate * association.existence.dot(*detect_factors);
+  }
+
+  /// f_j of every predicted track (pedtrack/occlusion.hpp), or nullptr when the occlusion model is
+  /// off (or the method is GNN).
+  const VectorXd* occlusion(bool has_positions) {
+    if (!config_.occlusion.enabled || config_.method != Method::kJipda) return nullptr;
+    const auto t = static_cast<Eigen::Index>(tracks_.size());
+    occlusion_boxes_.resize(t, 4);
+    occlusion_existence_.resize(t);
+    for (Eigen::Index j = 0; j < t; ++j) {
+      const Track& track = tracks_[static_cast<std::size_t>(j)];
+      occlusion_boxes_.row(j) = predicted_box(track, has_positions);
+      occlusion_existence_(j) = track.existence;
+    }
+    detect_factors_ =
+        occlusion_detect_factors(occlusion_boxes_, occlusion_existence_, config_.occlusion);
+    return &detect_factors_;
+  }
+
+  /// The image box of a predicted track (see use_image_projection()).
+  Eigen::RowVector4d predicted_box(const Track& track, bool has_positions) const {
+    const Vector<2> point(track.state.mean(state::kX), track.state.mean(state::kY));
+    if (!has_positions) return box_from_anchor(point, track.size.mean, config_.measurement.anchor);
+    if (image_projection_ && point.allFinite()) {
+      try {
+        const Vector<2> foot = image_projection_->to_image(point);
+        if (foot.allFinite()) return box_from_anchor(foot, track.size.mean, Anchor::kFoot);
+      } catch (const InvalidArgument&) {
+        // behind the camera or at infinity: fall back on the last detection's box
+      }
+    }
+    return track.last_box;
   }
 
   /// Births from the unassigned measurements, then deletions.
@@ -363,6 +416,10 @@ class Tracker {
   MatrixBuffer d2_buffer_;    ///< d^2 otherwise (storage kept between frames)
   RowMatrixXd pair_log_det_;  ///< log|S_ij| with per-measurement noise
   GateSweep sweep_;           ///< measurements sorted for sparse gating
+  std::optional<GroundPlane> image_projection_;  ///< ground -> image, for the occlusion model
+  RowMatrixXd occlusion_boxes_;   ///< predicted image boxes (occlusion model)
+  VectorXd occlusion_existence_;  ///< predicted existence of each track (occlusion model)
+  VectorXd detect_factors_;       ///< f_j of this frame (occlusion model)
 };
 
 }  // namespace pedtrack
