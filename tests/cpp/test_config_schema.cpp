@@ -50,7 +50,7 @@ std::string other_value(const TrackerConfig& config, const ConfigField& field) {
 
 TEST(ConfigSchema, KeysAreUniqueAndReachDistinctMembers) {
   const auto keys = config_keys();
-  EXPECT_EQ(keys.size(), 49u);  // the fields of config.hpp, counted there by hand
+  EXPECT_EQ(keys.size(), 51u);  // the fields of config.hpp, counted there by hand
   EXPECT_EQ(keys.front(), "method");
   EXPECT_EQ(keys.back(), "default_dt");
   EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()).size(), keys.size());
@@ -206,7 +206,7 @@ TEST(ConfigSchema, EnumTablesNameEveryMember) {
 TEST(ConfigSchema, SectionsCoverEveryNestedField) {
   std::set<std::string> sections;
   for_each_config_section([&](auto section) { sections.insert(section.key); });
-  EXPECT_EQ(sections.size(), 11u);
+  EXPECT_EQ(sections.size(), 12u);
   for (const auto& field : config_fields()) {
     if (!field.section().empty()) {
       EXPECT_TRUE(sections.count(std::string(field.section()))) << field.key;
@@ -237,7 +237,7 @@ TEST(ConfigSchema, TomlReadsBackLineByLine) {
     set_field(read, (section.empty() ? "" : section + ".") + line.substr(0, eq), value);
     ++assigned;
   }
-  EXPECT_EQ(assigned, 49);
+  EXPECT_EQ(assigned, 51);
   EXPECT_EQ(to_toml(read), toml);
 }
 
@@ -246,6 +246,18 @@ TEST(ConfigSchema, PresetsComeFromTheTable) {
   EXPECT_EQ(to_toml(preset_config("image")), to_toml(TrackerConfig::image_plane()));
   EXPECT_EQ(to_toml(preset_config("mot15-acf")), to_toml(TrackerConfig::mot15_acf()));
   EXPECT_EQ(to_toml(preset_config("paper")), to_toml(TrackerConfig{}));
+  // The occlusion model: on in the ground preset only.
+  EXPECT_TRUE(preset_config("ground").occlusion.enabled);
+  for (const char* name : {"image", "mot15-frcnn", "mot15-acf", "paper"})
+    EXPECT_FALSE(preset_config(name).occlusion.enabled) << name;
+  TrackerConfig c;
+  set_field(c, "occlusion.enabled", "true");
+  set_field(c, "occlusion.full_visibility", "0.75");
+  EXPECT_TRUE(c.occlusion.enabled);
+  EXPECT_EQ(c.occlusion.full_visibility, 0.75);
+  EXPECT_EQ(field_text(c, "occlusion.full_visibility"), "0.75");
+  EXPECT_NE(to_toml(c).find("\n[occlusion]\nenabled = true\nfull_visibility = 0.75\n"),
+            std::string::npos);
   EXPECT_THROW_MSG(preset_config("imag"), InvalidArgument,
                    "preset must be one of 'image', 'mot15-frcnn', 'mot15-acf', 'paper', 'ground', "
                    "got 'imag'");

@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <random>
 #include <vector>
 
 #include "eigen_matchers.hpp"
+#include "pedtrack/association.hpp"
 #include "pedtrack/jipda.hpp"
 
 using namespace pedtrack;
@@ -24,10 +26,14 @@ struct Reference {
 };
 
 // Sums P(A) over every joint event A by depth-first enumeration of the tracks' choices, in long
-// double (range to 1e4932) so that scenes beyond the range of double can be checked too.
+// double (range to 1e4932) so that scenes beyond the range of double can be checked too. The
+// detection probability is one P_D or one P_D,j per track.
 class BruteForce {
  public:
   BruteForce(const RowMatrixXd& g, const VectorXd& r, double pd, double pg, double lambda)
+      : BruteForce(g, r, VectorXd::Constant(g.rows(), pd), pg, lambda) {}
+  BruteForce(const RowMatrixXd& g, const VectorXd& r, const VectorXd& pd, double pg,
+             double lambda)
       : g_(g), r_(r), pd_(pd), pg_(pg), lambda_(lambda) {}
 
   Reference run() {
@@ -44,8 +50,8 @@ class BruteForce {
     out.existence.resize(t);
     out.beta = RowMatrixXd::Zero(t, m + 1);
     out.unassigned = VectorXd::Ones(m);
-    const long double pdg = static_cast<long double>(pd_) * pg_;
     for (Eigen::Index j = 0; j < t; ++j) {
+      const long double pdg = static_cast<long double>(pd_[j]) * pg_;
       const long double r = r_[j];
       const long double p0 = (1.0L - pdg) * r / (1.0L - pdg * r) * (miss_sum_[j] / total_);
       long double post = p0;
@@ -77,7 +83,7 @@ class BruteForce {
       }
       return;
     }
-    const long double pdg = static_cast<long double>(pd_) * pg_;
+    const long double pdg = static_cast<long double>(pd_[j]) * pg_;
     const long double r = r_[j];
     choice_[j] = -1;
     visit(j + 1, weight * (1.0L - pdg * r));
@@ -93,7 +99,8 @@ class BruteForce {
 
   RowMatrixXd g_;
   VectorXd r_;
-  double pd_, pg_, lambda_;
+  VectorXd pd_;  // P_D,j
+  double pg_, lambda_;
   std::vector<bool> used_;
   std::vector<int> choice_;
   std::vector<long double> miss_sum_;
@@ -318,4 +325,162 @@ TEST(Jipda, MessagesNameArgumentAndEntry) {
   JipdaConfig config;
   config.max_exact_nodes = 0;
   EXPECT_THROW_MSG(config.validate(), InvalidArgument, "max_exact_nodes must be at least 1, got 0");
+}
+
+// ---- Per-track P_D (JipdaAssociationOptions::track_p_detect) ----------------------------------
+
+namespace {
+
+// A random scene of t tracks and m measurements (as in MatchesBruteForceOnRandomScenes).
+void random_scene(std::mt19937& rng, int t, int m, RowMatrixXd& g, VectorXd& r) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double density = u(rng);
+  g = RowMatrixXd::Zero(t, m);
+  for (int j = 0; j < t; ++j)
+    for (int i = 0; i < m; ++i)
+      if (u(rng) < density) g(j, i) = std::exp(4.0 * u(rng) - 2.0);
+  r.resize(t);
+  for (int j = 0; j < t; ++j) {
+    const double x = u(rng);
+    r[j] = x < 0.05 ? 0.0 : (x < 0.1 ? 1.0 : u(rng));
+  }
+}
+
+// The most likely joint event by enumeration: maximises prod (1 - P_D,j P_G r_j) over missed and
+// prod P_D,j P_G r_j g_ij / lambda over detected tracks. Returns the log weight of the best event
+// and writes its choice (-1: missed) to `best`.
+double best_event(const RowMatrixXd& g, const VectorXd& r, const VectorXd& pd, double pg,
+                  double lambda, std::vector<Eigen::Index>& best) {
+  const auto t = g.rows();
+  std::vector<Eigen::Index> choice(static_cast<std::size_t>(t), -1);
+  std::vector<bool> used(static_cast<std::size_t>(g.cols()), false);
+  double top = -std::numeric_limits<double>::infinity();
+  std::function<void(Eigen::Index, double)> visit = [&](Eigen::Index j, double w) {
+    if (j == t) {
+      if (w > top) {
+        top = w;
+        best = choice;
+      }
+      return;
+    }
+    const double pdg = pd[j] * pg * r[j];
+    choice[j] = -1;
+    visit(j + 1, w + std::log1p(-pdg));
+    for (Eigen::Index i = 0; i < g.cols(); ++i) {
+      if (used[i] || !(g(j, i) > 0.0) || !(pdg > 0.0)) continue;
+      used[i] = true;
+      choice[j] = i;
+      visit(j + 1, w + std::log(pdg * g(j, i) / lambda));
+      used[i] = false;
+    }
+    choice[j] = -1;
+  };
+  visit(0, 0.0);
+  return top;
+}
+
+double event_log_weight(const RowMatrixXd& g, const VectorXd& r, const VectorXd& pd, double pg,
+                        double lambda, const std::vector<Eigen::Index>& event) {
+  double w = 0.0;
+  for (Eigen::Index j = 0; j < g.rows(); ++j) {
+    const double pdg = pd[j] * pg * r[j];
+    const Eigen::Index i = event[static_cast<std::size_t>(j)];
+    w += i < 0 ? std::log1p(-pdg) : std::log(pdg * g(j, i) / lambda);
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST(JipdaPerTrackDetection, EqualValuesGiveExactlyTheScalarResult) {
+  std::mt19937 rng(20261215);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int scene = 0; scene < 300; ++scene) {
+    RowMatrixXd g;
+    VectorXd r;
+    random_scene(rng, static_cast<int>(u(rng) * 8), static_cast<int>(u(rng) * 8), g, r);
+    const double pd = u(rng) < 0.2 ? 1.0 : 0.3 + 0.7 * u(rng);
+    const double pg = 0.5 + 0.49 * u(rng);
+    const double lambda = std::exp(4.0 * u(rng) - 2.0);
+    const auto scalar = jipda_association(g, r, options(pd, pg, lambda));
+    const VectorXd same = VectorXd::Constant(g.rows(), pd);
+    auto o = options(0.5, pg, lambda);  // p_detect is not read when track_p_detect is given
+    o.track_p_detect = &same;
+    const auto per_track = jipda_association(g, r, o);
+    SCOPED_TRACE(scene);
+    EXPECT_TRUE(per_track.beta == scalar.beta);  // bit for bit
+    EXPECT_TRUE(per_track.existence == scalar.existence);
+    EXPECT_TRUE(per_track.joint == scalar.joint);
+    EXPECT_TRUE(per_track.measurement_unassigned == scalar.measurement_unassigned);
+    if (g.rows() > 0) {
+      EXPECT_EQ(most_likely_joint_event(g, r, pd, pg, lambda, &same),
+                most_likely_joint_event(g, r, pd, pg, lambda));
+    }
+  }
+}
+
+TEST(JipdaPerTrackDetection, MatchesBruteForceOnRandomScenes) {
+  std::mt19937 rng(777);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int scene = 0; scene < 600; ++scene) {
+    RowMatrixXd g;
+    VectorXd r;
+    random_scene(rng, static_cast<int>(u(rng) * 8), static_cast<int>(u(rng) * 8), g, r);
+    VectorXd pd(g.rows());
+    for (Eigen::Index j = 0; j < pd.size(); ++j) {
+      const double x = u(rng);
+      pd[j] = x < 0.1 ? 1.0 : (x < 0.2 ? 1e-3 : u(rng) * 0.999 + 1e-3);
+    }
+    const double pg = 0.5 + 0.49 * u(rng);
+    const double lambda = std::exp(4.0 * u(rng) - 2.0);
+    auto o = options(0.9, pg, lambda);
+    o.track_p_detect = &pd;
+    const auto a = jipda_association(g, r, o);
+    SCOPED_TRACE(scene);
+    expect_matches(a, BruteForce(g, r, pd, pg, lambda).run(), 1e-10);
+    for (Eigen::Index j = 0; j < g.rows(); ++j) EXPECT_NEAR(a.beta.row(j).sum(), 1.0, 1e-12);
+    if (g.rows() == 0) continue;
+    // The most likely joint event reaches the enumeration's best weight (ties may differ).
+    std::vector<Eigen::Index> best;
+    const double top = best_event(g, r, pd, pg, lambda, best);
+    const auto event = most_likely_joint_event(g, r, 0.9, pg, lambda, &pd);
+    EXPECT_NEAR(event_log_weight(g, r, pd, pg, lambda, event), top, 1e-9);
+  }
+}
+
+TEST(JipdaPerTrackDetection, IsolatedTrackGetsItsOwnMissUpdate) {
+  // Track 0 gates nothing: r^+ = (1 - P_D,0 P_G) r / (1 - P_D,0 P_G r) with its own P_D; track 1
+  // gates measurement 0, and extreme weights take the log paths with P_D,1.
+  RowMatrixXd g(2, 1);
+  g << 0.0, 1e300;
+  VectorXd r(2);
+  r << 0.8, 1e-300;
+  VectorXd pd(2);
+  pd << 0.05, 0.5;
+  auto o = options(0.99, 0.9, 1e-5);
+  o.track_p_detect = &pd;
+  const auto a = jipda_association(g, r, o);
+  const double pdg = 0.05 * 0.9;
+  EXPECT_NEAR(a.existence[0], (1.0 - pdg) * 0.8 / (1.0 - pdg * 0.8), 1e-15);
+  expect_matches(a, BruteForce(g, r, pd, 0.9, 1e-5).run(), 1e-9);
+}
+
+TEST(JipdaPerTrackDetection, MessagesNameTheEntry) {
+  const RowMatrixXd g = RowMatrixXd::Ones(2, 3);
+  const VectorXd r = VectorXd::Constant(2, 0.5);
+  auto o = options(0.9, 0.9, 1.0);
+  const VectorXd three = VectorXd::Constant(3, 0.5);
+  o.track_p_detect = &three;
+  EXPECT_THROW_MSG(jipda_association(g, r, o), InvalidArgument,
+                   "track_p_detect must have 2 entries (one per row of likelihood), got 3");
+  VectorXd bad(2);
+  bad << 0.5, 0.0;
+  o.track_p_detect = &bad;
+  EXPECT_THROW_MSG(jipda_association(g, r, o), InvalidArgument,
+                   "track_p_detect[1] must be in (0, 1], got 0");
+  bad[1] = 1.5;
+  EXPECT_THROW_MSG(jipda_association(g, r, o), InvalidArgument,
+                   "track_p_detect[1] must be in (0, 1], got 1.5");
+  EXPECT_THROW_MSG(most_likely_joint_event(g, r, 0.9, 0.9, 1.0, &three), InvalidArgument,
+                   "track_p_detect must have 2 entries (one per row of likelihood), got 3");
 }

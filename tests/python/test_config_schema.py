@@ -41,7 +41,7 @@ def other_value(value: Any) -> Any:
 def test_config_keys_are_the_fields_of_the_structs() -> None:
     keys = pt.config_keys()
     assert keys == list(leaves(pt.TrackerConfig()))
-    assert len(keys) == 49 and keys[0] == "method" and "jipda.p_detect" in keys
+    assert len(keys) == 51 and keys[0] == "method" and "jipda.p_detect" in keys
 
 
 @pytest.mark.parametrize("key", pt.config_keys())
@@ -136,6 +136,21 @@ def test_presets_come_from_one_table() -> None:
     with pytest.raises(ValueError,
                        match=r"^preset must be one of 'image', 'mot15-frcnn', 'mot15-acf', 'paper', 'ground', got 'x'$"):
         pt.preset_config("x")
+
+
+def test_occlusion_section_is_on_in_the_ground_preset_only() -> None:
+    assert pt.preset_config("ground").occlusion.enabled is True
+    for name in ("image", "mot15-frcnn", "mot15-acf", "paper"):
+        assert pt.preset_config(name).occlusion.enabled is False, name
+    config = pt.TrackerConfig()
+    config.set("occlusion.enabled", "true")
+    config.set("occlusion.full_visibility", 0.75)
+    assert isinstance(config.occlusion, pt.OcclusionConfig)
+    assert config.occlusion.enabled is True and config.occlusion.full_visibility == 0.75
+    config.validate()
+    config.set("occlusion.full_visibility", 1.5)
+    with pytest.raises(ValueError, match=r"^occlusion.full_visibility must be in \(0, 1\], got 1.5$"):
+        config.validate()
 
 
 def test_docs_come_from_the_schema() -> None:

@@ -23,6 +23,7 @@
 #include "pedtrack/likelihood.hpp"
 #include "pedtrack/measurement_covariance.hpp"
 #include "pedtrack/motion.hpp"
+#include "pedtrack/occlusion.hpp"
 #include "pedtrack/pda.hpp"
 #include "pedtrack/sequence.hpp"
 #include "pedtrack/track.hpp"
