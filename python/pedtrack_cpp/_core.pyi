@@ -10,7 +10,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'Calibration', 'DEFAULT_MAX_RANGE', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FootPointNoise', 'FrameResult', 'GnnConfig', 'GroundPlane', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'MultiTracker', 'NoiseScale', 'PinholeCamera', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_ground_plane', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'foot_points_to_ground', 'format_results', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'polygon_area', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_calibration', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'surveillance_area', 'track_sequence', 'track_sequence_to_file', 'validation_matrix', 'write_camera_motion', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'Calibration', 'DEFAULT_MAX_RANGE', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FootPointNoise', 'FrameResult', 'GnnConfig', 'GroundPlane', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'MultiTracker', 'NoiseScale', 'OcclusionConfig', 'PinholeCamera', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_ground_plane', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'foot_points_to_ground', 'format_results', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'polygon_area', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_calibration', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'surveillance_area', 'track_sequence', 'track_sequence_to_file', 'validation_matrix', 'write_camera_motion', 'write_results']
 class IoError(OSError):
     pass
 class Method:
@@ -782,6 +782,43 @@ class LearningConfig:
     @score_window.setter
     def score_window(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+class OcclusionConfig:
+    """
+    Occlusion-aware P_D of JIPDA: P_D,j = P_D f(v_j), v_j the expected visible fraction of
+    track j's image box behind nearer tracks' boxes, f(v) = min(1, v / full_visibility)
+    (occlusion.hpp).
+    """
+    _fields: typing.ClassVar[tuple] = ('enabled', 'full_visibility')
+    def __init__(self, **kwargs) -> None:
+        """
+        Build with the documented defaults, overriding any field by keyword; validated.
+        """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields and their values as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the field and the value if any field is out of range.
+        """
+    @property
+    def enabled(self) -> bool:
+        """
+        JIPDA: lower each track's P_D by the share of its image box that nearer tracks cover (true or false)
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
+    def full_visibility(self) -> float:
+        """
+        visible fraction from which a box is detected as often as an unoccluded one (1: P_D,j = P_D v_j)
+        """
+    @full_visibility.setter
+    def full_visibility(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class TrackerConfig:
     """
     Everything a Tracker needs. TrackerConfig() is the paper's kinematic JIPDA on the ground
@@ -789,7 +826,7 @@ class TrackerConfig:
     scaled by the box height, the score as evidence and the detector learned from the stream
     (mot15_frcnn(), mot15_acf(): fixed values tuned in-sample on MOT15).
     """
-    _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'report', 'appearance', 'learning', 'surveillance_area', 'default_dt')
+    _fields: typing.ClassVar[tuple] = ('method', 'kinematic', 'existence', 'jipda', 'detection', 'measurement', 'size', 'birth', 'gnn', 'report', 'appearance', 'learning', 'occlusion', 'surveillance_area', 'default_dt')
     reference_pedestrian_height: typing.ClassVar[float] = 1.7
     @staticmethod
     def image_plane() -> TrackerConfig:
@@ -923,6 +960,16 @@ class TrackerConfig:
         """
     @method.setter
     def method(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def occlusion(self) -> OcclusionConfig:
+        """
+        OcclusionConfig: Occlusion-aware P_D of JIPDA: P_D,j = P_D f(v_j), v_j the expected visible fraction of
+        track j's image box behind nearer tracks' boxes, f(v) = min(1, v / full_visibility)
+        (occlusion.hpp).
+        """
+    @occlusion.setter
+    def occlusion(self, arg0: OcclusionConfig) -> None:
         ...
     @property
     def report(self) -> ReportConfig:
