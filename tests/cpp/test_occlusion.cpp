@@ -218,3 +218,35 @@ TEST(Occlusion, TrackerKeepsAnOccludedTrackAndIsUnchangedWithoutOcclusion) {
     EXPECT_EIGEN_NEAR(x.positions, y.positions, 0.0);
   }
 }
+
+TEST(Occlusion, LearnedDetectionProbabilityCountsTheExposureOfTheVisibleShare) {
+  // Frame 0 births A and B (B inside A's box, behind it), frame 1 detects only A. Each track gates
+  // only its own detection, so A's association, and with it the frame's detected mass D, is the
+  // same with and without the model. The base P_D learned after frame 1 is
+  // (D + P_D0 w) / (R + w), R = P_G sum_j f_j r_j^+: f_B = max(1 - r_A, kMinDetectFactor) with the
+  // model, 1 without. So p_on (R_on + w) = p_off (R_off + w) = D + P_D0 w.
+  const Eigen::RowVector4d a(100, 100, 160, 300), b(110, 120, 150, 280);
+  RowMatrixXd both(2, 4);
+  both << a, b;
+  const RowMatrixXd only_a = a;
+  const VectorXd scores2 = VectorXd::Ones(2), scores1 = VectorXd::Ones(1);
+  const RowMatrixXd none(0, 0);
+  double p[2], exposure[2];
+  for (const bool occlusion : {false, true}) {
+    TrackerConfig c = two_pedestrians(occlusion);
+    c.learning.learn_rates = true;
+    c.jipda.p_detect = 0.8;  // the prior's mean, away from the clamps
+    Tracker tracker(c);
+    tracker.step(FrameView{both, scores2, none, none, std::nullopt});
+    const double r_a = c.existence.p_survival * tracker.tracks()[0].existence;
+    tracker.step(FrameView{only_a, scores1, none, none, std::nullopt});
+    ASSERT_EQ(tracker.tracks().size(), 2u);
+    const double f_b = occlusion ? std::max(1.0 - r_a, kMinDetectFactor) : 1.0;
+    exposure[occlusion] = c.jipda.p_gate * (tracker.tracks()[0].existence +
+                                            f_b * tracker.tracks()[1].existence);
+    p[occlusion] = tracker.detector_model().p_detect();
+  }
+  const double w = LearningConfig{}.prior_weight;
+  EXPECT_NEAR(p[1] * (exposure[1] + w), p[0] * (exposure[0] + w), 1e-12);
+  EXPECT_GT(std::abs(exposure[1] - exposure[0]), 0.05);  // the exposures do differ
+}
