@@ -27,10 +27,9 @@ from pedtrack_cpp import _core
 
 def iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """IoU of every pair of boxes (x1, y1, x2, y2), len(a) x len(b)."""
-    iw = np.clip(np.minimum(a[:, None, 2], b[None, :, 2]) - np.maximum(a[:, None, 0], b[None, :, 0]),
-                 0.0, None)  # fmt: skip
-    ih = np.clip(np.minimum(a[:, None, 3], b[None, :, 3]) - np.maximum(a[:, None, 1], b[None, :, 1]),
-                 0.0, None)  # fmt: skip
+    iw = np.minimum(a[:, None, 2], b[None, :, 2]) - np.maximum(a[:, None, 0], b[None, :, 0])
+    ih = np.minimum(a[:, None, 3], b[None, :, 3]) - np.maximum(a[:, None, 1], b[None, :, 1])
+    iw, ih = np.clip(iw, 0.0, None), np.clip(ih, 0.0, None)
     inter = iw * ih
     area = lambda x: (x[:, 2] - x[:, 0]) * (x[:, 3] - x[:, 1])  # noqa: E731
     return inter / (area(a)[:, None] + area(b)[None, :] - inter)
@@ -84,8 +83,9 @@ def main(argv: list[str] | None = None) -> int:
         if not sel.any():
             continue
         mid = v[sel].mean()
-        print(f"{lo:.1f} - {hi:.1f}  {sel.sum():7d}{hit[sel].mean():7.3f}{hit[sel].mean() / base:13.3f}"
-              f"{mid:8.3f}{min(1.0, mid / v_full):24.3f}")  # fmt: skip
+        rate = hit[sel].mean()
+        print(f"{lo:.1f} - {hi:.1f}  {sel.sum():7d}{rate:7.3f}{rate / base:13.3f}{mid:8.3f}"
+              f"{min(1.0, mid / v_full):24.3f}")  # fmt: skip
     return 0
 
 

@@ -483,4 +483,6 @@ TEST(JipdaPerTrackDetection, MessagesNameTheEntry) {
                    "track_p_detect[1] must be in (0, 1], got 1.5");
   EXPECT_THROW_MSG(most_likely_joint_event(g, r, 0.9, 0.9, 1.0, &three), InvalidArgument,
                    "track_p_detect must have 2 entries (one per row of likelihood), got 3");
+  EXPECT_THROW_MSG(most_likely_joint_event(g, r, 0.9, 0.9, 1.0, &bad), InvalidArgument,
+                   "track_p_detect[1] must be in (0, 1], got 1.5");
 }

@@ -149,7 +149,8 @@ def test_occlusion_section_is_on_in_the_ground_preset_only() -> None:
     assert config.occlusion.enabled is True and config.occlusion.full_visibility == 0.75
     config.validate()
     config.set("occlusion.full_visibility", 1.5)
-    with pytest.raises(ValueError, match=r"^occlusion.full_visibility must be in \(0, 1\], got 1.5$"):
+    with pytest.raises(ValueError,
+                       match=r"^occlusion.full_visibility must be in \(0, 1\], got 1.5$"):
         config.validate()
 
 

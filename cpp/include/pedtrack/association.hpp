@@ -92,6 +92,9 @@ inline std::vector<Eigen::Index> most_likely_joint_event(
   PEDTRACK_CHECK(track_p_detect == nullptr || track_p_detect->size() == t,
                  "track_p_detect must have ", t, " entries (one per row of likelihood), got ",
                  track_p_detect == nullptr ? 0 : track_p_detect->size());
+  for (Eigen::Index j = 0; track_p_detect != nullptr && j < t; ++j)
+    PEDTRACK_CHECK((*track_p_detect)(j) > 0.0 && (*track_p_detect)(j) <= 1.0, "track_p_detect[", j,
+                   "] must be in (0, 1], got ", (*track_p_detect)(j));
   constexpr double kForbidden = std::numeric_limits<double>::infinity();
   RowMatrixXd cost = RowMatrixXd::Constant(t, n + t, kForbidden);
   for (Eigen::Index j = 0; j < t; ++j) {

@@ -5,9 +5,10 @@
 // Correspondence Embeddings", Sec. "Joint Integrated Probabilistic Data Association"
 // (\label{sec:jipda}), after Musicki and Evans (2002). Symbols as in the paper: track j with
 // predicted existence P_{H^j} = P_{k|k-1}(H^j) =: r_j, measurement i, detection probability P_D,
-// gating probability P_G, clutter density lambda. The detection probability may differ per track,
-// P_D,j (JipdaAssociationOptions::track_p_detect, e.g. an occluded track's, pedtrack/occlusion.hpp);
-// every P_D below is then track j's P_D,j. Without it P_D,j = P_D for every j (the paper).
+// gating probability P_G, clutter density lambda. The detection probability may differ per
+// track, P_D,j (JipdaAssociationOptions::track_p_detect, e.g. an occluded track's,
+// pedtrack/occlusion.hpp); the equations below are written with it. Without it P_D,j = P_D for
+// every j (the paper).
 //
 //  eq:likelihood             g_ij = P_G^{-1} N(z_i; z^_j, S_j) inside the gate, 0 outside
 //                            (built by the caller: the `likelihood` argument, T x M).
@@ -27,7 +28,8 @@
 // Rows of beta sum to 1. With r_j = 0 the track cannot exist: r_j^+ = 0 and beta_0j = 1.
 // When r_j^+ is so small (< 1e-280) that the division would lose precision, beta comes from the
 // same ratio without r_j: with X_0j, X_ij the weight of the rest of the events (see
-// detail/jipda_cluster.hpp), beta_ij : beta_0j = (P_D,j P_G g_ij / lambda) X_ij : (1 - P_D,j P_G) X_0j.
+// detail/jipda_cluster.hpp),
+//     beta_ij : beta_0j = (P_D,j P_G g_ij / lambda) X_ij : (1 - P_D,j P_G) X_0j.
 //
 // Computation.
 //  1. Clusters: connected components of the bipartite validation graph (g_ij > 0). Clusters are
