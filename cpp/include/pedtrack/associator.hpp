@@ -46,12 +46,14 @@ class JipdaAssociator {
   /// score ranks u_i of the measurements, or nullptr to use the configured values.
   /// `pair_log_det`: log|S_ij| with per-measurement noise (T x n), or nullptr. The gated pairs
   /// come from `d2_pairs` (d^2 <= gamma, sparse gating) or, when it is nullptr, from the dense d2.
+  /// `detect_factors`: f_j in (0, 1] per track, P_D,j = P_D f_j (pedtrack/occlusion.hpp), or
+  /// nullptr for one P_D.
   void operator()(const std::vector<Track>& tracks,
                   const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
                   const Eigen::Ref<const RowMatrixXd>& d2, const SparseRows* d2_pairs,
                   const Measurements& m, const DetectorModel* detector, const VectorXd& ranks,
                   const RowMatrixXd* pair_log_det, const Interrupt* interrupt,
-                  Association& out) const {
+                  const VectorXd* detect_factors, Association& out) const {
     const auto t = static_cast<Eigen::Index>(tracks.size());
     RowMatrixXd log_ratio;
     if (m.has_embeddings()) {
@@ -90,12 +92,16 @@ class JipdaAssociator {
     existence_.resize(t);
     for (Eigen::Index j = 0; j < t; ++j)
       existence_(j) = tracks[static_cast<std::size_t>(j)].existence;
+    if (detect_factors != nullptr) {
+      track_p_detect_ = options.p_detect * *detect_factors;
+      options.track_p_detect = &track_p_detect_;
+    }
     jipda_marginals(likelihood_, existence_, options, marginals_, workspace_);
     association_from_jipda(likelihood_, marginals_, out);
     if (hard_in_clusters_ && t > 0) {
-      const auto event = most_likely_joint_event(likelihood_.dense(), existence_,
-                                                 options.p_detect, options.p_gate,
-                                                 options.clutter_density);
+      const auto event =
+          most_likely_joint_event(likelihood_.dense(), existence_, options.p_detect,
+                                  options.p_gate, options.clutter_density, options.track_p_detect);
       out.hard_measurement.assign(static_cast<std::size_t>(t), Association::kPdaUpdate);
       for (std::size_t j = 0; j < out.hard_measurement.size(); ++j) {
         const int cluster = marginals_.cluster_of_track[j];
@@ -116,6 +122,7 @@ class JipdaAssociator {
   mutable SparseRows d2_pairs_;          ///< gated pairs of a dense d2
   mutable SparseRows likelihood_;        ///< g_ij on the gated pairs
   mutable VectorXd existence_;           ///< r_j
+  mutable VectorXd track_p_detect_;      ///< P_D,j (occlusion model)
   mutable JipdaMarginals marginals_;
   mutable JipdaWorkspace workspace_;
   mutable VectorXd score_log_ratio_;     ///< log score ratio of each measurement (learning)
@@ -134,7 +141,8 @@ class GnnAssociator {
                   const Eigen::Ref<const RowMatrixXd>& d2, const SparseRows* /*d2_pairs*/,
                   const Measurements& m, const DetectorModel* /*detector*/,
                   const VectorXd& /*ranks*/, const RowMatrixXd* /*pair_log_det*/,
-                  const Interrupt* interrupt, Association& out) const {
+                  const Interrupt* interrupt, const VectorXd* /*detect_factors*/,
+                  Association& out) const {
     RowMatrixXd appearance;
     if (m.has_embeddings()) {
       appearance.resize(d2.rows(), d2.cols());

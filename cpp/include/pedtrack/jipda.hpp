@@ -5,16 +5,19 @@
 // Correspondence Embeddings", Sec. "Joint Integrated Probabilistic Data Association"
 // (\label{sec:jipda}), after Musicki and Evans (2002). Symbols as in the paper: track j with
 // predicted existence P_{H^j} = P_{k|k-1}(H^j) =: r_j, measurement i, detection probability P_D,
-// gating probability P_G, clutter density lambda.
+// gating probability P_G, clutter density lambda. The detection probability may differ per
+// track, P_D,j (JipdaAssociationOptions::track_p_detect, e.g. an occluded track's,
+// pedtrack/occlusion.hpp); the equations below are written with it. Without it P_D,j = P_D for
+// every j (the paper).
 //
 //  eq:likelihood             g_ij = P_G^{-1} N(z_i; z^_j, S_j) inside the gate, 0 outside
 //                            (built by the caller: the `likelihood` argument, T x M).
-//  eq:joint_event_prob       P(A | Z) = C prod_{j in T0} (1 - P_D P_G r_j)
-//                                         prod_{j in T1} (P_D P_G r_j g_ij / lambda)
+//  eq:joint_event_prob       P(A | Z) = C prod_{j in T0} (1 - P_D,j P_G r_j)
+//                                         prod_{j in T1} (P_D,j P_G r_j g_ij / lambda)
 //                            over the joint events A: each track takes at most one measurement,
 //                            each measurement at most one track (T0 missed, T1 detected in A).
 //  eq:p_exist_detected_i     P(H^j, H_i^j | Z) = sum_{A in A(i,j)} P(A | Z)         -> joint
-//  eq:p_exist_not_detected   P(H^j, H_0^j | Z) = (1 - P_D P_G) r_j / (1 - P_D P_G r_j)
+//  eq:p_exist_not_detected   P(H^j, H_0^j | Z) = (1 - P_D,j P_G) r_j / (1 - P_D,j P_G r_j)
 //                                                 sum_{A in A(0,j)} P(A | Z)
 //  eq:a_posteriori_existence_prob
 //                            r_j^+ = P(H^j, H_0^j | Z) + sum_i P(H^j, H_i^j | Z)    -> existence
@@ -25,14 +28,15 @@
 // Rows of beta sum to 1. With r_j = 0 the track cannot exist: r_j^+ = 0 and beta_0j = 1.
 // When r_j^+ is so small (< 1e-280) that the division would lose precision, beta comes from the
 // same ratio without r_j: with X_0j, X_ij the weight of the rest of the events (see
-// detail/jipda_cluster.hpp), beta_ij : beta_0j = (P_D P_G g_ij / lambda) X_ij : (1 - P_D P_G) X_0j.
+// detail/jipda_cluster.hpp),
+//     beta_ij : beta_0j = (P_D,j P_G g_ij / lambda) X_ij : (1 - P_D,j P_G) X_0j.
 //
 // Computation.
 //  1. Clusters: connected components of the bipartite validation graph (g_ij > 0). Clusters are
 //     independent (the events factor over them) and numbered by their lowest track index. A
 //     track gating no measurement is a cluster of its own and gets the closed-form IPDA miss
-//     update r_j^+ = (1 - P_D P_G) r_j / (1 - P_D P_G r_j), beta_0j = 1.
-//  2. Per track, its weights 1 - P_D P_G r_j and P_D P_G r_j g_ij / lambda are divided by their
+//     update r_j^+ = (1 - P_D,j P_G) r_j / (1 - P_D,j P_G r_j), beta_0j = 1.
+//  2. Per track, its weights 1 - P_D,j P_G r_j and P_D,j P_G r_j g_ij / lambda are divided by their
 //     largest, which leaves every P(A | Z) unchanged (formed from logs when a weight is outside
 //     [1e-280, 1e280], so g_ij / lambda may overflow a double without harm).
 //  3. Exact marginals of a cluster by the hypothesis tree of Maskell et al. ("Fast mutual
@@ -77,6 +81,9 @@ namespace pedtrack {
 struct JipdaAssociationOptions {
   /// P_D in (0, 1].
   double p_detect = JipdaConfig{}.p_detect;
+  /// P_D,j of each track (T entries in (0, 1]), used instead of p_detect; nullptr: P_D,j = P_D
+  /// for every track. Not owned.
+  const VectorXd* track_p_detect = nullptr;
   /// P_G in (0, 1).
   double p_gate = JipdaConfig{}.p_gate;
   /// lambda > 0: expected clutter measurements per unit of measurement space.
@@ -130,6 +137,17 @@ namespace detail {
 inline constexpr double kLinearMin = 1e-280;
 inline constexpr double kLinearMax = 1e280;
 
+/// options.track_p_detect, when given: one P_D,j in (0, 1] per track.
+inline void check_track_p_detect(const JipdaAssociationOptions& options, Eigen::Index tracks) {
+  if (options.track_p_detect == nullptr) return;
+  const VectorXd& pd = *options.track_p_detect;
+  PEDTRACK_CHECK(pd.size() == tracks, "track_p_detect must have ", tracks,
+                 " entries (one per row of likelihood), got ", pd.size());
+  for (Eigen::Index j = 0; j < pd.size(); ++j)
+    PEDTRACK_CHECK(pd[j] > 0.0 && pd[j] <= 1.0, "track_p_detect[", j,
+                   "] must be in (0, 1], got ", pd[j]);
+}
+
 /// Validates the arguments of jipda_association (messages name the argument and entry).
 inline void check_jipda_inputs(const Eigen::Ref<const RowMatrixXd>& likelihood,
                                const Eigen::Ref<const VectorXd>& existence,
@@ -141,6 +159,7 @@ inline void check_jipda_inputs(const Eigen::Ref<const RowMatrixXd>& likelihood,
   for (Eigen::Index j = 0; j < existence.size(); ++j)
     PEDTRACK_CHECK(existence[j] >= 0.0 && existence[j] <= 1.0, "existence[", j,
                    "] must be in [0, 1], got ", existence[j]);
+  check_track_p_detect(options, likelihood.rows());
   for (Eigen::Index j = 0; j < likelihood.rows(); ++j)
     for (Eigen::Index i = 0; i < likelihood.cols(); ++i) {
       const double g = likelihood(j, i);
@@ -203,6 +222,7 @@ inline void check_jipda_sparse_inputs(const SparseRows& likelihood,
   for (Eigen::Index j = 0; j < existence.size(); ++j)
     PEDTRACK_CHECK(existence[j] >= 0.0 && existence[j] <= 1.0, "existence[", j,
                    "] must be in [0, 1], got ", existence[j]);
+  check_track_p_detect(options, likelihood.rows());
   for (Eigen::Index j = 0; j < likelihood.rows(); ++j)
     for (int e = likelihood.begin[j]; e < likelihood.begin[j + 1]; ++e) {
       const double g = likelihood.value[e];
@@ -229,11 +249,13 @@ inline void jipda_marginals(const SparseRows& likelihood,
   detail::check_jipda_sparse_inputs(likelihood, existence, options);
   const int num_tracks = static_cast<int>(likelihood.rows());
   const int num_meas = static_cast<int>(likelihood.cols);
-  const double pdg = options.p_detect * options.p_gate;
-  // Logs for the rare paths (weights outside the linear range), formed when first needed.
-  const auto log_pdg = [&] { return std::log(pdg); };
+  // P_D,j P_G of track j (P_D P_G without per-track values).
+  const auto pdg_of = [&](int j) {
+    return (options.track_p_detect != nullptr ? (*options.track_p_detect)[j] : options.p_detect) *
+           options.p_gate;
+  };
+  // log lambda for the rare paths (weights outside the linear range), formed when first needed.
   const auto log_lambda = [&] { return std::log(options.clutter_density); };
-  const auto log_not_detected = [&] { return std::log1p(-pdg); };  // finite: P_G < 1
   using detail::kLinearMax;
   using detail::kLinearMin;
   const std::vector<int>& row_begin = likelihood.begin;
@@ -289,10 +311,10 @@ inline void jipda_marginals(const SparseRows& likelihood,
   ws.cluster_tracks.resize(static_cast<std::size_t>(num_tracks));
   for (int j = 0; j < num_tracks; ++j) ws.cluster_tracks[ws.cluster_fill[out.cluster_of_track[j]]++] = j;
 
-  // log(P_D P_G g_ij / lambda) of pair e, the assignment weight without r_j: only on the rare
-  // log paths.
-  const auto log_detect = [&](int e) {
-    return log_pdg() + std::log(likelihood.value[e]) - log_lambda();
+  // log(P_D,j P_G g_ij / lambda) of track j's pair e, the assignment weight without r_j: only on
+  // the rare log paths.
+  const auto log_detect = [&](int j, int e) {
+    return std::log(pdg_of(j)) + std::log(likelihood.value[e]) - log_lambda();
   };
 
   auto& local_of_meas = ws.local_of_meas;
@@ -330,7 +352,8 @@ inline void jipda_marginals(const SparseRows& likelihood,
       // Weights divided by their largest (step 2). Linear unless a weight leaves the range where
       // doubles keep full precision, then from logs.
       const double r = existence[j];
-      const double miss = 1.0 - pdg * r;  // >= 1 - P_D P_G > 0
+      const double pdg = pdg_of(j);
+      const double miss = 1.0 - pdg * r;  // >= 1 - P_D,j P_G > 0
       const double detect = pdg * r / options.clutter_density;
       double top = miss;
       bool linear = true;
@@ -348,10 +371,10 @@ inline void jipda_marginals(const SparseRows& likelihood,
         const double log_miss = std::log(miss);
         double log_top = log_miss;
         for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-          log_top = std::max(log_top, log_detect(e) + log_r);
+          log_top = std::max(log_top, log_detect(j, e) + log_r);
         cluster.miss_weight.push_back(std::exp(log_miss - log_top));
         for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-          cluster.assign_weight.push_back(std::exp(log_detect(e) + log_r - log_top));
+          cluster.assign_weight.push_back(std::exp(log_detect(j, e) + log_r - log_top));
       }
       for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
         cluster.edge_measurement.push_back(local_of_meas[row_meas[e]]);
@@ -392,6 +415,7 @@ inline void jipda_marginals(const SparseRows& likelihood,
       for (int e = e0; e < e1; ++e) total += cluster.assign_weight[e] * factors.assign[e];
       PEDTRACK_ASSERT(total > 0.0);
       const double p_missed = miss_mass / total;  // sum over A(0, j) of P(A | Z)
+      const double pdg = pdg_of(j);
       double existence_post = (1.0 - pdg) * r / (1.0 - pdg * r) * p_missed;
       const double p_exist_missed = existence_post;  // P(H^j, H_0^j | Z)
       for (int e = e0; e < e1; ++e) {
@@ -411,12 +435,12 @@ inline void jipda_marginals(const SparseRows& likelihood,
           out.beta[g] = out.joint[g] / existence_post;
         }
       } else {
-        // r_j^+ (nearly) underflows: beta from (1 - P_D P_G) X_0 and P_D P_G g / lambda X_i.
-        const double log_b0 = log_not_detected() + std::log(factors.miss[t]);
+        // r_j^+ (nearly) underflows: beta from (1 - P_D,j P_G) X_0 and P_D,j P_G g / lambda X_i.
+        const double log_b0 = std::log1p(-pdg) + std::log(factors.miss[t]);  // finite: P_G < 1
         log_weight.clear();
         double log_top = log_b0;
         for (int e = e0; e < e1; ++e) {
-          log_weight.push_back(log_detect(g0 + (e - e0)) + std::log(factors.assign[e]));
+          log_weight.push_back(log_detect(j, g0 + (e - e0)) + std::log(factors.assign[e]));
           log_top = std::max(log_top, log_weight.back());
         }
         double sum = std::exp(log_b0 - log_top);
