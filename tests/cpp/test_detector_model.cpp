@@ -100,6 +100,11 @@ TEST(ScoreRanks, LargeWindowMatchesBruteForceAcrossBlockSplits) {
     }
   }
   EXPECT_EQ(ranks.size(), static_cast<std::size_t>(window));
+  // A detector without scores (every score 1): whole blocks of ties; mid-rank 1/2 once full.
+  for (int k = 0; k < 2 * window; ++k) ranks.add(1.0);
+  EXPECT_EQ(ranks.rank(1.0), 0.5 * (window + 1.0) / (window + 1.0));
+  EXPECT_EQ(ranks.rank(0.5), 0.5 / (window + 1.0));
+  EXPECT_EQ(ranks.rank(2.0), (window + 0.5) / (window + 1.0));
 }
 
 TEST(DetectorModel, RecoversDetectionProbabilityClutterRateAndScoreDensities) {

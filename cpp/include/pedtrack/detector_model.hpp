@@ -128,8 +128,7 @@ class ScoreRanks {
   /// (#{w < s}, #{w = s}) in a sorted vector.
   static std::pair<std::size_t, std::size_t> count_sorted(const std::vector<double>& v, double s) {
     const auto lo = std::lower_bound(v.begin(), v.end(), s);
-    auto hi = lo;
-    while (hi != v.end() && *hi == s) ++hi;  // ties are few: scan rather than search again
+    const auto hi = std::upper_bound(lo, v.end(), s);
     return {static_cast<std::size_t>(lo - v.begin()), static_cast<std::size_t>(hi - lo)};
   }
 
@@ -140,6 +139,10 @@ class ScoreRanks {
     const std::size_t blocks = last_.size();
     for (; b < blocks && last_[b] < s; ++b) less += blocks_[b].size();
     for (; b < blocks && blocks_[b].front() <= s; ++b) {
+      if (blocks_[b].front() == s && last_[b] == s) {  // a block of ties (e.g. constant scores)
+        equal += blocks_[b].size();
+        continue;
+      }
       const auto [l, e] = count_sorted(blocks_[b], s);
       less += l;
       equal += e;
