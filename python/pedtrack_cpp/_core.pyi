@@ -788,7 +788,7 @@ class OcclusionConfig:
     track j's image box behind nearer tracks' boxes, f(v) = min(1, v / full_visibility)
     (occlusion.hpp).
     """
-    _fields: typing.ClassVar[tuple] = ('enabled', 'full_visibility')
+    _fields: typing.ClassVar[tuple] = ('enabled', 'full_visibility', 'static_map', 'map_cell', 'map_prior_weight', 'map_floor', 'map_memory_frames')
     def __init__(self, **kwargs) -> None:
         """
         Build with the documented defaults, overriding any field by keyword; validated.
@@ -818,6 +818,46 @@ class OcclusionConfig:
         """
     @full_visibility.setter
     def full_visibility(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def map_cell(self) -> float:
+        """
+        side of a detection-map cell [pixels]
+        """
+    @map_cell.setter
+    def map_cell(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def map_floor(self) -> float:
+        """
+        smallest detection share of a cell, in (0, 1]
+        """
+    @map_floor.setter
+    def map_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def map_memory_frames(self) -> float:
+        """
+        time constant of forgetting the detection map [frames]
+        """
+    @map_memory_frames.setter
+    def map_memory_frames(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def map_prior_weight(self) -> float:
+        """
+        weight of a cell's prior share 1 [expected detections]
+        """
+    @map_prior_weight.setter
+    def map_prior_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def static_map(self) -> bool:
+        """
+        JIPDA: also scale each track's P_D by the detection share of its image cell, learned from the stream (static occluders; true or false)
+        """
+    @static_map.setter
+    def static_map(self, arg0: bool) -> None:
         ...
 class TrackerConfig:
     """

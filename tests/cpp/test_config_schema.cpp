@@ -237,7 +237,7 @@ TEST(ConfigSchema, TomlReadsBackLineByLine) {
     set_field(read, (section.empty() ? "" : section + ".") + line.substr(0, eq), value);
     ++assigned;
   }
-  EXPECT_EQ(assigned, 51);
+  EXPECT_EQ(assigned, 56);
   EXPECT_EQ(to_toml(read), toml);
 }
 
@@ -248,8 +248,11 @@ TEST(ConfigSchema, PresetsComeFromTheTable) {
   EXPECT_EQ(to_toml(preset_config("paper")), to_toml(TrackerConfig{}));
   // The occlusion model: on in the ground preset only.
   EXPECT_TRUE(preset_config("ground").occlusion.enabled);
-  for (const char* name : {"image", "mot15-frcnn", "mot15-acf", "paper"})
+  EXPECT_TRUE(preset_config("ground").occlusion.static_map);
+  for (const char* name : {"image", "mot15-frcnn", "mot15-acf", "paper"}) {
     EXPECT_FALSE(preset_config(name).occlusion.enabled) << name;
+    EXPECT_FALSE(preset_config(name).occlusion.static_map) << name;
+  }
   TrackerConfig c;
   set_field(c, "occlusion.enabled", "true");
   set_field(c, "occlusion.full_visibility", "0.75");

@@ -41,7 +41,7 @@ def other_value(value: Any) -> Any:
 def test_config_keys_are_the_fields_of_the_structs() -> None:
     keys = pt.config_keys()
     assert keys == list(leaves(pt.TrackerConfig()))
-    assert len(keys) == 51 and keys[0] == "method" and "jipda.p_detect" in keys
+    assert len(keys) == 56 and keys[0] == "method" and "jipda.p_detect" in keys
 
 
 @pytest.mark.parametrize("key", pt.config_keys())
@@ -140,8 +140,10 @@ def test_presets_come_from_one_table() -> None:
 
 def test_occlusion_section_is_on_in_the_ground_preset_only() -> None:
     assert pt.preset_config("ground").occlusion.enabled is True
+    assert pt.preset_config("ground").occlusion.static_map is True
     for name in ("image", "mot15-frcnn", "mot15-acf", "paper"):
         assert pt.preset_config(name).occlusion.enabled is False, name
+        assert pt.preset_config(name).occlusion.static_map is False, name
     config = pt.TrackerConfig()
     config.set("occlusion.enabled", "true")
     config.set("occlusion.full_visibility", 0.75)
@@ -151,6 +153,10 @@ def test_occlusion_section_is_on_in_the_ground_preset_only() -> None:
     config.set("occlusion.full_visibility", 1.5)
     with pytest.raises(ValueError,
                        match=r"^occlusion.full_visibility must be in \(0, 1\], got 1.5$"):
+        config.validate()
+    config.set("occlusion.full_visibility", 1.0)
+    config.set("occlusion.map_floor", 0.0)
+    with pytest.raises(ValueError, match=r"^occlusion.map_floor must be in \(0, 1\], got 0$"):
         config.validate()
 
 

@@ -334,12 +334,11 @@ def test_foot_point_behind_the_camera_names_the_detection_and_the_calibration(
 
 def test_track_and_eval_on_the_ground_plane_reach_the_targets(data: Path, tmp_path: Path,
                                                               capsys) -> None:
-    """PETS09-S2L1, ACF det.txt (held out: FootPointNoise.sigma and the occlusion model's f(v) = v
-    were chosen on frcnn.txt, MOT17-09 and from principle), the defaults, judged at 1 m. The
-    issue's targets are MOTA >= 80 and IDF1 >= 75; measured MOTA 80.1, IDF1 74.7 (the occlusion
-    model, OcclusionConfig, raised MOTA from 79.1 and lowered IDF1 from 76.7), so IDF1 is checked
-    at 74.5 (the target is missed by 0.3, see README and
-    benchmarks/results/ground_plane_pets_probes.md)."""
+    """PETS09-S2L1, ACF det.txt (held out: FootPointNoise.sigma, the occlusion model's f(v) = v
+    and the static detection map were designed on frcnn.txt, MOT17-09 and from principle), the
+    defaults, judged at 1 m. The issue's targets are MOTA >= 80 and IDF1 >= 75; measured MOTA
+    80.1, IDF1 77.1 (the detection map, OcclusionConfig::static_map, raised IDF1 from 74.7; see
+    README and benchmarks/results/ground_plane_pets_probes.md)."""
     out = tmp_path / "res"
     assert main(["track", str(_seq(data)), "--calibration", str(_calibration_path(data)),
                  "--out", str(out)]) == 0  # fmt: skip
@@ -353,7 +352,7 @@ def test_track_and_eval_on_the_ground_plane_reach_the_targets(data: Path, tmp_pa
     assert (tmp_path / "plots" / f"{SEQ}_birds_eye.png").stat().st_size > 10_000
     m = evaluate_ground_plane(data / "MOT15" / "train", out)[SEQ]
     assert m["MOTA"] >= 80.0
-    assert m["IDF1"] >= 74.5
+    assert m["IDF1"] >= 75.0
 
 
 @pytest.mark.skipif(not (_EXE and Path(_EXE).is_file()),

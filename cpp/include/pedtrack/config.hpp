@@ -318,9 +318,25 @@ struct OcclusionConfig {
   /// coverers' existence. MOT17-09 with a Faster R-CNN supports f(v) = v to first order
   /// (benchmarks/occlusion_detection_rate.py).
   double full_visibility = 1.0;
+  /// Static occluders (pedtrack/detection_map.hpp): P_D,j also times m(c_j), the detection share
+  /// of the image cell of track j's predicted box centre, learned from the stream.
+  bool static_map = false;
+  /// Side of a map cell [pixels]: about a pedestrian box's width at PETS09-S2L1's 768 x 576.
+  double map_cell = 32.0;
+  /// Prior of a cell's share m = 1, worth this many expected detections.
+  double map_prior_weight = 5.0;
+  /// Smallest m(c): keeps P_D,j > 0 and bounds how long a track coasts in a cell.
+  double map_floor = 0.1;
+  /// Time constant of forgetting the map's statistics [frames].
+  double map_memory_frames = 1000.0;
 
   void validate() const {
     detail::check_probability_open_closed("occlusion.full_visibility", full_visibility);
+    detail::check_positive("occlusion.map_cell", map_cell);
+    detail::check_positive("occlusion.map_prior_weight", map_prior_weight);
+    detail::check_probability_open_closed("occlusion.map_floor", map_floor);
+    PEDTRACK_CHECK(map_memory_frames >= 1.0 && std::isfinite(map_memory_frames),
+                   "occlusion.map_memory_frames must be >= 1 and finite, got ", map_memory_frames);
   }
 };
 
@@ -427,13 +443,20 @@ struct TrackerConfig {
   /// in image_plane(), every detection kept with the score's rank as evidence and P_D, clutter
   /// and birth rates learned from the stream, so no value depends on the detector's scores.
   /// jipda.p_detect and jipda.clutter_count stay as the priors' means. A track's P_D falls with
-  /// the share of its image box that nearer tracks cover (OcclusionConfig, f(v) = v).
+  /// the share of its image box that nearer tracks cover (OcclusionConfig, f(v) = v) and with the
+  /// detection share of its image cell learned from the stream (static occluders).
   static TrackerConfig ground_plane() {
     TrackerConfig c;
     c.detection.score_threshold = -HUGE_VAL;  // every detection; the score is evidence
     c.learning.score_evidence = true;
     c.learning.learn_rates = true;
     c.occlusion.enabled = true;
+    // Static occluders: P_D,j also times the learned detection share of track j's image cell
+    // (pedtrack/detection_map.hpp; map values from principle, unchanged by the frcnn probes).
+    // PETS09-S2L1 at 1 m: frcnn (in-sample, where it was designed) MOTA 77.6 -> 78.4, IDF1
+    // 65.3 -> 77.8; ACF det.txt (held out, run once) MOTA 80.1 -> 80.1, IDF1 74.7 -> 77.1
+    // (benchmarks/results/ground_plane_pets_probes.md).
+    c.occlusion.static_map = true;
     return c;
   }
 

@@ -415,6 +415,21 @@ void for_each_config_field(F&& f) {
               "visible fraction from which a box is detected as often as an unoccluded one "
               "(1: P_D,j = P_D v_j)",
               ""});
+  f(NestedField<&C::occlusion, &OcclusionConfig::static_map>{},
+    FieldInfo{"occlusion.static_map",
+              "JIPDA: also scale each track's P_D by the detection share of its image cell, "
+              "learned from the stream (static occluders; true or false)",
+              ""});
+  f(NestedField<&C::occlusion, &OcclusionConfig::map_cell>{},
+    FieldInfo{"occlusion.map_cell", "side of a detection-map cell [pixels]", ""});
+  f(NestedField<&C::occlusion, &OcclusionConfig::map_prior_weight>{},
+    FieldInfo{"occlusion.map_prior_weight",
+              "weight of a cell's prior share 1 [expected detections]", ""});
+  f(NestedField<&C::occlusion, &OcclusionConfig::map_floor>{},
+    FieldInfo{"occlusion.map_floor", "smallest detection share of a cell, in (0, 1]", ""});
+  f(NestedField<&C::occlusion, &OcclusionConfig::map_memory_frames>{},
+    FieldInfo{"occlusion.map_memory_frames",
+              "time constant of forgetting the detection map [frames]", ""});
   f(TopField<&C::surveillance_area>{},
     FieldInfo{"surveillance_area",
               "surveillance area V [unit^2]; a sequence run takes imWidth x imHeight of "

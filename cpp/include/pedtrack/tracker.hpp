@@ -13,6 +13,7 @@
 //   lifecycle      LifecycleRules: hit/miss, confirm, birth, delete lifecycle.hpp
 //   learn          DetectorModel: score ranks, P_D, clutter, births   detector_model.hpp
 //   occlusion      occlusion_detect_factors: P_D,j = P_D f(v_j)      occlusion.hpp
+//   static map     DetectionMap: P_D,j *= m(cell of j's box centre)   detection_map.hpp
 //   report         FrameResult                                      frame.hpp
 //
 // Per frame (JIPDA, the paper's Sec. V):
@@ -25,6 +26,9 @@
 //      boxes: box_from_anchor of the predicted state for image-plane tracks; for ground-plane
 //      tracks the predicted position mapped by use_image_projection(), else the last detection's
 //      box)
+//   4c. with occlusion.static_map: P_D,j also times m(c_j), the learned detection share of the
+//      image cell of that box's centre (detection_map.hpp); the map learns from the frame after
+//      the step's last cancellation point
 //   5. jipda_association -> beta_ij, beta_0j, posterior existence r_j
 //   6. PDA update of state and box size with the betas
 //   7. birth: a measurement starts a track (existence w_init, zero velocity, inflated
@@ -66,8 +70,10 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -75,6 +81,7 @@
 #include "pedtrack/association.hpp"
 #include "pedtrack/camera_motion.hpp"
 #include "pedtrack/config.hpp"
+#include "pedtrack/detection_map.hpp"
 #include "pedtrack/detector_model.hpp"
 #include "pedtrack/frame.hpp"
 #include "pedtrack/gating.hpp"
@@ -102,7 +109,8 @@ class Tracker {
         memory_(memory_rules(config_)),
         learning_(config_.method == Method::kJipda &&
                   (config_.learning.score_evidence || config_.learning.learn_rates)),
-        detector_(config_.learning, config_.jipda) {}
+        detector_(config_.learning, config_.jipda),
+        map_(config_.occlusion) {}
 
   const TrackerConfig& config() const noexcept { return config_; }
   const std::vector<Track>& tracks() const noexcept { return tracks_; }
@@ -114,10 +122,13 @@ class Tracker {
 
   /// What JIPDA has learned about the detector (LearningConfig).
   const DetectorModel& detector_model() const noexcept { return detector_; }
+  /// The learned detection map of static occluders (OcclusionConfig::static_map).
+  const DetectionMap& detection_map() const noexcept { return map_; }
 
   /// Forget every track and everything learned, restart ids at 1 and the frame count at 0.
   void reset() {
     detector_ = DetectorModel(config_.learning, config_.jipda);
+    map_.reset();
     tracks_.clear();
     next_id_ = 1;
     frame_ = 0;
@@ -191,6 +202,7 @@ class Tracker {
     const Association& association = association_;
     if (interrupt != nullptr) interrupt->check_now();  // the last point a step can be cancelled
     if (learning_) detector_.add_scores(measurements_.scores);
+    learn_map(association);
     update(association, f);
     const double expected_targets = learn_expected_targets(association, detect_factors);
     lifecycle(association, f, result);
@@ -302,10 +314,11 @@ class Tracker {
     return config_.jipda.p_gate * association.existence.dot(*detect_factors);
   }
 
-  /// f_j of every predicted track (pedtrack/occlusion.hpp), or nullptr when the occlusion model is
-  /// off (or the method is GNN).
+  /// f_j of every predicted track (pedtrack/occlusion.hpp), times m(c_j) with the static map
+  /// (pedtrack/detection_map.hpp), or nullptr when both are off (or the method is GNN).
   const VectorXd* occlusion(bool has_positions) {
-    if (!config_.occlusion.enabled || config_.method != Method::kJipda) return nullptr;
+    const OcclusionConfig& oc = config_.occlusion;
+    if (!(oc.enabled || oc.static_map) || config_.method != Method::kJipda) return nullptr;
     const auto t = static_cast<Eigen::Index>(tracks_.size());
     occlusion_boxes_.resize(t, 4);
     occlusion_existence_.resize(t);
@@ -314,9 +327,44 @@ class Tracker {
       occlusion_boxes_.row(j) = predicted_box(track, has_positions);
       occlusion_existence_(j) = track.existence;
     }
-    detect_factors_ =
-        occlusion_detect_factors(occlusion_boxes_, occlusion_existence_, config_.occlusion);
+    if (oc.enabled) {
+      visibility_factors_ = occlusion_detect_factors(occlusion_boxes_, occlusion_existence_, oc);
+    } else {
+      visibility_factors_.setOnes(t);
+    }
+    detect_factors_ = visibility_factors_;
+    if (oc.static_map) {
+      for (Eigen::Index j = 0; j < t; ++j) {
+        const auto centre = box_centre(j);
+        if (centre) detect_factors_(j) *= map_.share_at(centre->first, centre->second);
+      }
+    }
     return &detect_factors_;
+  }
+
+  /// Centre of occlusion_boxes_ row j, none when it is not finite.
+  std::optional<std::pair<double, double>> box_centre(Eigen::Index j) const {
+    const double x = 0.5 * (occlusion_boxes_(j, box::kX1) + occlusion_boxes_(j, box::kX2));
+    const double y = 0.5 * (occlusion_boxes_(j, box::kY1) + occlusion_boxes_(j, box::kY2));
+    if (!std::isfinite(x) || !std::isfinite(y)) return std::nullopt;
+    return std::make_pair(x, y);
+  }
+
+  /// Adds this frame to the static map (detection_map.hpp): per track, d_j = r_j^+ (1 -
+  /// beta_0j) and e_j = P_D f_j P_G r_j^+ in the cell of its predicted box centre, P_D the base
+  /// rate this frame used. Runs after the last cancellation point.
+  void learn_map(const Association& association) {
+    if (!config_.occlusion.static_map || config_.method != Method::kJipda) return;
+    const double p_detect = learning_ ? detector_.p_detect() : config_.jipda.p_detect;
+    for (Eigen::Index j = 0; j < association.existence.size(); ++j) {
+      const auto centre = box_centre(j);
+      if (!centre) continue;
+      const double r = association.existence(j);
+      map_.add(map_.cell_of(centre->first, centre->second),
+               std::max(0.0, r * (1.0 - association.missed(j))),
+               p_detect * visibility_factors_(j) * config_.jipda.p_gate * r);
+    }
+    map_.next_frame();
   }
 
   /// The image box of a predicted track (see use_image_projection()).
@@ -433,7 +481,9 @@ class Tracker {
   std::optional<GroundPlane> image_projection_;  ///< ground -> image, for the occlusion model
   RowMatrixXd occlusion_boxes_;   ///< predicted image boxes (occlusion model)
   VectorXd occlusion_existence_;  ///< predicted existence of each track (occlusion model)
-  VectorXd detect_factors_;       ///< f_j of this frame (occlusion model)
+  VectorXd visibility_factors_;   ///< f(v_j) of this frame (1 without the occlusion model)
+  VectorXd detect_factors_;       ///< f_j m(c_j) of this frame (occlusion model, static map)
+  DetectionMap map_;              ///< learned detection shares of image cells (static map)
 };
 
 }  // namespace pedtrack
