@@ -4,6 +4,7 @@
 // map (each miss the IPDA update at P_D m(c)) where it dies without.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -109,7 +110,8 @@ TEST(DetectionMap, LazyForgettingEqualsForgettingEveryCellEveryFrame) {
     }
     map.next_frame();
     for (const auto& [c, de] : eager) {
-      const double expected = std::clamp((de.first * gamma + a) / (de.second * gamma + a), 1e-3, 1.0);
+      const double expected =
+          std::clamp((de.first * gamma + a) / (de.second * gamma + a), 1e-3, 1.0);
       ASSERT_NEAR(map.share({c, -c}), expected, 1e-12) << k << " " << c;
     }
   }
@@ -126,7 +128,8 @@ TEST(DetectionMap, FloorAndCap) {
 TEST(DetectionMap, MessagesNameTheField) {
   OcclusionConfig c;
   c.map_cell = 0.0;
-  EXPECT_THROW_MSG(c.validate(), InvalidArgument, "occlusion.map_cell must be positive and finite, got 0");
+  EXPECT_THROW_MSG(c.validate(), InvalidArgument,
+                   "occlusion.map_cell must be positive and finite, got 0");
   c = OcclusionConfig{};
   c.map_prior_weight = -1.0;
   EXPECT_THROW_MSG(c.validate(), InvalidArgument,
@@ -235,7 +238,9 @@ TEST(DetectionMap, TrackerKeepsATrackThroughAStaticOccluderOnlyWithTheMap) {
     EXPECT_LT(last_on.worst_ipda_error, 1e-9) << p;
     // The first walker meets an unlearned map (every share 1) and dies as without it; its misses
     // teach the map, and every later walker crosses.
-    if (p >= 1) EXPECT_TRUE(last_on.survived) << p;
+    if (p >= 1) {
+      EXPECT_TRUE(last_on.survived) << p;
+    }
   }
   EXPECT_TRUE(last_on.survived);
   EXPECT_GT(last_on.min_existence, walkers(true).existence.w_delete);
