@@ -321,7 +321,8 @@ struct OcclusionConfig {
   /// Static occluders (pedtrack/detection_map.hpp): P_D,j also times m(c_j), the detection share
   /// of the image cell of track j's predicted box centre, learned from the stream.
   bool static_map = false;
-  /// Side of a map cell [pixels]: about a pedestrian box's width at PETS09-S2L1's 768 x 576.
+  /// Side of a map cell [pixels]: about a pedestrian box's width at PETS09-S2L1's 768 x 576 (set
+  /// from that principle; 16 and 64 px, probed on PETS frcnn in-sample, gave lower IDF1).
   double map_cell = 32.0;
   /// Prior of a cell's share m = 1, worth this many expected detections.
   double map_prior_weight = 5.0;

@@ -167,8 +167,8 @@ class Tracker {
     check_frame_time(t, dt);
     if (!interrupt.active()) return advance(f, t, dt, nullptr);
     // What the steps before the last poll change (the tracks, by prediction), restored when a
-    // poll cancels; copied into storage kept between frames. The detector model changes only
-    // after the last poll.
+    // poll cancels; copied into storage kept between frames. The detector model and the
+    // detection map change only after the last poll.
     saved_tracks_ = tracks_;
     const Eigen::Index embedding_dim = embedding_dim_;
     try {
