@@ -50,7 +50,7 @@ std::string other_value(const TrackerConfig& config, const ConfigField& field) {
 
 TEST(ConfigSchema, KeysAreUniqueAndReachDistinctMembers) {
   const auto keys = config_keys();
-  EXPECT_EQ(keys.size(), 51u);  // the fields of config.hpp, counted there by hand
+  EXPECT_EQ(keys.size(), 56u);  // the fields of config.hpp, counted there by hand
   EXPECT_EQ(keys.front(), "method");
   EXPECT_EQ(keys.back(), "default_dt");
   EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()).size(), keys.size());
@@ -237,7 +237,7 @@ TEST(ConfigSchema, TomlReadsBackLineByLine) {
     set_field(read, (section.empty() ? "" : section + ".") + line.substr(0, eq), value);
     ++assigned;
   }
-  EXPECT_EQ(assigned, 51);
+  EXPECT_EQ(assigned, 56);
   EXPECT_EQ(to_toml(read), toml);
 }
 
@@ -248,8 +248,11 @@ TEST(ConfigSchema, PresetsComeFromTheTable) {
   EXPECT_EQ(to_toml(preset_config("paper")), to_toml(TrackerConfig{}));
   // The occlusion model: on in the ground preset only.
   EXPECT_TRUE(preset_config("ground").occlusion.enabled);
-  for (const char* name : {"image", "mot15-frcnn", "mot15-acf", "paper"})
+  EXPECT_TRUE(preset_config("ground").occlusion.static_map);
+  for (const char* name : {"image", "mot15-frcnn", "mot15-acf", "paper"}) {
     EXPECT_FALSE(preset_config(name).occlusion.enabled) << name;
+    EXPECT_FALSE(preset_config(name).occlusion.static_map) << name;
+  }
   TrackerConfig c;
   set_field(c, "occlusion.enabled", "true");
   set_field(c, "occlusion.full_visibility", "0.75");
