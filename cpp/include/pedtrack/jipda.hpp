@@ -148,18 +148,23 @@ inline void check_track_p_detect(const JipdaAssociationOptions& options, Eigen::
                    "] must be in (0, 1], got ", pd[j]);
 }
 
+/// The options and the per-track arguments (existence, track_p_detect) of `tracks` rows.
+inline void check_jipda_tracks(Eigen::Index tracks, const Eigen::Ref<const VectorXd>& existence,
+                               const JipdaAssociationOptions& options) {
+  options.validate();
+  PEDTRACK_CHECK(existence.size() == tracks, "existence must have ", tracks,
+                 " entries (one per row of likelihood), got ", existence.size());
+  for (Eigen::Index j = 0; j < existence.size(); ++j)
+    PEDTRACK_CHECK(existence[j] >= 0.0 && existence[j] <= 1.0, "existence[", j,
+                   "] must be in [0, 1], got ", existence[j]);
+  check_track_p_detect(options, tracks);
+}
+
 /// Validates the arguments of jipda_association (messages name the argument and entry).
 inline void check_jipda_inputs(const Eigen::Ref<const RowMatrixXd>& likelihood,
                                const Eigen::Ref<const VectorXd>& existence,
                                const JipdaAssociationOptions& options) {
-  options.validate();
-  PEDTRACK_CHECK(existence.size() == likelihood.rows(), "existence must have ",
-                 likelihood.rows(), " entries (one per row of likelihood), got ",
-                 existence.size());
-  for (Eigen::Index j = 0; j < existence.size(); ++j)
-    PEDTRACK_CHECK(existence[j] >= 0.0 && existence[j] <= 1.0, "existence[", j,
-                   "] must be in [0, 1], got ", existence[j]);
-  check_track_p_detect(options, likelihood.rows());
+  check_jipda_tracks(likelihood.rows(), existence, options);
   for (Eigen::Index j = 0; j < likelihood.rows(); ++j)
     for (Eigen::Index i = 0; i < likelihood.cols(); ++i) {
       const double g = likelihood(j, i);
@@ -215,14 +220,7 @@ namespace detail {
 inline void check_jipda_sparse_inputs(const SparseRows& likelihood,
                                       const Eigen::Ref<const VectorXd>& existence,
                                       const JipdaAssociationOptions& options) {
-  options.validate();
-  PEDTRACK_CHECK(existence.size() == likelihood.rows(), "existence must have ",
-                 likelihood.rows(), " entries (one per row of likelihood), got ",
-                 existence.size());
-  for (Eigen::Index j = 0; j < existence.size(); ++j)
-    PEDTRACK_CHECK(existence[j] >= 0.0 && existence[j] <= 1.0, "existence[", j,
-                   "] must be in [0, 1], got ", existence[j]);
-  check_track_p_detect(options, likelihood.rows());
+  check_jipda_tracks(likelihood.rows(), existence, options);
   for (Eigen::Index j = 0; j < likelihood.rows(); ++j)
     for (int e = likelihood.begin[j]; e < likelihood.begin[j + 1]; ++e) {
       const double g = likelihood.value[e];
