@@ -401,22 +401,13 @@ TEST(Jipda, SparseInputErrorsNameTheRowAndColumn) {
   pairs.push(1, 0.5);  // out of order
   pairs.end_row();
   const VectorXd r = VectorXd::Constant(1, 0.5);
-  try {
-    jipda_marginals(pairs, r, options(0.9, 0.9, 1.0), m, ws);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("likelihood row 0 has column 1"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_THROW_MSG(jipda_marginals(pairs, r, options(0.9, 0.9, 1.0), m, ws), InvalidArgument,
+                   "likelihood row 0 has column 1 out of order or outside [0, 3)");
   pairs.reset(3);
   pairs.push(0, 0.0);  // a gated pair must have g > 0
   pairs.end_row();
-  try {
-    jipda_marginals(pairs, r, options(0.9, 0.9, 1.0), m, ws);
-    FAIL() << "no error";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("likelihood[0, 0]"), std::string::npos) << e.what();
-  }
+  EXPECT_THROW_MSG(jipda_marginals(pairs, r, options(0.9, 0.9, 1.0), m, ws), InvalidArgument,
+                   "likelihood[0, 0] must be finite and > 0 on a gated pair, got 0");
 }
 
 // ---- Per-track P_D (JipdaAssociationOptions::track_p_detect) ----------------------------------
