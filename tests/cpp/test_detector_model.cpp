@@ -107,6 +107,47 @@ TEST(ScoreRanks, LargeWindowMatchesBruteForceAcrossBlockSplits) {
   EXPECT_EQ(ranks.rank(2.0), (window + 0.5) / (window + 1.0));
 }
 
+TEST(ScoreRanks, DriftingScoresSplitAndMergeBlocksAndMatchBruteForce) {
+  // Scores that drift up then down (a detector whose calibration changes): the window's
+  // smallest values leave while new ones arrive at the top, so blocks split at one end and
+  // empty or merge at the other. Every rank against counting the window by brute force, and
+  // ranks_after_adding against a copy that adds the frame first.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::uniform_int_distribution<int> frame_size(0, 40);
+  for (const int window : {64, 129, 2048}) {
+    ScoreRanks ranks(window);
+    std::vector<double> kept;
+    for (int frame = 0; frame < 600; ++frame) {
+      const double level = frame < 300 ? 0.05 * frame : 0.05 * (600 - frame);
+      const int n = frame_size(rng);
+      VectorXd s(n);
+      for (int i = 0; i < n; ++i)
+        s(i) = i % 5 == 0 ? std::round(level) : level + noise(rng);  // ties among the drift
+      VectorXd u;
+      ranks.ranks_after_adding(s, u);
+      ScoreRanks sequential = ranks;
+      for (int i = 0; i < n; ++i) {
+        sequential.add(s(i));
+        kept.push_back(s(i));
+        if (kept.size() > static_cast<std::size_t>(window)) kept.erase(kept.begin());
+      }
+      for (int i = 0; i < n; ++i) {
+        double less = 0.0, equal = 0.0;
+        for (const double w : kept) {
+          less += w < s(i);
+          equal += w == s(i);
+        }
+        const double expected = (less + 0.5 * (equal + 1.0)) / (kept.size() + 1.0);
+        ASSERT_EQ(sequential.rank(s(i)), expected) << "window " << window << " frame " << frame;
+        ASSERT_EQ(u(i), expected) << "window " << window << " frame " << frame;
+      }
+      for (int i = 0; i < n; ++i) ranks.add(s(i));
+      ASSERT_EQ(ranks.size(), kept.size());
+    }
+  }
+}
+
 TEST(DetectorModel, RecoversDetectionProbabilityClutterRateAndScoreDensities) {
   // Truth: 8 targets, P_D = 0.75, 5 clutter detections per frame; target scores N(2, 1),
   // clutter scores N(0, 1) (any scale: only ranks matter).

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "eigen_matchers.hpp"
@@ -101,6 +102,39 @@ TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteOverManySteps) {
     }
   }
   EXPECT_GT(min_eigen, 0.0);
+}
+
+TEST(Kalman, WrittenOutGainEqualsTheGeneralCholeskySolve) {
+  // The 2 x 2 gain K = P H^T S^{-1} written out (detail::gain_from_factor) against Eigen's
+  // general LLT solve of S K^T = (P H^T)^T, over random S of condition numbers up to ~1e8 and
+  // right-hand sides over many scales: equal to rounding (the same operations; within a few
+  // ulp so that a build contracting into FMAs differently still passes), and K S = P H^T.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::lognormal_distribution<double> scale(0.0, 3.0);
+  int bitwise = 0, cases = 0;
+  for (int t = 0; t < 20000; ++t) {
+    Eigen::Matrix2d a;
+    a << u(rng), u(rng), u(rng), u(rng);
+    Eigen::Matrix2d s = a * a.transpose() * scale(rng);
+    s.diagonal().array() += 1e-3 * scale(rng);
+    s = (0.5 * (s + s.transpose())).eval();
+    const Eigen::LLT<Eigen::Matrix2d> factor(s);
+    if (factor.info() != Eigen::Success) continue;
+    Matrix<4, 2> b;
+    for (int i = 0; i < 8; ++i) b.data()[i] = u(rng) * scale(rng);
+    const KalmanGain<4, 2> expected = factor.solve(b.transpose()).transpose();
+    const KalmanGain<4, 2> k = detail::gain_from_factor<4, 2>(factor, b);
+    ++cases;
+    bitwise += k == expected;
+    for (int i = 0; i < 8; ++i)
+      ASSERT_NEAR(k.data()[i], expected.data()[i], 8e-16 * std::abs(expected.data()[i]) + 1e-300)
+          << "case " << t;
+    ASSERT_LT((k * s - b).norm(), 1e-8 * (b.norm() + k.norm() * s.norm())) << "case " << t;
+  }
+  ASSERT_GT(cases, 10000);
+  RecordProperty("bitwise_equal", bitwise);
+  std::printf("written-out gain bitwise equal to Eigen's solve in %d of %d cases\n", bitwise, cases);
 }
 
 TEST(Kalman, NonPositiveDefiniteInnovationIsAnError) {

@@ -49,7 +49,9 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -60,10 +62,20 @@
 namespace pedtrack {
 
 /// The causal rank transform of scores over a sliding window (step 1 above).
+///
+/// Layout: the window's scores in ascending order as a sorted list of sorted blocks of fewer than
+/// kBlock values each (blocks of a fixed-size pool, in value order through `seq_`), with each
+/// block's size and largest value in contiguous arrays. count(s) finds the blocks below s by a
+/// binary search over the block maxima, adds their sizes, and searches the one or few blocks
+/// holding s; every search step is a conditional move, not a branch on the data (a score's
+/// rank is unpredictable, so a branching search mispredicts about every other step). An
+/// insertion or removal moves fewer than kBlock values. Only comparisons of scores are counted,
+/// so every rank is exact whatever the layout.
 class ScoreRanks {
  public:
-  /// Largest block of the sorted window (a block splits in two past it).
-  static constexpr std::size_t kBlock = 256;
+  /// Capacity of a block: a block that fills splits in two halves; two neighbours that fit in
+  /// half a block merge, so a block holds kBlock / 4 or more values on average.
+  static constexpr std::size_t kBlock = 128;
 
   explicit ScoreRanks(int window = 2048) : window_(static_cast<std::size_t>(window)) {
     PEDTRACK_CHECK(window >= 1, "score window must be >= 1, got ", window);
@@ -103,15 +115,15 @@ class ScoreRanks {
     kept_.clear();
     for (std::size_t k = drop - drop_old; k < n; ++k)
       kept_.push_back(scores(static_cast<Eigen::Index>(k)));
-    std::sort(dropped_.begin(), dropped_.end());
-    std::sort(kept_.begin(), kept_.end());
+    if (dropped_.size() > kLinear) std::sort(dropped_.begin(), dropped_.end());
+    if (kept_.size() > kLinear) std::sort(kept_.begin(), kept_.end());
     const double size_after = static_cast<double>(total - drop);
     u.resize(scores.size());
     for (Eigen::Index i = 0; i < scores.size(); ++i) {
       const double s = scores(i);
       auto [less, equal] = count(s);
-      const auto [dl, de] = count_sorted(dropped_, s);
-      const auto [kl, ke] = count_sorted(kept_, s);
+      const auto [dl, de] = count_in(dropped_, s);
+      const auto [kl, ke] = count_in(kept_, s);
       less = less - dl + kl;
       equal = equal - de + ke;
       u(i) = mid_rank(static_cast<double>(less), static_cast<double>(equal), size_after);
@@ -121,31 +133,68 @@ class ScoreRanks {
   std::size_t size() const noexcept { return size_; }
 
  private:
+  using Block = std::array<double, kBlock>;
+  /// Scratch lists up to this size are counted by a scan, longer ones sorted and searched.
+  static constexpr std::size_t kLinear = 32;
+
   static double mid_rank(double less, double equal, double n) {
     return (less + 0.5 * (equal + 1.0)) / (n + 1.0);
   }
 
-  /// (#{w < s}, #{w = s}) in a sorted vector.
-  static std::pair<std::size_t, std::size_t> count_sorted(const std::vector<double>& v, double s) {
+  /// (#{v < s}, #{v = s}) over n values, by comparisons only (no branch on the data).
+  static std::pair<std::size_t, std::size_t> scan(const double* v, std::size_t n, double s) {
+    std::size_t less = 0, equal = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      less += v[k] < s ? 1u : 0u;
+      equal += v[k] == s ? 1u : 0u;
+    }
+    return {less, equal};
+  }
+
+  /// #{v < s} (Inclusive: #{v <= s}) in n ascending values: a binary search whose steps are
+  /// conditional moves.
+  template <bool Inclusive>
+  static std::size_t rank_in(const double* v, std::size_t n, double s) {
+    std::size_t lo = 0;
+    while (n > 0) {
+      const std::size_t half = n / 2;
+      const double x = v[lo + half];
+      const bool below = Inclusive ? x <= s : x < s;
+      lo = below ? lo + half + 1 : lo;
+      n = below ? n - half - 1 : half;
+    }
+    return lo;
+  }
+
+  /// (#{v < s}, #{v = s}) in a scratch list: scanned when short, else sorted and searched.
+  static std::pair<std::size_t, std::size_t> count_in(const std::vector<double>& v, double s) {
+    if (v.size() <= kLinear) return scan(v.data(), v.size(), s);
     const auto lo = std::lower_bound(v.begin(), v.end(), s);
     const auto hi = std::upper_bound(lo, v.end(), s);
     return {static_cast<std::size_t>(lo - v.begin()), static_cast<std::size_t>(hi - lo)};
   }
 
+  /// The first block whose largest value is >= s (Inclusive: > s), or the number of blocks.
+  template <bool Inclusive>
+  std::size_t first_block_above(double s) const {
+    return rank_in<Inclusive>(last_.data(), last_.size(), s);
+  }
+
   /// (#{w < s}, #{w = s}) over the window: whole blocks below s, then the blocks holding s.
   std::pair<std::size_t, std::size_t> count(double s) const {
+    std::size_t b = first_block_above<false>(s);
     std::size_t less = 0, equal = 0;
-    std::size_t b = 0;
-    const std::size_t blocks = last_.size();
-    for (; b < blocks && last_[b] < s; ++b) less += blocks_[b].size();
-    for (; b < blocks && blocks_[b].front() <= s; ++b) {
-      if (blocks_[b].front() == s && last_[b] == s) {  // a block of ties (e.g. constant scores)
-        equal += blocks_[b].size();
+    for (std::size_t k = 0; k < b; ++k) less += sizes_[k];
+    for (; b < last_.size(); ++b) {
+      const double* v = pool_[seq_[b]].data();
+      if (v[0] > s) break;
+      if (v[0] == s && last_[b] == s) {  // a block of ties (e.g. constant scores)
+        equal += sizes_[b];
         continue;
       }
-      const auto [l, e] = count_sorted(blocks_[b], s);
+      const std::size_t l = rank_in<false>(v, sizes_[b], s);
       less += l;
-      equal += e;
+      equal += rank_in<true>(v, sizes_[b], s) - l;
       if (last_[b] > s) break;  // the next block starts at or above this one's last
     }
     return {less, equal};
@@ -156,54 +205,103 @@ class ScoreRanks {
     return order_.size() < window_ ? order_[k] : order_[(head_ + k) % window_];
   }
 
-  /// Into the sorted blocks: after every equal value, in the first block whose last value is
-  /// above s (or the last block); a block past kBlock values splits in two.
+  /// A free block of the pool (reused after merges and removals).
+  std::uint32_t new_block() {
+    if (!free_.empty()) {
+      const std::uint32_t id = free_.back();
+      free_.pop_back();
+      return id;
+    }
+    pool_.emplace_back();
+    return static_cast<std::uint32_t>(pool_.size() - 1);
+  }
+
+  /// Block b takes position b of the value order (its size and largest value with it).
+  void place_block(std::size_t b, std::uint32_t id, std::uint32_t size) {
+    const auto at = static_cast<std::ptrdiff_t>(b);
+    seq_.insert(seq_.begin() + at, id);
+    sizes_.insert(sizes_.begin() + at, size);
+    last_.insert(last_.begin() + at, pool_[id][size - 1]);
+  }
+
+  void remove_block(std::size_t b) {
+    const auto at = static_cast<std::ptrdiff_t>(b);
+    free_.push_back(seq_[b]);
+    seq_.erase(seq_.begin() + at);
+    sizes_.erase(sizes_.begin() + at);
+    last_.erase(last_.begin() + at);
+  }
+
+  /// Into the first block whose largest value is above s (or the last block), after every
+  /// value <= s in it; a block that fills splits in two.
   void insert(double s) {
     ++size_;
-    if (blocks_.empty()) {
-      blocks_.emplace_back(1, s);
-      last_.push_back(s);
+    if (seq_.empty()) {
+      const std::uint32_t id = new_block();
+      pool_[id][0] = s;
+      place_block(0, id, 1);
       return;
     }
-    std::size_t b = 0;
-    while (b + 1 < last_.size() && last_[b] <= s) ++b;
-    auto& block = blocks_[b];
-    block.insert(std::upper_bound(block.begin(), block.end(), s), s);
-    last_[b] = block.back();
-    if (block.size() > kBlock) {
-      std::vector<double> upper(block.begin() + static_cast<std::ptrdiff_t>(kBlock / 2),
-                                block.end());
-      block.resize(kBlock / 2);
-      last_[b] = block.back();
-      last_.insert(last_.begin() + static_cast<std::ptrdiff_t>(b) + 1, upper.back());
-      blocks_.insert(blocks_.begin() + static_cast<std::ptrdiff_t>(b) + 1, std::move(upper));
+    const std::size_t b = std::min(first_block_above<true>(s), seq_.size() - 1);
+    double* v = pool_[seq_[b]].data();
+    const std::size_t n = sizes_[b];
+    const std::size_t at = rank_in<true>(v, n, s);
+    std::copy_backward(v + at, v + n, v + n + 1);
+    v[at] = s;
+    sizes_[b] = static_cast<std::uint32_t>(n + 1);
+    last_[b] = v[n];
+    if (n + 1 < kBlock) return;
+    constexpr std::size_t half = kBlock / 2;  // full: the upper half moves to a new block
+    const std::uint32_t id = new_block();
+    v = pool_[seq_[b]].data();  // the pool may have grown
+    std::copy(v + half, v + kBlock, pool_[id].data());
+    sizes_[b] = half;
+    last_[b] = v[half - 1];
+    place_block(b + 1, id, static_cast<std::uint32_t>(kBlock - half));
+  }
+
+  /// One copy of s out of the blocks (s is in the window): from the first block whose largest
+  /// value is >= s, which holds s (the blocks before it are below s). An emptied block goes; a
+  /// block and a neighbour that fit in half a block merge.
+  void erase(double s) {
+    const std::size_t b = first_block_above<false>(s);
+    PEDTRACK_ASSERT(b < seq_.size());
+    double* v = pool_[seq_[b]].data();
+    const std::size_t n = sizes_[b];
+    const std::size_t at = rank_in<false>(v, n, s);
+    PEDTRACK_ASSERT(at < n && v[at] == s);
+    std::copy(v + at + 1, v + n, v + at);
+    --size_;
+    if (n == 1) {
+      remove_block(b);
+      return;
+    }
+    sizes_[b] = static_cast<std::uint32_t>(n - 1);
+    last_[b] = v[n - 2];
+    if (b + 1 < seq_.size() && sizes_[b] + sizes_[b + 1] <= kBlock / 2) {
+      merge_next(b);
+    } else if (b > 0 && sizes_[b - 1] + sizes_[b] <= kBlock / 2) {
+      merge_next(b - 1);
     }
   }
 
-  /// One copy of s out of the blocks (s is in the window); an emptied block goes.
-  void erase(double s) {
-    std::size_t b = 0;
-    while (last_[b] < s) ++b;
-    auto& block = blocks_[b];
-    const auto it = std::lower_bound(block.begin(), block.end(), s);
-    PEDTRACK_ASSERT(it != block.end() && *it == s);
-    block.erase(it);
-    --size_;
-    if (block.empty()) {
-      blocks_.erase(blocks_.begin() + static_cast<std::ptrdiff_t>(b));
-      last_.erase(last_.begin() + static_cast<std::ptrdiff_t>(b));
-    } else {
-      last_[b] = block.back();
-    }
+  /// Block b + 1's values appended to block b (they are all >= block b's), block b + 1 gone.
+  void merge_next(std::size_t b) {
+    const Block& from = pool_[seq_[b + 1]];
+    Block& into = pool_[seq_[b]];
+    std::copy(from.begin(), from.begin() + sizes_[b + 1], into.begin() + sizes_[b]);
+    sizes_[b] += sizes_[b + 1];
+    last_[b] = last_[b + 1];
+    remove_block(b + 1);
   }
 
   std::size_t window_;
   std::size_t size_ = 0;
-  /// The window's scores in ascending order, in blocks of at most kBlock (a sorted list of
-  /// sorted blocks: an insertion or removal moves at most kBlock values, a count reads the
-  /// block sizes and searches at most the blocks holding s).
-  std::vector<std::vector<double>> blocks_;
-  std::vector<double> last_;  ///< the last (largest) value of each block, contiguous for the scans
+  std::vector<Block> pool_;            ///< storage of the blocks
+  std::vector<std::uint32_t> free_;    ///< pool blocks not in use
+  std::vector<std::uint32_t> seq_;     ///< pool block at each position of the value order
+  std::vector<std::uint32_t> sizes_;   ///< values in each block (by position)
+  std::vector<double> last_;           ///< largest value of each block (by position)
   /// The window's scores in arrival order: a ring of window_ values once full, head_ the oldest.
   std::vector<double> order_;
   std::size_t head_ = 0;

@@ -45,6 +45,36 @@ Gaussian<N> predict(const Gaussian<N>& prior, const TransitionMatrix<N>& transit
   return out;
 }
 
+namespace detail {
+
+/// K = B S^{-1} for B = P H^T, with S = L L^T: each row k of K solves S k^T = b^T by
+/// forward (L y = b^T) and back (L^T x = y) substitution. For M = 2 it is written out:
+///   y0 = b0 / l00,  y1 = (b1 - l10 y0) / l11,  x1 = y1 / l11,  x0 = (y0 - l10 x1) / l00,
+/// each division done as a product with the reciprocal, the operations of Eigen's triangular
+/// solver for a matrix right-hand side (so the result is the same to the bit; tested), without
+/// its general blocked kernel, which dominated the cost of this 2 x 4 solve.
+template <int N, int M>
+KalmanGain<N, M> gain_from_factor(const Eigen::LLT<Covariance<M>>& factor, const Matrix<N, M>& b) {
+  if constexpr (M == 2) {
+    const auto& l = factor.matrixLLT();  // L in the lower triangle
+    const double l00 = l(0, 0), l10 = l(1, 0), l11 = l(1, 1);
+    const double inv00 = 1.0 / l00, inv11 = 1.0 / l11;
+    KalmanGain<N, M> k;
+    for (int r = 0; r < N; ++r) {
+      const double y0 = b(r, 0) * inv00;
+      const double y1 = (b(r, 1) - l10 * y0) * inv11;
+      const double x1 = y1 * inv11;
+      k(r, 1) = x1;
+      k(r, 0) = (y0 - l10 * x1) * inv00;
+    }
+    return k;
+  } else {
+    return factor.solve(b.transpose()).transpose();
+  }
+}
+
+}  // namespace detail
+
 /// Innovation statistics of a predicted density under measurement model (H, R).
 /// Throws InvalidArgument when S is not positive definite.
 template <int N, int M>
@@ -60,7 +90,7 @@ Innovation<N, M> innovate(const Gaussian<N>& predicted, const MeasurementMatrix<
   PEDTRACK_CHECK(inn.factor.info() == Eigen::Success,
                  "innovation covariance S is not positive definite");
   // K = P H^T S^{-1}  <=>  S K^T = H P^T = (P H^T)^T  (S symmetric)
-  inn.gain = inn.factor.solve(pht.transpose()).transpose();
+  inn.gain = detail::gain_from_factor(inn.factor, pht);
   const auto& l = inn.factor.matrixL();
   double log_det = 0.0;
   for (int i = 0; i < M; ++i) log_det += std::log(l(i, i));
