@@ -137,6 +137,76 @@ TEST(Kalman, WrittenOutGainEqualsTheGeneralCholeskySolve) {
   std::printf("written-out gain bitwise equal to Eigen's solve in %d of %d cases\n", bitwise, cases);
 }
 
+namespace {
+
+/// Each coefficient of a and b equal to rounding (a few ulp: a build that contracts into FMAs
+/// differently may round differently); returns whether they are equal to the bit.
+template <typename A, typename B>
+bool expect_equal_to_rounding(const A& a, const B& b, const char* what, int t) {
+  EXPECT_EQ(a.size(), b.size());
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    EXPECT_NEAR(a.data()[i], b.data()[i], 8e-16 * std::abs(b.data()[i]) + 1e-300)
+        << what << " coefficient " << i << ", case " << t;
+  return a == b;
+}
+
+}  // namespace
+
+TEST(Kalman, WrittenOutModelsEqualTheGeneralProducts) {
+  // cv_predict, position_innovate, predict_identity and innovate_identity (the Tracker's path)
+  // against predict() and innovate() with the explicit F, H and identity matrices, on random
+  // positive-definite covariances of many scales and time steps (dt = 0 included).
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::lognormal_distribution<double> scale(0.0, 2.0);
+  const auto h = position_measurement_matrix();
+  int bitwise = 0;
+  const int cases = 5000;
+  for (int t = 0; t < cases; ++t) {
+    Eigen::Matrix4d a;
+    for (int i = 0; i < 16; ++i) a.data()[i] = u(rng) * scale(rng);
+    StateGaussian g;
+    g.covariance = a * a.transpose() + 1e-3 * StateCovariance::Identity();
+    for (int i = 0; i < 4; ++i) g.mean(i) = 100.0 * u(rng) * scale(rng);
+    const double dt = t % 5 == 0 ? 0.0 : 0.04 * scale(rng);
+    const auto q = cv_process_noise(scale(rng), dt);
+    const StateGaussian p = cv_predict(g, dt, q);
+    const StateGaussian p_ref = predict<kStateDim>(g, cv_transition(dt), q);
+    bool same = expect_equal_to_rounding(p.mean, p_ref.mean, "cv mean", t);
+    same &= expect_equal_to_rounding(p.covariance, p_ref.covariance, "cv covariance", t);
+    MeasurementCovariance r;
+    r << scale(rng), 0.0, 0.0, scale(rng);
+    const auto inn = position_innovate(p_ref, r);
+    const auto inn_ref = innovate<kStateDim, kMeasurementDim>(p_ref, h, r);
+    same &= expect_equal_to_rounding(inn.predicted_measurement, inn_ref.predicted_measurement,
+                                     "z^", t);
+    same &= expect_equal_to_rounding(inn.covariance, inn_ref.covariance, "S", t);
+    same &= expect_equal_to_rounding(inn.gain, inn_ref.gain, "K", t);
+    EXPECT_NEAR(inn.log_det, inn_ref.log_det, 1e-12 * (1.0 + std::abs(inn_ref.log_det)));
+    // The size model: F = H = I.
+    Gaussian<2> s;
+    s.mean << 40.0 * scale(rng), 100.0 * scale(rng);
+    s.covariance = a.topLeftCorner<2, 2>() * a.topLeftCorner<2, 2>().transpose() +
+                   1e-3 * Covariance<2>::Identity();
+    const Covariance<2> qs = Covariance<2>::Identity() * scale(rng);
+    const Gaussian<2> ps = predict_identity<2>(s, qs);
+    const Gaussian<2> ps_ref = predict<2>(s, Matrix<2, 2>::Identity(), qs);
+    same &= expect_equal_to_rounding(ps.covariance, ps_ref.covariance, "size covariance", t);
+    same &= ps.mean == ps_ref.mean;
+    const auto is = innovate_identity<2>(ps_ref, qs);
+    const auto is_ref = innovate<2, 2>(ps_ref, Matrix<2, 2>::Identity(), qs);
+    same &= expect_equal_to_rounding(is.gain, is_ref.gain, "size K", t);
+    same &= expect_equal_to_rounding(is.covariance, is_ref.covariance, "size S", t);
+    bitwise += same && inn.log_det == inn_ref.log_det && is.log_det == is_ref.log_det;
+    if (HasFailure()) break;
+  }
+  std::printf("written-out models bitwise equal to the general products in %d of %d cases\n",
+              bitwise, cases);
+  // And a time step that is not a time step is refused as by cv_transition.
+  EXPECT_THROW_MSG(cv_predict(StateGaussian{}, -1.0, StateCovariance::Zero()), InvalidArgument,
+                   "dt must be non-negative and finite, got -1");
+}
+
 TEST(Kalman, NonPositiveDefiniteInnovationIsAnError) {
   StateGaussian g;
   g.covariance = -StateCovariance::Identity();

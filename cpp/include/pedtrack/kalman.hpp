@@ -75,6 +75,21 @@ KalmanGain<N, M> gain_from_factor(const Eigen::LLT<Covariance<M>>& factor, const
 
 }  // namespace detail
 
+/// S, its factor, K = P H^T S^{-1} and log|S| of an Innovation from P H^T (`pht`) and
+/// S = H P H^T + R before symmetrisation (the second half of innovate()).
+template <int N, int M>
+void finish_innovation(Innovation<N, M>& inn, const Matrix<N, M>& pht) {
+  inn.covariance = (0.5 * (inn.covariance + inn.covariance.transpose())).eval();
+  inn.factor.compute(inn.covariance);
+  PEDTRACK_CHECK(inn.factor.info() == Eigen::Success,
+                 "innovation covariance S is not positive definite");
+  inn.gain = detail::gain_from_factor(inn.factor, pht);
+  const auto& l = inn.factor.matrixL();
+  double log_det = 0.0;
+  for (int i = 0; i < M; ++i) log_det += std::log(l(i, i));
+  inn.log_det = 2.0 * log_det;
+}
+
 /// Innovation statistics of a predicted density under measurement model (H, R).
 /// Throws InvalidArgument when S is not positive definite.
 template <int N, int M>
@@ -85,16 +100,29 @@ Innovation<N, M> innovate(const Gaussian<N>& predicted, const MeasurementMatrix<
   const Matrix<N, M> pht = predicted.covariance * h.transpose();
   inn.covariance.noalias() = h * pht;
   inn.covariance += r;
-  inn.covariance = (0.5 * (inn.covariance + inn.covariance.transpose())).eval();
-  inn.factor.compute(inn.covariance);
-  PEDTRACK_CHECK(inn.factor.info() == Eigen::Success,
-                 "innovation covariance S is not positive definite");
   // K = P H^T S^{-1}  <=>  S K^T = H P^T = (P H^T)^T  (S symmetric)
-  inn.gain = detail::gain_from_factor(inn.factor, pht);
-  const auto& l = inn.factor.matrixL();
-  double log_det = 0.0;
-  for (int i = 0; i < M; ++i) log_det += std::log(l(i, i));
-  inn.log_det = 2.0 * log_det;
+  finish_innovation(inn, pht);
+  return inn;
+}
+
+/// predict() and innovate() for F = I and H = I (a random walk observed directly, e.g. the box
+/// size): the same values bit for bit (products with the identity are exact), without the
+/// matrix products.
+template <int N>
+Gaussian<N> predict_identity(const Gaussian<N>& prior, const Covariance<N>& process_noise) {
+  Gaussian<N> out;
+  out.mean = prior.mean;
+  out.covariance = prior.covariance + process_noise;
+  out.covariance = (0.5 * (out.covariance + out.covariance.transpose())).eval();
+  return out;
+}
+
+template <int N>
+Innovation<N, N> innovate_identity(const Gaussian<N>& predicted, const Covariance<N>& r) {
+  Innovation<N, N> inn;
+  inn.predicted_measurement = predicted.mean;
+  inn.covariance = predicted.covariance + r;
+  finish_innovation(inn, Matrix<N, N>(predicted.covariance));
   return inn;
 }
 

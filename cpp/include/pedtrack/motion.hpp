@@ -17,6 +17,7 @@
 #include <cmath>
 
 #include "pedtrack/errors.hpp"
+#include "pedtrack/kalman.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
@@ -67,6 +68,54 @@ inline MeasurementMatrix<kMeasurementDim, kStateDim> position_measurement_matrix
 }
 
 /// R = sigma_r^2 I of the position measurement.
+/// predict() with F = cv_transition(dt), written out: F = I + dt E (E moves each velocity into
+/// its position), so each entry of F P and of (F P) F^T is one sum of two terms, e.g.
+///   (F P)(x, l) = P(x, l) + dt P(vx, l),   (F P F^T)(i, x) = (F P)(i, x) + dt (F P)(i, vx).
+/// The general products add the same two terms and exact zeros, so the values are the same bit
+/// for bit (tested) for finite P; a non-finite P gives a non-finite prediction in both.
+inline StateGaussian cv_predict(const StateGaussian& prior, double dt,
+                                const StateCovariance& process_noise) {
+  detail::check_time_step(dt);
+  using namespace state;
+  const State& m = prior.mean;
+  const StateCovariance& p = prior.covariance;
+  StateGaussian out;
+  out.mean << m(kX) + dt * m(kVx), m(kVx), m(kY) + dt * m(kVy), m(kVy);
+  StateCovariance fp;
+  for (int l = 0; l < kStateDim; ++l) {
+    fp(kX, l) = p(kX, l) + dt * p(kVx, l);
+    fp(kVx, l) = p(kVx, l);
+    fp(kY, l) = p(kY, l) + dt * p(kVy, l);
+    fp(kVy, l) = p(kVy, l);
+  }
+  StateCovariance c;
+  for (int i = 0; i < kStateDim; ++i) {
+    c(i, kX) = fp(i, kX) + dt * fp(i, kVx);
+    c(i, kVx) = fp(i, kVx);
+    c(i, kY) = fp(i, kY) + dt * fp(i, kVy);
+    c(i, kVy) = fp(i, kVy);
+  }
+  c += process_noise;
+  out.covariance = (0.5 * (c + c.transpose())).eval();
+  return out;
+}
+
+/// innovate() with H = position_measurement_matrix(), written out: H x = (x, y), P H^T = the
+/// columns x and y of P, H P H^T = P's (x, y) block; the same values bit for bit (tested).
+inline Innovation<kStateDim, kMeasurementDim> position_innovate(const StateGaussian& predicted,
+                                                                const MeasurementCovariance& r) {
+  using namespace state;
+  Innovation<kStateDim, kMeasurementDim> inn;
+  inn.predicted_measurement << predicted.mean(kX), predicted.mean(kY);
+  Matrix<kStateDim, kMeasurementDim> pht;
+  pht.col(0) = predicted.covariance.col(kX);
+  pht.col(1) = predicted.covariance.col(kY);
+  inn.covariance << pht(kX, 0), pht(kX, 1), pht(kY, 0), pht(kY, 1);
+  inn.covariance += r;
+  finish_innovation(inn, pht);
+  return inn;
+}
+
 inline Covariance<kMeasurementDim> position_measurement_noise(double sigma_r) {
   PEDTRACK_CHECK(std::isfinite(sigma_r) && sigma_r > 0.0,
                  "sigma_r must be positive and finite, got ", sigma_r);

@@ -118,19 +118,16 @@ class TrackModel {
   /// Prediction over dt seconds of the state and the box size.
   void predict(Track& track, double dt) const {
     const double sq = kinematic_.sigma_q * noise_scale(track);
-    track.state = pedtrack::predict<kStateDim>(track.state, cv_transition(dt),
-                                               cv_process_noise(sq, dt));
+    track.state = cv_predict(track.state, dt, cv_process_noise(sq, dt));
     const double ss = size_.sigma_q * box_height(track);
-    track.size = pedtrack::predict<2>(track.size, Matrix<2, 2>::Identity(),
-                                      Covariance<2>::Identity() * (ss * ss * dt));
+    track.size = predict_identity<2>(track.size, Covariance<2>::Identity() * (ss * ss * dt));
   }
 
   /// Innovation statistics of the predicted track (throws InvalidArgument when S is not
   /// positive definite).
   TrackInnovation innovate(const Track& track) const {
-    return TrackInnovation{
-        pedtrack::innovate<kStateDim, kMeasurementDim>(track.state, h_, measurement_noise(track)),
-        pedtrack::innovate<2, 2>(track.size, Matrix<2, 2>::Identity(), size_noise(track))};
+    return TrackInnovation{position_innovate(track.state, measurement_noise(track)),
+                           innovate_identity<2>(track.size, size_noise(track))};
   }
 
   /// R of the tracked point.
