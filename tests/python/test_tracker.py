@@ -334,3 +334,41 @@ def test_boxes_beyond_the_coordinate_bound_are_rejected():
     for _ in range(2):
         tracker.step(np.array([[0.0, 0.0, 10.0, 20.0]]), np.ones(1))
     assert tracker.frame == 2
+
+
+def test_step_with_keywords_equals_the_bound_cpp_method():
+    # Tracker.step is a Python function that hands its arguments positionally to the bound C++
+    # method (pedtrack_cpp/__init__.py, for the speed of keyword calls): every calling form gives
+    # what the C++ method itself gives, frame by frame, and an unknown keyword or a missing
+    # argument is a TypeError naming it.
+    from pedtrack_cpp import _cpp_step
+
+    rng = np.random.default_rng(3)
+    forms = {
+        "keywords": lambda t, b, s, e, ts: t.step(b, s, embeddings=e, timestamp=ts),
+        "all keywords": lambda t, b, s, e, ts: t.step(timestamp=ts, scores=s, boxes=b,
+                                                      embeddings=e),
+        "positional": lambda t, b, s, e, ts: t.step(b, s, e, None, ts),
+        "cpp method": lambda t, b, s, e, ts: _cpp_step(t, b, s, embeddings=e, timestamp=ts),
+    }
+    trackers = {name: pt.Tracker(world_config()) for name in forms}
+    for k in range(40):
+        n = int(rng.integers(0, 5))
+        b = boxes_at(rng.uniform(0, 8, size=(n, 2)) if n else np.zeros((0, 2)))
+        s = rng.uniform(0.3, 1.0, size=n)
+        e = rng.normal(size=(n, 4))
+        results = {name: form(trackers[name], b, s, e, 0.1 * k) for name, form in forms.items()}
+        ref = results["cpp method"]
+        for name, r in results.items():
+            assert r.frame == ref.frame, name
+            np.testing.assert_array_equal(r.ids, ref.ids, err_msg=name)
+            np.testing.assert_array_equal(r.boxes, ref.boxes, err_msg=name)
+            np.testing.assert_array_equal(r.existence, ref.existence, err_msg=name)
+            np.testing.assert_array_equal(r.births, ref.births, err_msg=name)
+    t = pt.Tracker(world_config())
+    with pytest.raises(TypeError, match="unexpected keyword argument 'timestmp'"):
+        t.step(np.zeros((0, 4)), np.zeros(0), timestmp=1.0)
+    with pytest.raises(TypeError, match="missing 1 required positional argument: 'scores'"):
+        t.step(np.zeros((0, 4)))
+    assert t.frame == 0
+    assert "Process one frame" in pt.Tracker.step.__doc__
