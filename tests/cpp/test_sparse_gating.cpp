@@ -162,23 +162,30 @@ TEST(SparseGating, GatedPairsAreTheDenseEntriesInsideTheGate) {
       const int num_tracks = 1 + seed * 3;
       std::vector<Inn> inns;
       for (int j = 0; j < num_tracks; ++j) inns.push_back(model.innovate(random_track(rng, side)).kinematic);
-      const RowMatrixXd z = scene_measurements(rng, inns, side, gate, 5 * num_tracks);
-      const RowMatrixXd dense = squared_mahalanobis_matrix(inns, z);
-      sparse_gate_pairs(inns, z, gate, pairs, sweep);
-      ASSERT_EQ(pairs.rows(), num_tracks);
-      ASSERT_EQ(pairs.cols, z.rows());
-      for (int j = 0; j < num_tracks; ++j) {
-        std::vector<int> expected_cols;
-        std::vector<double> expected_d2;
-        for (Eigen::Index i = 0; i < z.rows(); ++i)
-          if (dense(j, i) <= gate) {
-            expected_cols.push_back(static_cast<int>(i));
-            expected_d2.push_back(dense(j, i));
-          }
-        const SparseRowView row = pairs.row(j);
-        ASSERT_EQ(std::vector<int>(row.col, row.col + row.size), expected_cols) << "track " << j;
-        for (int e = 0; e < row.size; ++e) EXPECT_EQ(row.value[e], expected_d2[e]);
-        inside_total += row.size;
+      const RowMatrixXd all = scene_measurements(rng, inns, side, gate, 5 * num_tracks);
+      // The whole scene (the sweep), and its first rows around kSweepMinMeasurements (below
+      // it every measurement is tested against the disc).
+      for (const Eigen::Index count :
+           {all.rows(), Eigen::Index{1}, Eigen::Index{7}, kSweepMinMeasurements - 1,
+            kSweepMinMeasurements, kSweepMinMeasurements + 1}) {
+        const RowMatrixXd z = all.topRows(std::min(count, all.rows()));
+        const RowMatrixXd dense = squared_mahalanobis_matrix(inns, z);
+        sparse_gate_pairs(inns, z, gate, pairs, sweep);
+        ASSERT_EQ(pairs.rows(), num_tracks);
+        ASSERT_EQ(pairs.cols, z.rows());
+        for (int j = 0; j < num_tracks; ++j) {
+          std::vector<int> expected_cols;
+          std::vector<double> expected_d2;
+          for (Eigen::Index i = 0; i < z.rows(); ++i)
+            if (dense(j, i) <= gate) {
+              expected_cols.push_back(static_cast<int>(i));
+              expected_d2.push_back(dense(j, i));
+            }
+          const SparseRowView row = pairs.row(j);
+          ASSERT_EQ(std::vector<int>(row.col, row.col + row.size), expected_cols) << "track " << j;
+          for (int e = 0; e < row.size; ++e) EXPECT_EQ(row.value[e], expected_d2[e]);
+          inside_total += row.size;
+        }
       }
     }
   }

@@ -18,6 +18,11 @@
 //
 // Cost: O(M log M) for the sort plus O(T (log M + k)) with k the measurements in a track's strip,
 // instead of the dense O(T M) triangular solves; the T x M output is still filled (with +inf).
+// sparse_gate_pairs skips the sweep below kSweepMinMeasurements measurements and tests every
+// measurement against the same disc |nu|^2 <= rho_j^2: the sort and the searches cost more than
+// they save on a frame of a few detections, and the pairs, their order (ascending i) and their
+// d^2 are the same (a pair inside the gate lies inside the disc by the margin, and so inside
+// the strip as well; its d^2 is the same call).
 // The +inf entries are only valid where d^2 outside the gate is not used: JIPDA (g_ij = 0 outside)
 // and gated GNN (forbidden outside); ungated GNN with appearance uses the dense matrix.
 
@@ -41,6 +46,12 @@ namespace pedtrack {
 /// of a computed d^2 (a few eps times the condition number of S), so no pair inside the gate by
 /// the dense computation is ever left out.
 inline constexpr double kGateRadiusMargin = 1e-6;
+
+/// Fewest measurements for which sparse_gate_pairs sorts them for the sweep (fewer: each track
+/// tests every measurement against its disc). Not a tuned value: below it a sort of n indices and
+/// T binary searches cost more than T n disc tests of three flops each; either way the result is
+/// the same.
+inline constexpr Eigen::Index kSweepMinMeasurements = 32;
 
 /// Gershgorin bound g(S) >= lambda_max(S) of a symmetric matrix (see the header).
 template <int M>
@@ -178,12 +189,26 @@ void sparse_gate_pairs(const std::vector<Innovation<N, M>>& innovations,
   check_measurements<M>(measurements);
   const Eigen::Index count = measurements.rows();
   pairs.reset(count);
-  if (count > 0) sweep.build(measurements);
+  if (count < kSweepMinMeasurements) {  // a few measurements: every one against the disc
+    for (const auto& inn : innovations) {
+      if (interrupt != nullptr) interrupt->poll();
+      const double r2 = candidate_radius2(gate, largest_eigenvalue_bound<M>(inn.covariance));
+      for (Eigen::Index i = 0; i < count; ++i) {
+        const Vector<M> z = measurements.row(i).transpose();
+        if (!((z - inn.predicted_measurement).squaredNorm() <= r2) && std::isfinite(r2)) continue;
+        const double d2 = mahalanobis_squared(inn, z);
+        if (d2 <= gate) pairs.push(static_cast<int>(i), d2);
+      }
+      pairs.end_row();
+    }
+    return;
+  }
+  sweep.build(measurements);
   auto& row = sweep.row_scratch();
   for (const auto& inn : innovations) {
     if (interrupt != nullptr) interrupt->poll();
     row.clear();
-    if (count > 0) {
+    {
       const double r2 = candidate_radius2(gate, largest_eigenvalue_bound<M>(inn.covariance));
       sweep.for_each_in_strip(inn.predicted_measurement(0), std::sqrt(r2), [&](Eigen::Index i) {
         const Vector<M> z = measurements.row(i).transpose();
