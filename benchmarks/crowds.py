@@ -2,7 +2,8 @@
 densities and clutter rates, cluster sizes, the share of clusters approximated, and Stone Soup's
 JPDA with EHM2 on the same frames.
 
-    PYTHONPATH=python python benchmarks/crowds.py [--frames 60]
+    PYTHONPATH=python python benchmarks/crowds.py [--frames 60] [--repeat 1]
+        [--pedestrians N ..] [--densities D ..] [--clutter C ..] [--dump-scenes DIR]
 
 Scenes (metres, 25 fps): N pedestrians walk at about 1.3 m/s (constant velocity with a random
 acceleration of 0.5 m/s^2, reflected at the walls) in a square whose side gives the density
@@ -20,7 +21,12 @@ frame's likelihood matrix (the association step alone) and the whole ``Tracker.s
 Both association timings include building the likelihoods (Stone Soup's prediction and
 hypothesis generation; for pedtrack NumPy's Gaussian densities are not counted, only the call).
 
-Writes benchmarks/results/crowds.csv and crowds.png. A benchmark: nothing asserts a time.
+Writes benchmarks/results/crowds.csv and crowds.png (the whole grid only: with a row filter it
+prints the rows and writes nothing). --repeat R runs each scene R times and keeps each frame's
+fastest step. --dump-scenes writes the detections of each scene for
+benchmarks/cpp/profile_step.cpp --scene, which then times the same frames without Python.
+max_frame_nodes is the most hypothesis-tree nodes of one frame (all its exact clusters).
+A benchmark: nothing asserts a time.
 """
 
 from __future__ import annotations
@@ -70,26 +76,43 @@ def boxes_at(z: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.hstack([z - [0.25, 0.85], z + [0.25, 0.85]]).reshape(-1, 4))
 
 
-def run_tracker(sc: dict[str, Any], config: Any, warmup: int = 10) -> dict[str, Any]:
-    tracker = pt.Tracker(config)
-    times, clusters, approx, total_clusters = [], [], 0, 0
-    results = []
+def dump_scene(sc: dict[str, Any], n: int, density: float, clutter: float, out: Path) -> None:
+    """The scene's detections as benchmarks/cpp/profile_step.cpp --scene reads them (repr()
+    of a float reads back as the same double)."""
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["pedtrack-crowd-scene 1",
+             f"pedestrians {n} density {density!r} clutter {clutter!r} side {sc['side']!r} "
+             f"frames {len(sc['dets'])}"]
     for k, z in enumerate(sc["dets"]):
-        b, s, p = boxes_at(z), np.ones(len(z)), np.ascontiguousarray(z)
-        t0 = time.perf_counter()
-        r = tracker.step(b, s, positions=p, timestamp=k * DT)
-        dt = time.perf_counter() - t0
-        results.append(r)
-        if k >= warmup:
-            times.append(dt)
-            cs = list(r.cluster_sizes)
-            clusters.extend(cs)
-            approx += r.approximated_clusters
-            total_clusters += len(cs)
-    times_ms = 1e3 * np.array(times)
+        lines.append(f"frame {k} {len(z)}")
+        lines.extend(f"{float(x)!r} {float(y)!r}" for x, y in z)
+    (out / f"crowd_{n}_{density:g}_{clutter:g}.txt").write_text("\n".join(lines) + "\n")
+
+
+def run_tracker(sc: dict[str, Any], config: Any, warmup: int = 10,
+                repeat: int = 1) -> dict[str, Any]:
+    best: list[float] = []
+    for _ in range(max(repeat, 1)):
+        tracker = pt.Tracker(config)
+        times, clusters, nodes, approx, total_clusters = [], [], [], 0, 0
+        for k, z in enumerate(sc["dets"]):
+            b, s, p = boxes_at(z), np.ones(len(z)), np.ascontiguousarray(z)
+            t0 = time.perf_counter()
+            r = tracker.step(b, s, positions=p, timestamp=k * DT)
+            dt = time.perf_counter() - t0
+            if k >= warmup:
+                times.append(dt)
+                cs = list(r.cluster_sizes)
+                clusters.extend(cs)
+                nodes.append(r.hypothesis_nodes)
+                approx += r.approximated_clusters
+                total_clusters += len(cs)
+        best = times if not best else [min(a, b) for a, b in zip(best, times)]
+    times_ms = 1e3 * np.array(best)
     return {"ms_mean": float(times_ms.mean()), "ms_p99": float(np.percentile(times_ms, 99)),
             "ms_max": float(times_ms.max()),
             "largest_cluster": int(max(clusters)) if clusters else 0,
+            "max_frame_nodes": int(max(nodes)) if nodes else 0,
             "mean_cluster": float(np.mean(clusters)) if clusters else 0.0,
             "approximated_share": approx / total_clusters if total_clusters else 0.0,
             "tracks": int(tracker.num_tracks)}
@@ -154,19 +177,41 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--frames", type=int, default=60)
     ap.add_argument("--no-stonesoup", action="store_true")
+    ap.add_argument("--pedestrians", type=int, nargs="+", metavar="N",
+                    help="only these rows of the grid (10 50 100 300 1000); with any of the "
+                         "three row filters the table is printed but no file is written")
+    ap.add_argument("--densities", type=float, nargs="+", metavar="D",
+                    help="only these densities (0.05 0.5 2)")
+    ap.add_argument("--clutter", type=float, nargs="+", metavar="C",
+                    help="only these clutter rates (0 0.02)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="run each scene this many times, each frame's fastest step counted "
+                         "(the tracking is deterministic; steadier on a shared machine)")
+    ap.add_argument("--dump-scenes", type=Path, metavar="DIR",
+                    help="also write each scene's detections to DIR/crowd_N_D_C.txt for "
+                         "benchmarks/cpp/profile_step.cpp --scene")
     args = ap.parse_args(argv)
     rows = []
     grid = [(n, d, c) for d in (0.05, 0.5, 2.0) for n in (10, 50, 100, 300, 1000)
             for c in (0.0, 0.02)]
+    filtered = any(x is not None for x in (args.pedestrians, args.densities, args.clutter))
+    grid = [(n, d, c) for n, d, c in grid
+            if (args.pedestrians is None or n in args.pedestrians)
+            and (args.densities is None or d in args.densities)
+            and (args.clutter is None or c in args.clutter)]
+    if not grid:
+        ap.error("--pedestrians / --densities / --clutter select no row of the grid")
     for n, density, clutter in grid:
         sc = scene(n, density, clutter, args.frames, seed=n)
+        if args.dump_scenes is not None:
+            dump_scene(sc, n, density, clutter, args.dump_scenes)
         # The scene's own P_D and clutter rate (the models agree; the gate is the default's).
         config = pt.TrackerConfig(surveillance_area=sc["side"] ** 2, default_dt=DT)
         config.jipda.p_detect = P_D
         config.jipda.clutter_count = max(clutter * sc["side"] ** 2, 0.5)
         row: dict[str, Any] = {"pedestrians": n, "density_per_m2": density,
                                "clutter_per_m2": clutter}
-        row.update(run_tracker(sc, config))
+        row.update(run_tracker(sc, config, repeat=args.repeat))
         row["us_per_pedestrian"] = 1e3 * row["ms_mean"] / n
         if not args.no_stonesoup and n <= 100 and args.frames > 40:
             row.update(stone_soup_frames(sc, config, [20, 30, 40]))
@@ -174,6 +219,9 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
                         for k, v in row.items()), flush=True)
+    if filtered:
+        print("rows filtered: no file written")
+        return 0
     RESULTS.mkdir(parents=True, exist_ok=True)
     keys = list(dict.fromkeys(k for r in rows for k in r))
     tmp = RESULTS / "crowds.csv.tmp"
