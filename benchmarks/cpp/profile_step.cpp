@@ -26,12 +26,14 @@
 // runs the sequence R times with fresh trackers and keeps each frame's fastest step (the
 // tracking is deterministic, so every run computes the same). Prints mean / p99 / max ms per
 // step, the largest cluster, the most hypothesis-tree nodes of a frame and ns per node on the
-// slowest frames (--top K of them, default 5). --gates also times the dense and the sparse gate
+// slowest frames (--top K of them, default 5), and a fingerprint of the output (ids, positions,
+// velocities, existence of every frame) to check that two builds compute the same bits. --gates also times the dense and the sparse gate
 // on the tracks as they enter each frame (innovations without prediction) and checks they agree.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
@@ -143,6 +145,14 @@ Scene draw_scene(int n, double density, double clutter, int frames) {
   return s;
 }
 
+/// FNV-1a over the bytes of `n` values: a fingerprint of the tracking output, so two builds can
+/// be checked to compute the same bits.
+template <typename T>
+void fingerprint(std::uint64_t& h, const T* data, std::size_t n) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data);
+  for (std::size_t k = 0; k < n * sizeof(T); ++k) h = (h ^ bytes[k]) * 0x100000001b3ull;
+}
+
 struct FrameStat {
   double ms = 1e300;  // fastest over the repeats
   int largest = 0, approximated = 0;
@@ -185,6 +195,7 @@ int main(int argc, char** argv) {
   std::vector<FrameStat> stats(static_cast<std::size_t>(frames));
   double dense_sum = 0.0, sparse_sum = 0.0;
   std::size_t final_tracks = 0;
+  std::uint64_t output_hash = 0xcbf29ce484222325ull;  // of the first run
   for (int r = 0; r < std::max(repeat, 1); ++r) {
     Tracker tracker(config);
     GateSweep sweep;
@@ -226,6 +237,13 @@ int main(int argc, char** argv) {
       const double t0 = cpu_seconds();
       const FrameResult res = tracker.step(FrameView{boxes, scores, none, positions, f * kDt});
       const double t1 = cpu_seconds();
+      if (r == 0) {
+        fingerprint(output_hash, res.ids.data(), res.ids.size());
+        fingerprint(output_hash, res.positions.data(), static_cast<std::size_t>(res.positions.size()));
+        fingerprint(output_hash, res.velocities.data(),
+                    static_cast<std::size_t>(res.velocities.size()));
+        fingerprint(output_hash, res.existence.data(), static_cast<std::size_t>(res.existence.size()));
+      }
       FrameStat& s = stats[static_cast<std::size_t>(f)];
       s.ms = std::min(s.ms, 1e3 * (t1 - t0));
       s.largest = 0;
@@ -263,10 +281,11 @@ int main(int argc, char** argv) {
   std::printf(
       "%s: pedestrians %d density %.3g clutter %.3g, %d frames timed, best of %d: step mean %.3f "
       "ms p99 %.3f ms max %.3f ms (thread CPU); largest cluster %d, most nodes in a frame %zu, "
-      "approximated clusters %d; %zu tracks\n",
+      "approximated clusters %d; %zu tracks; output fingerprint %016llx\n",
       scene_path != nullptr ? scene_path : "mt19937 scene", scene.pedestrians, scene.density,
       scene.clutter, static_cast<int>(timed.size()), std::max(repeat, 1), sum / timed.size(), p99,
-      ms.back(), largest, most_nodes, approximated, final_tracks);
+      ms.back(), largest, most_nodes, approximated, final_tracks,
+      static_cast<unsigned long long>(output_hash));
   if (gates)
     std::printf("gate dense %.1f us sparse %.1f us (x%.1f)\n", dense_sum / timed.size(),
                 sparse_sum / timed.size(), dense_sum / std::max(sparse_sum, 1e-9));
