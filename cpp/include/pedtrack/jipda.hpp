@@ -211,6 +211,7 @@ struct JipdaWorkspace {
   std::vector<double> log_weight, assigned;
   detail::AssociationCluster cluster;
   detail::ClusterFactors factors;
+  detail::TreeWorkspace tree;
 };
 
 namespace detail {
@@ -392,7 +393,7 @@ inline void jipda_marginals(const SparseRows& likelihood,
     } else {
       std::size_t nodes = 0;
       if (detail::tree_factors(cluster, options.max_exact_nodes, factors, nodes,
-                               options.interrupt)) {
+                               options.interrupt, &ws.tree)) {
         out.hypothesis_nodes += nodes;
       } else {
         factors = detail::belief_propagation_factors(cluster, options.interrupt,

@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <functional>
 #include <queue>
+#include <tuple>
 #include <vector>
 
 #include "pedtrack/detail/jipda_cluster.hpp"
@@ -182,35 +183,38 @@ struct SlotSet {
       if (bits[k] != o.bits[k]) return false;
     return true;
   }
+  /// Multiplicative (Fibonacci) hash: its high bits index LevelIndex's table. One multiply per
+  /// word; every bit of the key reaches the high bits of the product.
   std::uint64_t hash() const {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull;
-    for (std::size_t k = 0; k < W; ++k) {  // splitmix64 finaliser per word
-      std::uint64_t z = bits[k] + h;
-      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-      z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-      h = z ^ (z >> 31);
-    }
+    std::uint64_t h = 0;
+    for (std::size_t k = 0; k < W; ++k) h = (h ^ bits[k]) * 0x9e3779b97f4a7c15ull;
     return h;
   }
 };
 
-/// Open-addressing index from the keys of one level to their position in `keys[base..]`.
-template <typename Key>
+/// Open-addressing index from the keys of one level to their position in `keys[base..]`
+/// (linear probing, at most half full, slot = the hash's high bits). Positions are given in the
+/// order keys are first inserted, so the tree's nodes do not depend on the hash.
 class LevelIndex {
  public:
   void reset(std::size_t expected) {
     std::size_t capacity = 16;
-    while (capacity < 2 * expected) capacity <<= 1;
+    shift_ = 60;
+    while (capacity < 2 * expected) {
+      capacity <<= 1;
+      --shift_;
+    }
     table_.assign(capacity, -1);
     count_ = 0;
   }
 
   /// Position (relative to base) of `key`, appending it to keys (and 0 to weights) when new.
+  template <typename Key>
   int find_or_insert(const Key& key, std::vector<Key>& keys, std::vector<double>& weights,
                      std::size_t base) {
     if (2 * (count_ + 1) > table_.size()) grow(keys, base);
     const std::size_t mask = table_.size() - 1;
-    std::size_t h = static_cast<std::size_t>(key.hash()) & mask;
+    std::size_t h = static_cast<std::size_t>(key.hash() >> shift_);
     while (true) {
       const int at = table_[h];
       if (at < 0) {
@@ -225,12 +229,13 @@ class LevelIndex {
   }
 
  private:
+  template <typename Key>
   void grow(const std::vector<Key>& keys, std::size_t base) {
-    std::vector<int> old(table_.size() * 2, -1);
-    old.swap(table_);
+    table_.assign(table_.size() * 2, -1);
+    --shift_;
     const std::size_t mask = table_.size() - 1;
     for (std::size_t k = 0; k < count_; ++k) {
-      std::size_t h = static_cast<std::size_t>(keys[base + k].hash()) & mask;
+      std::size_t h = static_cast<std::size_t>(keys[base + k].hash() >> shift_);
       while (table_[h] >= 0) h = (h + 1) & mask;
       table_[h] = static_cast<int>(k);
     }
@@ -238,29 +243,56 @@ class LevelIndex {
 
   std::vector<int> table_;
   std::size_t count_ = 0;
+  int shift_ = 60;  // 64 - log2(table size)
+};
+
+/// Storage of the hypothesis tree, kept between clusters (and frames, in JipdaWorkspace) so a
+/// large tree does not allocate and fault in its arrays again each time. Contents are scratch.
+struct TreeWorkspace {
+  template <std::size_t W>
+  using Keys = std::vector<SlotSet<W>>;
+  std::tuple<Keys<1>, Keys<2>, Keys<4>, Keys<kMaxTreeKeyWords>> keys, live;
+  std::vector<double> f, b;
+  std::vector<int> child;
+  std::vector<std::size_t> level_begin, child_begin;
+  std::vector<int> outcome_slot;    ///< per edge of the level's track: its slot, or -1
+  std::vector<char> outcome_live;   ///< per edge: its slot is live after the level
+  LevelIndex index;
 };
 
 /// Forward-backward pass over the hypothesis tree with W-word keys. Returns false, leaving `out`
 /// unspecified, as soon as the tree holds more than max_nodes nodes; otherwise fills `out` and
 /// sets `nodes` to the number of nodes of all levels (root and leaf included).
+///
+/// Children: at node S of level l, with M = S n live_l the miss child's key, taking measurement i
+/// (slot s not in S) leads to M u {s} when s is live after l, and to M itself when i is gated by
+/// no later track (s = -1, or s not in live_l): such outcomes need no lookup.
 template <std::size_t W>
 bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::size_t max_nodes,
-                    ClusterFactors& out, std::size_t& nodes, const Interrupt* interrupt) {
+                    ClusterFactors& out, std::size_t& nodes, const Interrupt* interrupt,
+                    TreeWorkspace& ws) {
   using Key = SlotSet<W>;
   const int n = c.num_tracks;
   // live[l]: slots that may be set in the keys of level l + 1.
-  std::vector<Key> live(static_cast<std::size_t>(n));
+  std::vector<Key>& live = std::get<TreeWorkspace::Keys<W>>(ws.live);
+  live.assign(static_cast<std::size_t>(n), Key{});
   for (int i = 0; i < c.num_measurements; ++i) {
     if (layout.slot[i] < 0) continue;
     for (int l = layout.first[i]; l < layout.last[i]; ++l) live[l].set(layout.slot[i]);
   }
 
-  std::vector<Key> keys{Key{}};
-  std::vector<double> f{1.0};
-  std::vector<std::size_t> level_begin{0, 1};
-  std::vector<int> child;  // per node of level l: deg + 1 children in level l + 1 (-1: none)
-  std::vector<std::size_t> child_begin;
-  LevelIndex<Key> index;
+  std::vector<Key>& keys = std::get<TreeWorkspace::Keys<W>>(ws.keys);
+  std::vector<double>& f = ws.f;
+  keys.assign(1, Key{});
+  f.assign(1, 1.0);
+  std::vector<std::size_t>& level_begin = ws.level_begin;
+  level_begin.assign({0, 1});
+  // Per node of level l: deg + 1 children in level l + 1 (miss first; -1: measurement used).
+  std::vector<int>& child = ws.child;
+  std::vector<std::size_t>& child_begin = ws.child_begin;
+  child.clear();
+  child_begin.clear();
+  LevelIndex& index = ws.index;
   for (int l = 0; l < n; ++l) {
     const int t = layout.order[l];
     const int e0 = c.edge_begin[t];
@@ -268,6 +300,17 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
     const std::size_t begin = level_begin[l];
     const std::size_t end = level_begin[l + 1];
     const std::size_t next = end;
+    const Key lv = live[l];
+    ws.outcome_slot.resize(static_cast<std::size_t>(deg));
+    ws.outcome_live.resize(static_cast<std::size_t>(deg));
+    for (int o = 0; o < deg; ++o) {
+      const int s = layout.slot[c.edge_measurement[e0 + o]];
+      ws.outcome_slot[o] = s;
+      ws.outcome_live[o] = s >= 0 && lv.test(s);
+    }
+    const int* slot_of = ws.outcome_slot.data();
+    const char* live_of = ws.outcome_live.data();
+    const double* w = c.assign_weight.data() + e0;
     child_begin.push_back(child.size());
     child.resize(child.size() + (end - begin) * static_cast<std::size_t>(deg + 1), -1);
     index.reset((end - begin) * 2);
@@ -276,19 +319,22 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
       if (interrupt != nullptr) interrupt->poll();
       const Key key = keys[g];
       const double fg = f[g];
-      const std::size_t ch = child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
-      const int miss = index.find_or_insert(key & live[l], keys, f, next);
-      child[ch] = miss;
+      int* ch = child.data() + child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
+      const Key miss_key = key & lv;
+      const int miss = index.find_or_insert(miss_key, keys, f, next);
+      ch[0] = miss;
       f[next + static_cast<std::size_t>(miss)] += fg * a;
       for (int o = 0; o < deg; ++o) {
-        const int i = c.edge_measurement[e0 + o];
-        const int s = layout.slot[i];
+        const int s = slot_of[o];
         if (s >= 0 && key.test(s)) continue;  // already used before level l
-        Key k2 = key;
-        if (s >= 0) k2.set(s);
-        const int to = index.find_or_insert(k2 & live[l], keys, f, next);
-        child[ch + 1 + static_cast<std::size_t>(o)] = to;
-        f[next + static_cast<std::size_t>(to)] += fg * c.assign_weight[e0 + o];
+        int to = miss;
+        if (live_of[o]) {
+          Key k2 = miss_key;
+          k2.set(s);
+          to = index.find_or_insert(k2, keys, f, next);
+        }
+        ch[1 + o] = to;
+        f[next + static_cast<std::size_t>(to)] += fg * w[o];
       }
       if (keys.size() > max_nodes) return false;
     }
@@ -304,7 +350,8 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
   nodes = keys.size();
   out.miss.assign(static_cast<std::size_t>(n), 0.0);
   out.assign.assign(c.edge_measurement.size(), 0.0);
-  std::vector<double> b(keys.size(), 0.0);
+  std::vector<double>& b = ws.b;
+  b.resize(keys.size());  // every entry is written before it is read
   b[level_begin[n]] = 1.0;
   for (int l = n - 1; l >= 0; --l) {
     const int t = layout.order[l];
@@ -313,20 +360,23 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
     const std::size_t begin = level_begin[l];
     const std::size_t next = level_begin[l + 1];
     const double a = c.miss_weight[t];
+    const double* w = c.assign_weight.data() + e0;
+    double* x = out.assign.data() + e0;
+    const double* b_next = b.data() + next;
     double x0 = 0.0;
     double total = 0.0;
     for (std::size_t g = begin; g < next; ++g) {
-      const std::size_t ch = child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
+      const int* ch = child.data() + child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
       const double fg = f[g];
-      const double bm = b[next + static_cast<std::size_t>(child[ch])];
+      const double bm = b_next[ch[0]];
       x0 += fg * bm;
       double sum = a * bm;
       for (int o = 0; o < deg; ++o) {
-        const int to = child[ch + 1 + static_cast<std::size_t>(o)];
+        const int to = ch[1 + o];
         if (to < 0) continue;
-        const double bo = b[next + static_cast<std::size_t>(to)];
-        out.assign[e0 + o] += fg * bo;
-        sum += c.assign_weight[e0 + o] * bo;
+        const double bo = b_next[to];
+        x[o] += fg * bo;
+        sum += w[o] * bo;
       }
       b[g] = sum;
       total += sum;
@@ -439,17 +489,21 @@ inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nod
 /// kMaxTreeKeyWords words). Decided before the tree is built when dense_block_exceeds or
 /// tree_size_lower_bound already shows it exceeds max_nodes: the tree would then give up at the
 /// same bound, so the decision is the same as building it.
+/// `workspace`, when given, lends its storage (kept between calls); otherwise a local one is used.
 inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, ClusterFactors& out,
-                         std::size_t& nodes, const Interrupt* interrupt = nullptr) {
+                         std::size_t& nodes, const Interrupt* interrupt = nullptr,
+                         TreeWorkspace* workspace = nullptr) {
   if (dense_block_exceeds(c, max_nodes)) return false;
   const TreeLayout layout = tree_layout(c, interrupt);
   if (tree_size_lower_bound(c, layout) > max_nodes) return false;
+  TreeWorkspace local;
+  TreeWorkspace& ws = workspace != nullptr ? *workspace : local;
   const std::size_t words = (static_cast<std::size_t>(layout.num_slots) + 63) / 64;
-  if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt);
-  if (words <= 2) return tree_factors_w<2>(c, layout, max_nodes, out, nodes, interrupt);
-  if (words <= 4) return tree_factors_w<4>(c, layout, max_nodes, out, nodes, interrupt);
+  if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt, ws);
+  if (words <= 2) return tree_factors_w<2>(c, layout, max_nodes, out, nodes, interrupt, ws);
+  if (words <= 4) return tree_factors_w<4>(c, layout, max_nodes, out, nodes, interrupt, ws);
   if (words <= kMaxTreeKeyWords)
-    return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes, interrupt);
+    return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes, interrupt, ws);
   return false;
 }
 
