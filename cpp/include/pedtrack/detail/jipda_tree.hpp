@@ -19,7 +19,14 @@
 //
 // The order keeps the levels narrow: greedily, the next track is the one that leaves the fewest
 // measurements "open" (gated both by a processed and by an unprocessed track); ties go to the
-// lowest local index, so the result is deterministic. A set S is a bitmask over "slots": a
+// lowest local index, so the result is deterministic. The first track matters a great deal on
+// long clusters (a front started in the middle of a crowd runs two ways and its levels are
+// wide: on the 2 /m^2 crowds of benchmarks/crowds.py, 115,188 nodes against 4,870 from an end
+// of the cluster). The greedy's own first choice (the fewest opened) is kept unless its levels
+// could be wide: when U = 1 + sum_l 2^(open after level l), a bound on the nodes, exceeds
+// kTreeOrderTrials, the orders started from the two ends of a pseudo-diameter of the track graph
+// (George and Liu's pseudo-peripheral search) are formed too and the one of least U is taken
+// (the greedy's own on ties). A set S is a bitmask over "slots": a
 // measurement occupies a slot from its first to its last gating track in that order and slots
 // are reused afterwards (interval colouring), so the key is as wide as the largest number of
 // measurements open at once, not the cluster's number of measurements.
@@ -27,10 +34,12 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <queue>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "pedtrack/detail/jipda_cluster.hpp"
@@ -51,26 +60,41 @@ struct TreeLayout {
   int num_slots = 0;
 };
 
-/// Greedy minimum-open-set order (see the header comment) and interval-colouring slots.
-/// After the first track, only tracks sharing a measurement with a processed one are candidates,
-/// so the order advances one front through the cluster (as Cuthill-McKee does) and costs
-/// O(sum over steps of candidates x degree) instead of O(n^2 degree).
-inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr) {
+/// Above this bound on the nodes of the greedy order's tree, other first tracks are tried
+/// (tree_layout). Below it the tree costs well under a millisecond and the order is the greedy's.
+inline constexpr double kTreeOrderTrials = 4096.0;
+
+/// Tracks of each measurement of a cluster (CSR by measurement).
+struct MeasurementTracks {
+  std::vector<int> begin;   ///< size m + 1
+  std::vector<int> tracks;  ///< tracks of measurement i: begin[i] .. begin[i + 1] - 1
+
+  explicit MeasurementTracks(const AssociationCluster& c) {
+    const int m = c.num_measurements;
+    begin.assign(static_cast<std::size_t>(m) + 1, 0);
+    for (const int i : c.edge_measurement) ++begin[static_cast<std::size_t>(i) + 1];
+    for (int i = 0; i < m; ++i) begin[i + 1] += begin[i];
+    tracks.resize(c.edge_measurement.size());
+    std::vector<int> fill(begin.begin(), begin.end() - 1);
+    for (int t = 0; t < c.num_tracks; ++t)
+      for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e)
+        tracks[fill[c.edge_measurement[e]]++] = t;
+  }
+};
+
+/// Greedy minimum-open-set order (see the header comment) from track `start` (-1: the track
+/// opening the fewest measurements), and interval-colouring slots. After the first track, only
+/// tracks sharing a measurement with a processed one are candidates, so the order advances one
+/// front through the cluster (as Cuthill-McKee does) and costs O(sum over steps of candidates x
+/// degree) instead of O(n^2 degree).
+inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTracks& by_meas,
+                                int start, const Interrupt* interrupt = nullptr) {
   const int n = c.num_tracks;
   const int m = c.num_measurements;
   std::vector<int> remaining(m, 0);  // unprocessed tracks gating each measurement
   for (const int i : c.edge_measurement) ++remaining[i];
-  // Tracks of each measurement (CSR by measurement).
-  std::vector<int> m_begin(static_cast<std::size_t>(m) + 1, 0);
-  for (const int i : c.edge_measurement) ++m_begin[static_cast<std::size_t>(i) + 1];
-  for (int i = 0; i < m; ++i) m_begin[i + 1] += m_begin[i];
-  std::vector<int> m_tracks(c.edge_measurement.size());
-  {
-    std::vector<int> fill(m_begin.begin(), m_begin.end() - 1);
-    for (int t = 0; t < n; ++t)
-      for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e)
-        m_tracks[fill[c.edge_measurement[e]]++] = t;
-  }
+  const std::vector<int>& m_begin = by_meas.begin;
+  const std::vector<int>& m_tracks = by_meas.tracks;
   std::vector<char> seen(m, 0);   // gated by a processed track
   std::vector<char> state(n, 0);  // 0 untouched, 1 candidate, 2 processed
   std::vector<int> candidates;
@@ -89,7 +113,9 @@ inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* inte
     int best = -1;
     int best_delta = 0;
     std::size_t best_at = 0;
-    if (candidates.empty()) {  // first track (a cluster is connected)
+    if (step == 0 && start >= 0) {
+      best = start;
+    } else if (candidates.empty()) {  // first track (a cluster is connected)
       for (int t = 0; t < n; ++t) {
         if (state[t] == 2) continue;
         const int delta = delta_of(t);
@@ -162,6 +188,92 @@ inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* inte
     }
     layout.slot[i] = s;
     busy.push({layout.last[i], s});
+  }
+  return layout;
+}
+
+/// U = 1 + sum_l 2^(number of measurements open after level l): at least the tree's nodes (the
+/// keys of level l + 1 are subsets of the open measurements). Saturates at 2^1000.
+inline double open_set_bound(const AssociationCluster& c, const TreeLayout& layout) {
+  std::vector<int> change(static_cast<std::size_t>(c.num_tracks) + 1, 0);
+  for (int i = 0; i < c.num_measurements; ++i)
+    if (layout.first[i] < layout.last[i]) {
+      ++change[layout.first[i]];
+      --change[layout.last[i]];
+    }
+  double bound = 1.0;
+  int open = 0;
+  for (int l = 0; l < c.num_tracks; ++l) {
+    open += change[l];
+    bound += std::ldexp(1.0, std::min(open, 1000));
+  }
+  return bound;
+}
+
+/// A pseudo-peripheral track (George and Liu 1979) and the other end of its pseudo-diameter:
+/// from `root`, breadth-first search in the track graph (two tracks adjacent when they gate a
+/// common measurement) and move to the farthest track of least degree (lowest index on ties)
+/// while the eccentricity grows. O(edges x tracks per measurement) per search.
+inline std::pair<int, int> pseudo_diameter(const AssociationCluster& c,
+                                           const MeasurementTracks& by_meas, int root) {
+  const int n = c.num_tracks;
+  std::vector<int> depth(static_cast<std::size_t>(n));
+  std::vector<int> queue;
+  const auto farthest = [&](int from, int& eccentricity) {
+    depth.assign(static_cast<std::size_t>(n), -1);
+    queue.assign(1, from);
+    depth[from] = 0;
+    for (std::size_t k = 0; k < queue.size(); ++k) {
+      const int t = queue[k];
+      for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) {
+        const int i = c.edge_measurement[e];
+        for (int q = by_meas.begin[i]; q < by_meas.begin[i + 1]; ++q) {
+          const int u = by_meas.tracks[q];
+          if (depth[u] < 0) {
+            depth[u] = depth[t] + 1;
+            queue.push_back(u);
+          }
+        }
+      }
+    }
+    eccentricity = depth[queue.back()];
+    int best = -1;
+    for (const int t : queue)
+      if (depth[t] == eccentricity &&
+          (best < 0 || c.degree(t) < c.degree(best) || (c.degree(t) == c.degree(best) && t < best)))
+        best = t;
+    return best;
+  };
+  int eccentricity = 0;
+  int end = farthest(root, eccentricity);
+  for (int k = 0; k < n; ++k) {  // the eccentricity grows at most n times
+    int next_eccentricity = 0;
+    const int other = farthest(end, next_eccentricity);
+    if (next_eccentricity <= eccentricity) return {end, other};
+    root = end;
+    end = other;
+    eccentricity = next_eccentricity;
+  }
+  return {end, root};
+}
+
+/// The elimination order of a cluster: the greedy's, or when its open_set_bound exceeds
+/// kTreeOrderTrials, the least bound of the greedy orders from the greedy's own first track and
+/// from the two ends of a pseudo-diameter (see the header comment).
+inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr) {
+  const MeasurementTracks by_meas(c);
+  TreeLayout layout = greedy_layout(c, by_meas, -1, interrupt);
+  double bound = open_set_bound(c, layout);
+  if (bound <= kTreeOrderTrials) return layout;
+  const auto [a, b] = pseudo_diameter(c, by_meas, layout.order[0]);
+  for (const int start : {a, b}) {
+    if (start == layout.order[0]) continue;
+    TreeLayout other = greedy_layout(c, by_meas, start, interrupt);
+    const double other_bound = open_set_bound(c, other);
+    if (other_bound < bound) {
+      layout = std::move(other);
+      bound = other_bound;
+    }
   }
   return layout;
 }
@@ -256,6 +368,8 @@ struct TreeWorkspace {
   std::vector<int> child;
   std::vector<std::size_t> level_begin, child_begin;
   std::vector<int> outcome_slot;    ///< per edge of the level's track: its slot, or -1
+  std::vector<int> outcome_word;    ///< per edge: the word of its slot (0 without a slot)
+  std::vector<std::uint64_t> outcome_bit;  ///< per edge: the bit of its slot (0 without a slot)
   std::vector<char> outcome_live;   ///< per edge: its slot is live after the level
   LevelIndex index;
 };
@@ -287,7 +401,8 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
   f.assign(1, 1.0);
   std::vector<std::size_t>& level_begin = ws.level_begin;
   level_begin.assign({0, 1});
-  // Per node of level l: deg + 1 children in level l + 1 (miss first; -1: measurement used).
+  // Per node of level l: deg + 1 children in level l + 1 (miss first; a used measurement's is
+  // -1 while the level is built, then the next level's width: see the backward pass).
   std::vector<int>& child = ws.child;
   std::vector<std::size_t>& child_begin = ws.child_begin;
   child.clear();
@@ -302,13 +417,19 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
     const std::size_t next = end;
     const Key lv = live[l];
     ws.outcome_slot.resize(static_cast<std::size_t>(deg));
+    ws.outcome_word.resize(static_cast<std::size_t>(deg));
+    ws.outcome_bit.resize(static_cast<std::size_t>(deg));
     ws.outcome_live.resize(static_cast<std::size_t>(deg));
     for (int o = 0; o < deg; ++o) {
       const int s = layout.slot[c.edge_measurement[e0 + o]];
       ws.outcome_slot[o] = s;
+      ws.outcome_word[o] = s >= 0 ? s >> 6 : 0;
+      ws.outcome_bit[o] = s >= 0 ? std::uint64_t{1} << (s & 63) : 0;  // 0: never used
       ws.outcome_live[o] = s >= 0 && lv.test(s);
     }
     const int* slot_of = ws.outcome_slot.data();
+    const int* word_of = ws.outcome_word.data();
+    const std::uint64_t* bit_of = ws.outcome_bit.data();
     const char* live_of = ws.outcome_live.data();
     const double* w = c.assign_weight.data() + e0;
     child_begin.push_back(child.size());
@@ -324,19 +445,27 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
       const int miss = index.find_or_insert(miss_key, keys, f, next);
       ch[0] = miss;
       f[next + static_cast<std::size_t>(miss)] += fg * a;
+      // Without a branch on "already used before level l" (unpredictable): a used outcome adds
+      // +0.0 to its miss child's f (which leaves it as it is: f >= 0) and gets child -1; a used
+      // live slot is in M, so its lookup finds M and inserts nothing.
       for (int o = 0; o < deg; ++o) {
-        const int s = slot_of[o];
-        if (s >= 0 && key.test(s)) continue;  // already used before level l
+        const bool used = (key.bits[word_of[o]] & bit_of[o]) != 0;
         int to = miss;
-        if (live_of[o]) {
+        if (live_of[o]) {  // the same for every node of the level: predictable
           Key k2 = miss_key;
-          k2.set(s);
+          k2.set(slot_of[o]);
           to = index.find_or_insert(k2, keys, f, next);
         }
-        ch[1 + o] = to;
-        f[next + static_cast<std::size_t>(to)] += fg * w[o];
+        ch[1 + o] = used ? -1 : to;
+        f[next + static_cast<std::size_t>(to)] += used ? 0.0 : fg * w[o];
       }
       if (keys.size() > max_nodes) return false;
+    }
+    {  // used outcomes point at the zero entry after the next level's b (backward pass)
+      const int width = static_cast<int>(keys.size() - next);
+      int* ch = child.data() + child_begin[l];
+      const std::size_t count = (end - begin) * static_cast<std::size_t>(deg + 1);
+      for (std::size_t k = 0; k < count; ++k) ch[k] = ch[k] < 0 ? width : ch[k];
     }
     level_begin.push_back(keys.size());
     double total = 0.0;
@@ -350,9 +479,13 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
   nodes = keys.size();
   out.miss.assign(static_cast<std::size_t>(n), 0.0);
   out.assign.assign(c.edge_measurement.size(), 0.0);
+  // b of level l is stored at level_begin[l] + l .. level_begin[l + 1] + l - 1, followed by a 0
+  // that the used outcomes read: they add fg x 0 and w x 0, i.e. +0.0, which leaves every sum
+  // as the skipped term would (all terms are >= 0), so no branch is needed.
   std::vector<double>& b = ws.b;
-  b.resize(keys.size());  // every entry is written before it is read
-  b[level_begin[n]] = 1.0;
+  b.resize(keys.size() + static_cast<std::size_t>(n) + 1);  // written before being read
+  b[level_begin[n] + n] = 1.0;
+  b[level_begin[n + 1] + n] = 0.0;
   for (int l = n - 1; l >= 0; --l) {
     const int t = layout.order[l];
     const int e0 = c.edge_begin[t];
@@ -362,29 +495,29 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
     const double a = c.miss_weight[t];
     const double* w = c.assign_weight.data() + e0;
     double* x = out.assign.data() + e0;
-    const double* b_next = b.data() + next;
+    const double* b_next = b.data() + next + static_cast<std::size_t>(l) + 1;
+    double* b_here = b.data() + begin + static_cast<std::size_t>(l);
+    b_here[next - begin] = 0.0;
     double x0 = 0.0;
     double total = 0.0;
-    for (std::size_t g = begin; g < next; ++g) {
-      const int* ch = child.data() + child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
-      const double fg = f[g];
+    const int* ch = child.data() + child_begin[l];
+    for (std::size_t g = 0; g < next - begin; ++g, ch += deg + 1) {
+      const double fg = f[begin + g];
       const double bm = b_next[ch[0]];
       x0 += fg * bm;
       double sum = a * bm;
       for (int o = 0; o < deg; ++o) {
-        const int to = ch[1 + o];
-        if (to < 0) continue;
-        const double bo = b_next[to];
+        const double bo = b_next[ch[1 + o]];
         x[o] += fg * bo;
         sum += w[o] * bo;
       }
-      b[g] = sum;
+      b_here[g] = sum;
       total += sum;
     }
     out.miss[t] = x0;
     PEDTRACK_ASSERT(total > 0.0);
     const double inv = 1.0 / total;
-    for (std::size_t g = begin; g < next; ++g) b[g] *= inv;
+    for (std::size_t g = 0; g < next - begin; ++g) b_here[g] *= inv;
   }
   return true;
 }
