@@ -63,6 +63,9 @@ struct TreeLayout {
 /// Above this bound on the nodes of the greedy order's tree, other first tracks are tried
 /// (tree_layout). Below it the tree costs well under a millisecond and the order is the greedy's.
 inline constexpr double kTreeOrderTrials = 4096.0;
+/// Above this many times tracks x edges (about the cost of one greedy order per track), the
+/// bound is large enough that the greedy order from every first track is worth forming.
+inline constexpr double kTreeOrderAllStarts = 4.0;
 
 /// Tracks of each measurement of a cluster (CSR by measurement).
 struct MeasurementTracks {
@@ -83,7 +86,7 @@ struct MeasurementTracks {
 };
 
 /// Greedy minimum-open-set order (see the header comment) from track `start` (-1: the track
-/// opening the fewest measurements), and interval-colouring slots. After the first track, only
+/// opening the fewest measurements), with each measurement's first and last level (no slots). After the first track, only
 /// tracks sharing a measurement with a processed one are candidates, so the order advances one
 /// front through the cluster (as Cuthill-McKee does) and costs O(sum over steps of candidates x
 /// degree) instead of O(n^2 degree).
@@ -164,7 +167,13 @@ inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTr
       layout.last[i] = l;
     }
   }
-  // Interval colouring: measurements by first level; a slot frees once its last level passed.
+  return layout;
+}
+
+/// Interval colouring of the measurements of `layout` (order, first and last set) into slots.
+inline void assign_slots(TreeLayout& layout) {
+  const int m = static_cast<int>(layout.first.size());
+  // Measurements by first level; a slot frees once its last level passed.
   std::vector<int> by_first;
   for (int i = 0; i < m; ++i)
     if (layout.first[i] < layout.last[i]) by_first.push_back(i);
@@ -189,7 +198,6 @@ inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTr
     layout.slot[i] = s;
     busy.push({layout.last[i], s});
   }
-  return layout;
 }
 
 /// U = 1 + sum_l 2^(number of measurements open after level l): at least the tree's nodes (the
@@ -257,24 +265,34 @@ inline std::pair<int, int> pseudo_diameter(const AssociationCluster& c,
   return {end, root};
 }
 
-/// The elimination order of a cluster: the greedy's, or when its open_set_bound exceeds
-/// kTreeOrderTrials, the least bound of the greedy orders from the greedy's own first track and
-/// from the two ends of a pseudo-diameter (see the header comment).
+/// The elimination order of a cluster and its slots: the greedy's, or when its open_set_bound
+/// exceeds kTreeOrderTrials, the least bound of the greedy orders from the greedy's own first
+/// track and from the two ends of a pseudo-diameter, and from every track when the least bound
+/// still exceeds kTreeOrderAllStarts x tracks x edges (see the header comment).
 inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr) {
   const MeasurementTracks by_meas(c);
   TreeLayout layout = greedy_layout(c, by_meas, -1, interrupt);
   double bound = open_set_bound(c, layout);
-  if (bound <= kTreeOrderTrials) return layout;
-  const auto [a, b] = pseudo_diameter(c, by_meas, layout.order[0]);
-  for (const int start : {a, b}) {
-    if (start == layout.order[0]) continue;
-    TreeLayout other = greedy_layout(c, by_meas, start, interrupt);
-    const double other_bound = open_set_bound(c, other);
-    if (other_bound < bound) {
-      layout = std::move(other);
-      bound = other_bound;
-    }
+  if (bound > kTreeOrderTrials) {
+    const int own = layout.order[0];
+    const auto try_start = [&](int start) {
+      TreeLayout other = greedy_layout(c, by_meas, start, interrupt);
+      const double other_bound = open_set_bound(c, other);
+      if (other_bound < bound) {
+        layout = std::move(other);
+        bound = other_bound;
+      }
+    };
+    const auto [a, b] = pseudo_diameter(c, by_meas, own);
+    if (a != own) try_start(a);
+    if (b != own && b != a) try_start(b);
+    const double work = static_cast<double>(c.num_tracks) *
+                        static_cast<double>(c.edge_measurement.size());
+    if (bound > kTreeOrderAllStarts * work)
+      for (int t = 0; t < c.num_tracks; ++t)
+        if (t != own && t != a && t != b) try_start(t);
   }
+  assign_slots(layout);
   return layout;
 }
 
