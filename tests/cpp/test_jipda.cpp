@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -389,6 +390,167 @@ TEST(Jipda, OneTrackClusterFactorsAreExactlyTheTreesOnes) {
     EXPECT_EQ(nodes, 2u);
     EXPECT_EQ(f.miss, std::vector<double>{1.0});
     EXPECT_EQ(f.assign, std::vector<double>(static_cast<std::size_t>(c.num_measurements), 1.0));
+  }
+}
+
+namespace {
+
+// A random cluster of n tracks and m measurements, each track gating at least one measurement,
+// with miss weights in (0, 1] and assignment weights in (0, 1].
+detail::AssociationCluster random_cluster(std::mt19937& rng, int n, int m, double density) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  detail::AssociationCluster c;
+  c.num_tracks = n;
+  c.num_measurements = m;
+  c.edge_begin = {0};
+  for (int t = 0; t < n; ++t) {
+    const int forced = static_cast<int>(u(rng) * m) % m;
+    for (int i = 0; i < m; ++i)
+      if (i == forced || u(rng) < density) {
+        c.edge_measurement.push_back(i);
+        c.assign_weight.push_back(1e-3 + u(rng));
+      }
+    c.edge_begin.push_back(static_cast<int>(c.edge_measurement.size()));
+    c.miss_weight.push_back(1e-3 + u(rng));
+  }
+  return c;
+}
+
+// P(track t misses) and P(track t takes edge e) by enumerating every joint event (each track
+// misses or takes one unused gated measurement; P(A) proportional to the product of weights).
+std::vector<double> brute_force_event_probabilities(const detail::AssociationCluster& c) {
+  const std::size_t n = static_cast<std::size_t>(c.num_tracks);
+  std::vector<double> mass(n + c.edge_measurement.size(), 0.0);  // misses, then edges
+  std::vector<int> choice(n, -1);  // -1 miss, else edge
+  double total = 0.0;
+  std::function<void(int, std::uint64_t, double)> visit = [&](int t, std::uint64_t used,
+                                                             double w) {
+    if (t == c.num_tracks) {
+      total += w;
+      for (std::size_t k = 0; k < n; ++k)
+        mass[choice[k] < 0 ? k : n + static_cast<std::size_t>(choice[k])] += w;
+      return;
+    }
+    choice[static_cast<std::size_t>(t)] = -1;
+    visit(t + 1, used, w * c.miss_weight[t]);
+    for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) {
+      const std::uint64_t bit = std::uint64_t{1} << c.edge_measurement[e];
+      if (used & bit) continue;
+      choice[static_cast<std::size_t>(t)] = e;
+      visit(t + 1, used | bit, w * c.assign_weight[e]);
+    }
+  };
+  visit(0, 0, 1.0);
+  for (double& x : mass) x /= total;
+  return mass;
+}
+
+// The same probabilities from a solver's factors: a~ X_0 / T and w~ X_i / T per track.
+std::vector<double> factor_event_probabilities(const detail::AssociationCluster& c,
+                                               const detail::ClusterFactors& f) {
+  const std::size_t n = static_cast<std::size_t>(c.num_tracks);
+  std::vector<double> p(n + c.edge_measurement.size(), 0.0);
+  for (int t = 0; t < c.num_tracks; ++t) {
+    double total = c.miss_weight[t] * f.miss[t];
+    for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e)
+      total += c.assign_weight[e] * f.assign[e];
+    p[static_cast<std::size_t>(t)] = c.miss_weight[t] * f.miss[t] / total;
+    for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e)
+      p[n + static_cast<std::size_t>(e)] = c.assign_weight[e] * f.assign[e] / total;
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST(Jipda, TreeOrdersFromOtherFirstTracksMatchBruteForce) {
+  // tree_layout forced to try the ends of a pseudo-diameter and every first track (bounds 0),
+  // against brute force and against the greedy's own order: the order changes rounding only,
+  // its open-set bound is at most the greedy's, and it is a permutation of the tracks.
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> size(2, 9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  detail::TreeWorkspace ws;
+  int changed = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    SCOPED_TRACE(trial);
+    const detail::AssociationCluster c = random_cluster(rng, size(rng), size(rng), 0.6 * u(rng));
+    const detail::MeasurementTracks by_meas(c);
+    detail::TreeLayout own = detail::greedy_layout(c, by_meas, -1);
+    detail::assign_slots(own);
+    const detail::TreeLayout tried = detail::tree_layout(c, nullptr, 0.0, 0.0);
+    EXPECT_LE(detail::open_set_bound(c, tried), detail::open_set_bound(c, own));
+    std::vector<int> order = tried.order;
+    std::sort(order.begin(), order.end());
+    std::vector<int> all(static_cast<std::size_t>(c.num_tracks));
+    std::iota(all.begin(), all.end(), 0);
+    ASSERT_EQ(order, all);
+    changed += tried.order != own.order;
+    const std::vector<double> ref = brute_force_event_probabilities(c);
+    for (const detail::TreeLayout* layout : {static_cast<const detail::TreeLayout*>(&own), &tried}) {
+      detail::ClusterFactors f;
+      std::size_t nodes = 0;
+      ASSERT_TRUE(detail::tree_factors_w<1>(c, *layout, std::size_t{1} << 20, f, nodes, nullptr,
+                                            ws));
+      const std::vector<double> p = factor_event_probabilities(c, f);
+      for (std::size_t k = 0; k < p.size(); ++k) EXPECT_NEAR(p[k], ref[k], 1e-12);
+    }
+  }
+  EXPECT_GT(changed, 30);  // the other orders were exercised
+}
+
+TEST(Jipda, WideClusterTakesAnotherFirstTrackAndIgnoresOrder) {
+  // A 9 x 10 grid of tracks, each gating the measurements at its own and its right and lower
+  // neighbours' places: the greedy order's open-set bound is far above kTreeOrderTrials, so other
+  // first tracks are tried. Permuting tracks and measurements permutes the result (the orders
+  // differ, the marginals may not).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.05, 3.0);
+  const int rows = 9, cols = 10, t = rows * cols;
+  RowMatrixXd g = RowMatrixXd::Zero(t, t);
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      const int j = y * cols + x;
+      g(j, j) = u(rng);
+      if (x + 1 < cols) g(j, j + 1) = u(rng);
+      if (y + 1 < rows) g(j, j + cols) = u(rng);
+    }
+  VectorXd r(t);
+  for (int j = 0; j < t; ++j) r[j] = 0.2 + 0.7 * (u(rng) - 0.05) / 2.95;
+  {
+    SparseRows pairs;
+    pairs.assign_positive(g);
+    detail::AssociationCluster c;  // the cluster as jipda_marginals builds it, weights aside
+    c.num_tracks = t;
+    c.num_measurements = t;
+    c.edge_begin = pairs.begin;
+    c.edge_measurement = pairs.col;
+    c.assign_weight.assign(pairs.col.size(), 0.5);
+    c.miss_weight.assign(static_cast<std::size_t>(t), 0.5);
+    const detail::MeasurementTracks by_meas(c);
+    EXPECT_GT(detail::open_set_bound(c, detail::greedy_layout(c, by_meas, -1)),
+              detail::kTreeOrderTrials);
+  }
+  const auto a = jipda_association(g, r, options(0.9, 0.95, 0.4));
+  EXPECT_EQ(a.largest_cluster, t);
+  EXPECT_EQ(a.approximated_clusters, 0);
+  std::vector<int> pt(static_cast<std::size_t>(t)), pm(static_cast<std::size_t>(t));
+  std::iota(pt.begin(), pt.end(), 0);
+  std::iota(pm.begin(), pm.end(), 0);
+  std::shuffle(pt.begin(), pt.end(), rng);
+  std::shuffle(pm.begin(), pm.end(), rng);
+  RowMatrixXd gp(t, t);
+  VectorXd rp(t);
+  for (int j = 0; j < t; ++j) {
+    rp[j] = r[pt[j]];
+    for (int i = 0; i < t; ++i) gp(j, i) = g(pt[j], pm[i]);
+  }
+  const auto b = jipda_association(gp, rp, options(0.9, 0.95, 0.4));
+  EXPECT_EQ(b.approximated_clusters, 0);
+  for (int j = 0; j < t; ++j) {
+    EXPECT_NEAR(b.existence[j], a.existence[pt[j]], 1e-12);
+    EXPECT_NEAR(b.beta(j, 0), a.beta(pt[j], 0), 1e-12);
+    for (int i = 0; i < t; ++i) EXPECT_NEAR(b.beta(j, 1 + i), a.beta(pt[j], 1 + pm[i]), 1e-12);
   }
 }
 

@@ -269,11 +269,14 @@ inline std::pair<int, int> pseudo_diameter(const AssociationCluster& c,
 /// exceeds kTreeOrderTrials, the least bound of the greedy orders from the greedy's own first
 /// track and from the two ends of a pseudo-diameter, and from every track when the least bound
 /// still exceeds kTreeOrderAllStarts x tracks x edges (see the header comment).
-inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr) {
+/// `trials` and `all_starts` replace kTreeOrderTrials and kTreeOrderAllStarts (tests).
+inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr,
+                              double trials = kTreeOrderTrials,
+                              double all_starts = kTreeOrderAllStarts) {
   const MeasurementTracks by_meas(c);
   TreeLayout layout = greedy_layout(c, by_meas, -1, interrupt);
   double bound = open_set_bound(c, layout);
-  if (bound > kTreeOrderTrials) {
+  if (bound > trials) {
     const int own = layout.order[0];
     const auto try_start = [&](int start) {
       TreeLayout other = greedy_layout(c, by_meas, start, interrupt);
@@ -288,7 +291,7 @@ inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* inte
     if (b != own && b != a) try_start(b);
     const double work = static_cast<double>(c.num_tracks) *
                         static_cast<double>(c.edge_measurement.size());
-    if (bound > kTreeOrderAllStarts * work)
+    if (bound > all_starts * work)
       for (int t = 0; t < c.num_tracks; ++t)
         if (t != own && t != a && t != b) try_start(t);
   }
