@@ -44,7 +44,8 @@
 //     with efficient exact JPDAF implementation", FUSION 2006): nodes at track level l are keyed
 //     by the measurements used before l that are still gated at or after l; a forward and a
 //     backward pass, each normalised per level, give all marginals (detail/jipda_tree.hpp).
-//  4. A cluster whose tree would exceed options.max_exact_nodes nodes is approximated by loopy
+//  4. A cluster whose tree would exceed options.max_exact_nodes nodes (in the chosen elimination
+//     order and in the greedy's own, detail/jipda_tree.hpp) is approximated by loopy
 //     belief propagation (Williams and Lau, IEEE Trans. AES 2014; detail/jipda_bp.hpp) and then
 //     the same existence and beta formulas; it is counted in approximated_clusters. The choice
 //     is made before the tree is built when a lower bound on its size (a greedy matching along

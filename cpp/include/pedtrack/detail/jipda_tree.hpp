@@ -639,19 +639,12 @@ inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nod
   return false;
 }
 
-/// Exact factors of a cluster, or false when its tree would exceed max_nodes nodes (or its keys
-/// kMaxTreeKeyWords words). Decided before the tree is built when dense_block_exceeds or
-/// tree_size_lower_bound already shows it exceeds max_nodes: the tree would then give up at the
-/// same bound, so the decision is the same as building it.
-/// `workspace`, when given, lends its storage (kept between calls); otherwise a local one is used.
-inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, ClusterFactors& out,
-                         std::size_t& nodes, const Interrupt* interrupt = nullptr,
-                         TreeWorkspace* workspace = nullptr) {
-  if (dense_block_exceeds(c, max_nodes)) return false;
-  const TreeLayout layout = tree_layout(c, interrupt);
+/// The tree of one layout: false when it exceeds max_nodes nodes (decided before it is built
+/// when tree_size_lower_bound already shows it) or its keys kMaxTreeKeyWords words.
+inline bool tree_factors_of_layout(const AssociationCluster& c, const TreeLayout& layout,
+                                   std::size_t max_nodes, ClusterFactors& out, std::size_t& nodes,
+                                   const Interrupt* interrupt, TreeWorkspace& ws) {
   if (tree_size_lower_bound(c, layout) > max_nodes) return false;
-  TreeWorkspace local;
-  TreeWorkspace& ws = workspace != nullptr ? *workspace : local;
   const std::size_t words = (static_cast<std::size_t>(layout.num_slots) + 63) / 64;
   if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt, ws);
   if (words <= 2) return tree_factors_w<2>(c, layout, max_nodes, out, nodes, interrupt, ws);
@@ -659,6 +652,28 @@ inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, Clu
   if (words <= kMaxTreeKeyWords)
     return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes, interrupt, ws);
   return false;
+}
+
+/// Exact factors of a cluster, or false when its tree would exceed max_nodes nodes (or its keys
+/// kMaxTreeKeyWords words) both in tree_layout's order and in the greedy's own order (the one
+/// from its own first track, which tree_layout may have replaced by an order of smaller
+/// open-set bound): a cluster solved exactly with the greedy's own order alone stays exact.
+/// Decided before a tree is built when dense_block_exceeds (which holds for every order) or
+/// tree_size_lower_bound already shows it exceeds max_nodes: the tree would then give up at the
+/// same bound, so the decision is the same as building it.
+/// `workspace`, when given, lends its storage (kept between calls); otherwise a local one is used.
+inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, ClusterFactors& out,
+                         std::size_t& nodes, const Interrupt* interrupt = nullptr,
+                         TreeWorkspace* workspace = nullptr) {
+  if (dense_block_exceeds(c, max_nodes)) return false;
+  TreeWorkspace local;
+  TreeWorkspace& ws = workspace != nullptr ? *workspace : local;
+  const TreeLayout layout = tree_layout(c, interrupt);
+  if (tree_factors_of_layout(c, layout, max_nodes, out, nodes, interrupt, ws)) return true;
+  TreeLayout own = greedy_layout(c, MeasurementTracks(c), -1, interrupt);
+  if (own.order == layout.order) return false;
+  assign_slots(own);
+  return tree_factors_of_layout(c, own, max_nodes, out, nodes, interrupt, ws);
 }
 
 }  // namespace pedtrack::detail
