@@ -25,8 +25,14 @@
 // of the cluster). The greedy's own first choice (the fewest opened) is kept unless its levels
 // could be wide: when U = 1 + sum_l 2^(open after level l), a bound on the nodes, exceeds
 // kTreeOrderTrials, the orders started from the two ends of a pseudo-diameter of the track graph
-// (George and Liu's pseudo-peripheral search) are formed too and the one of least U is taken
-// (the greedy's own on ties). A set S is a bitmask over "slots": a
+// (George and Liu's pseudo-peripheral search) are formed too, and when the least U still exceeds
+// kTreeOrderAllStarts x tracks x edges (a compact, dense cluster), the orders from every first
+// track; the one of least U is taken (the earlier tried on ties, the greedy's own first). On
+// those crowds this takes the largest frame's nodes from 139,881 to 36,259. The order changes
+// only the rounding of the marginals; clusters below kTreeOrderTrials keep the greedy's own
+// order, so their results are the same bits as with the greedy alone. tree_factors falls back
+// on the greedy's own order when the chosen one's tree exceeds max_nodes, so no cluster that the
+// greedy's order solves exactly is approximated. A set S is a bitmask over "slots": a
 // measurement occupies a slot from its first to its last gating track in that order and slots
 // are reused afterwards (interval colouring), so the key is as wide as the largest number of
 // measurements open at once, not the cluster's number of measurements.
