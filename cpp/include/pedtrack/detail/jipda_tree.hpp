@@ -70,7 +70,8 @@ struct TreeLayout {
 /// (tree_layout). Below it the tree costs well under a millisecond and the order is the greedy's.
 /// This and kTreeOrderAllStarts were set by looking at the 1,000-pedestrian 2 /m^2 frames of
 /// benchmarks/crowds.py (in-sample; lowering them to 1024 and 0.5 saved no time there). They
-/// trade layout time against tree time and change no result beyond rounding.
+/// trade layout time against tree time and change no result beyond rounding (and whether a
+/// cluster too large in the greedy's own order is solved exactly in another).
 inline constexpr double kTreeOrderTrials = 4096.0;
 /// Above this many times tracks x edges (about the cost of one greedy order per track), the
 /// bound is large enough that the greedy order from every first track is worth forming.
