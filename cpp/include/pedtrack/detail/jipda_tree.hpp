@@ -19,7 +19,20 @@
 //
 // The order keeps the levels narrow: greedily, the next track is the one that leaves the fewest
 // measurements "open" (gated both by a processed and by an unprocessed track); ties go to the
-// lowest local index, so the result is deterministic. A set S is a bitmask over "slots": a
+// lowest local index, so the result is deterministic. The first track matters a great deal on
+// long clusters (a front started in the middle of a crowd runs two ways and its levels are
+// wide: on the 2 /m^2 crowds of benchmarks/crowds.py, 115,188 nodes against 4,870 from an end
+// of the cluster). The greedy's own first choice (the fewest opened) is kept unless its levels
+// could be wide: when U = 1 + sum_l 2^(open after level l), a bound on the nodes, exceeds
+// kTreeOrderTrials, the orders started from the two ends of a pseudo-diameter of the track graph
+// (George and Liu's pseudo-peripheral search) are formed too, and when the least U still exceeds
+// kTreeOrderAllStarts x tracks x edges (a compact, dense cluster), the orders from every first
+// track; the one of least U is taken (the earlier tried on ties, the greedy's own first). On
+// those crowds this takes the largest frame's nodes from 139,881 to 36,259. The order changes
+// only the rounding of the marginals; clusters below kTreeOrderTrials keep the greedy's own
+// order, so their results are the same bits as with the greedy alone. tree_factors falls back
+// on the greedy's own order when the chosen one's tree exceeds max_nodes, so no cluster that the
+// greedy's order solves exactly is approximated. A set S is a bitmask over "slots": a
 // measurement occupies a slot from its first to its last gating track in that order and slots
 // are reused afterwards (interval colouring), so the key is as wide as the largest number of
 // measurements open at once, not the cluster's number of measurements.
@@ -27,9 +40,12 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <queue>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "pedtrack/detail/jipda_cluster.hpp"
@@ -50,26 +66,48 @@ struct TreeLayout {
   int num_slots = 0;
 };
 
-/// Greedy minimum-open-set order (see the header comment) and interval-colouring slots.
-/// After the first track, only tracks sharing a measurement with a processed one are candidates,
-/// so the order advances one front through the cluster (as Cuthill-McKee does) and costs
-/// O(sum over steps of candidates x degree) instead of O(n^2 degree).
-inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr) {
+/// Above this bound on the nodes of the greedy order's tree, other first tracks are tried
+/// (tree_layout). Below it the tree costs well under a millisecond and the order is the greedy's.
+/// This and kTreeOrderAllStarts were set by looking at the 1,000-pedestrian 2 /m^2 frames of
+/// benchmarks/crowds.py (in-sample; lowering them to 1024 and 0.5 saved no time there). They
+/// trade layout time against tree time and change no result beyond rounding (and whether a
+/// cluster too large in the greedy's own order is solved exactly in another).
+inline constexpr double kTreeOrderTrials = 4096.0;
+/// Above this many times tracks x edges (about the cost of one greedy order per track), the
+/// bound is large enough that the greedy order from every first track is worth forming.
+inline constexpr double kTreeOrderAllStarts = 4.0;
+
+/// Tracks of each measurement of a cluster (CSR by measurement).
+struct MeasurementTracks {
+  std::vector<int> begin;   ///< size m + 1
+  std::vector<int> tracks;  ///< tracks of measurement i: begin[i] .. begin[i + 1] - 1
+
+  explicit MeasurementTracks(const AssociationCluster& c) {
+    const int m = c.num_measurements;
+    begin.assign(static_cast<std::size_t>(m) + 1, 0);
+    for (const int i : c.edge_measurement) ++begin[static_cast<std::size_t>(i) + 1];
+    for (int i = 0; i < m; ++i) begin[i + 1] += begin[i];
+    tracks.resize(c.edge_measurement.size());
+    std::vector<int> fill(begin.begin(), begin.end() - 1);
+    for (int t = 0; t < c.num_tracks; ++t)
+      for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e)
+        tracks[fill[c.edge_measurement[e]]++] = t;
+  }
+};
+
+/// Greedy minimum-open-set order (see the header comment) from track `start` (-1: the track
+/// opening the fewest measurements), with each measurement's first and last level (no slots). After the first track, only
+/// tracks sharing a measurement with a processed one are candidates, so the order advances one
+/// front through the cluster (as Cuthill-McKee does) and costs O(sum over steps of candidates x
+/// degree) instead of O(n^2 degree).
+inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTracks& by_meas,
+                                int start, const Interrupt* interrupt = nullptr) {
   const int n = c.num_tracks;
   const int m = c.num_measurements;
   std::vector<int> remaining(m, 0);  // unprocessed tracks gating each measurement
   for (const int i : c.edge_measurement) ++remaining[i];
-  // Tracks of each measurement (CSR by measurement).
-  std::vector<int> m_begin(static_cast<std::size_t>(m) + 1, 0);
-  for (const int i : c.edge_measurement) ++m_begin[static_cast<std::size_t>(i) + 1];
-  for (int i = 0; i < m; ++i) m_begin[i + 1] += m_begin[i];
-  std::vector<int> m_tracks(c.edge_measurement.size());
-  {
-    std::vector<int> fill(m_begin.begin(), m_begin.end() - 1);
-    for (int t = 0; t < n; ++t)
-      for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e)
-        m_tracks[fill[c.edge_measurement[e]]++] = t;
-  }
+  const std::vector<int>& m_begin = by_meas.begin;
+  const std::vector<int>& m_tracks = by_meas.tracks;
   std::vector<char> seen(m, 0);   // gated by a processed track
   std::vector<char> state(n, 0);  // 0 untouched, 1 candidate, 2 processed
   std::vector<int> candidates;
@@ -88,7 +126,9 @@ inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* inte
     int best = -1;
     int best_delta = 0;
     std::size_t best_at = 0;
-    if (candidates.empty()) {  // first track (a cluster is connected)
+    if (step == 0 && start >= 0) {
+      best = start;
+    } else if (candidates.empty()) {  // first track (a cluster is connected)
       for (int t = 0; t < n; ++t) {
         if (state[t] == 2) continue;
         const int delta = delta_of(t);
@@ -137,7 +177,13 @@ inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* inte
       layout.last[i] = l;
     }
   }
-  // Interval colouring: measurements by first level; a slot frees once its last level passed.
+  return layout;
+}
+
+/// Interval colouring of the measurements of `layout` (order, first and last set) into slots.
+inline void assign_slots(TreeLayout& layout) {
+  const int m = static_cast<int>(layout.first.size());
+  // Measurements by first level; a slot frees once its last level passed.
   std::vector<int> by_first;
   for (int i = 0; i < m; ++i)
     if (layout.first[i] < layout.last[i]) by_first.push_back(i);
@@ -162,6 +208,104 @@ inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* inte
     layout.slot[i] = s;
     busy.push({layout.last[i], s});
   }
+}
+
+/// U = 1 + sum_l 2^(number of measurements open after level l): at least the tree's nodes (the
+/// keys of level l + 1 are subsets of the open measurements). Saturates at 2^1000.
+inline double open_set_bound(const AssociationCluster& c, const TreeLayout& layout) {
+  std::vector<int> change(static_cast<std::size_t>(c.num_tracks) + 1, 0);
+  for (int i = 0; i < c.num_measurements; ++i)
+    if (layout.first[i] < layout.last[i]) {
+      ++change[layout.first[i]];
+      --change[layout.last[i]];
+    }
+  double bound = 1.0;
+  int open = 0;
+  for (int l = 0; l < c.num_tracks; ++l) {
+    open += change[l];
+    bound += std::ldexp(1.0, std::min(open, 1000));
+  }
+  return bound;
+}
+
+/// A pseudo-peripheral track (George and Liu 1979) and the other end of its pseudo-diameter:
+/// from `root`, breadth-first search in the track graph (two tracks adjacent when they gate a
+/// common measurement) and move to the farthest track of least degree (lowest index on ties)
+/// while the eccentricity grows. O(edges x tracks per measurement) per search.
+inline std::pair<int, int> pseudo_diameter(const AssociationCluster& c,
+                                           const MeasurementTracks& by_meas, int root) {
+  const int n = c.num_tracks;
+  std::vector<int> depth(static_cast<std::size_t>(n));
+  std::vector<int> queue;
+  const auto farthest = [&](int from, int& eccentricity) {
+    depth.assign(static_cast<std::size_t>(n), -1);
+    queue.assign(1, from);
+    depth[from] = 0;
+    for (std::size_t k = 0; k < queue.size(); ++k) {
+      const int t = queue[k];
+      for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) {
+        const int i = c.edge_measurement[e];
+        for (int q = by_meas.begin[i]; q < by_meas.begin[i + 1]; ++q) {
+          const int u = by_meas.tracks[q];
+          if (depth[u] < 0) {
+            depth[u] = depth[t] + 1;
+            queue.push_back(u);
+          }
+        }
+      }
+    }
+    eccentricity = depth[queue.back()];
+    int best = -1;
+    for (const int t : queue)
+      if (depth[t] == eccentricity &&
+          (best < 0 || c.degree(t) < c.degree(best) || (c.degree(t) == c.degree(best) && t < best)))
+        best = t;
+    return best;
+  };
+  int eccentricity = 0;
+  int end = farthest(root, eccentricity);
+  for (int k = 0; k < n; ++k) {  // the eccentricity grows at most n times
+    int next_eccentricity = 0;
+    const int other = farthest(end, next_eccentricity);
+    if (next_eccentricity <= eccentricity) return {end, other};
+    root = end;
+    end = other;
+    eccentricity = next_eccentricity;
+  }
+  return {end, root};
+}
+
+/// The elimination order of a cluster and its slots: the greedy's, or when its open_set_bound
+/// exceeds kTreeOrderTrials, the least bound of the greedy orders from the greedy's own first
+/// track and from the two ends of a pseudo-diameter, and from every track when the least bound
+/// still exceeds kTreeOrderAllStarts x tracks x edges (see the header comment).
+/// `trials` and `all_starts` replace kTreeOrderTrials and kTreeOrderAllStarts (tests).
+inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr,
+                              double trials = kTreeOrderTrials,
+                              double all_starts = kTreeOrderAllStarts) {
+  const MeasurementTracks by_meas(c);
+  TreeLayout layout = greedy_layout(c, by_meas, -1, interrupt);
+  double bound = open_set_bound(c, layout);
+  if (bound > trials) {
+    const int own = layout.order[0];
+    const auto try_start = [&](int start) {
+      TreeLayout other = greedy_layout(c, by_meas, start, interrupt);
+      const double other_bound = open_set_bound(c, other);
+      if (other_bound < bound) {
+        layout = std::move(other);
+        bound = other_bound;
+      }
+    };
+    const auto [a, b] = pseudo_diameter(c, by_meas, own);
+    if (a != own) try_start(a);
+    if (b != own && b != a) try_start(b);
+    const double work = static_cast<double>(c.num_tracks) *
+                        static_cast<double>(c.edge_measurement.size());
+    if (bound > all_starts * work)
+      for (int t = 0; t < c.num_tracks; ++t)
+        if (t != own && t != a && t != b) try_start(t);
+  }
+  assign_slots(layout);
   return layout;
 }
 
@@ -182,35 +326,38 @@ struct SlotSet {
       if (bits[k] != o.bits[k]) return false;
     return true;
   }
+  /// Multiplicative (Fibonacci) hash: its high bits index LevelIndex's table. One multiply per
+  /// word; every bit of the key reaches the high bits of the product.
   std::uint64_t hash() const {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull;
-    for (std::size_t k = 0; k < W; ++k) {  // splitmix64 finaliser per word
-      std::uint64_t z = bits[k] + h;
-      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-      z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-      h = z ^ (z >> 31);
-    }
+    std::uint64_t h = 0;
+    for (std::size_t k = 0; k < W; ++k) h = (h ^ bits[k]) * 0x9e3779b97f4a7c15ull;
     return h;
   }
 };
 
-/// Open-addressing index from the keys of one level to their position in `keys[base..]`.
-template <typename Key>
+/// Open-addressing index from the keys of one level to their position in `keys[base..]`
+/// (linear probing, at most half full, slot = the hash's high bits). Positions are given in the
+/// order keys are first inserted, so the tree's nodes do not depend on the hash.
 class LevelIndex {
  public:
   void reset(std::size_t expected) {
     std::size_t capacity = 16;
-    while (capacity < 2 * expected) capacity <<= 1;
+    shift_ = 60;
+    while (capacity < 2 * expected) {
+      capacity <<= 1;
+      --shift_;
+    }
     table_.assign(capacity, -1);
     count_ = 0;
   }
 
   /// Position (relative to base) of `key`, appending it to keys (and 0 to weights) when new.
+  template <typename Key>
   int find_or_insert(const Key& key, std::vector<Key>& keys, std::vector<double>& weights,
                      std::size_t base) {
     if (2 * (count_ + 1) > table_.size()) grow(keys, base);
     const std::size_t mask = table_.size() - 1;
-    std::size_t h = static_cast<std::size_t>(key.hash()) & mask;
+    std::size_t h = static_cast<std::size_t>(key.hash() >> shift_);
     while (true) {
       const int at = table_[h];
       if (at < 0) {
@@ -225,12 +372,13 @@ class LevelIndex {
   }
 
  private:
+  template <typename Key>
   void grow(const std::vector<Key>& keys, std::size_t base) {
-    std::vector<int> old(table_.size() * 2, -1);
-    old.swap(table_);
+    table_.assign(table_.size() * 2, -1);
+    --shift_;
     const std::size_t mask = table_.size() - 1;
     for (std::size_t k = 0; k < count_; ++k) {
-      std::size_t h = static_cast<std::size_t>(keys[base + k].hash()) & mask;
+      std::size_t h = static_cast<std::size_t>(keys[base + k].hash() >> shift_);
       while (table_[h] >= 0) h = (h + 1) & mask;
       table_[h] = static_cast<int>(k);
     }
@@ -238,29 +386,59 @@ class LevelIndex {
 
   std::vector<int> table_;
   std::size_t count_ = 0;
+  int shift_ = 60;  // 64 - log2(table size)
+};
+
+/// Storage of the hypothesis tree, kept between clusters (and frames, in JipdaWorkspace) so a
+/// large tree does not allocate and fault in its arrays again each time. Contents are scratch.
+struct TreeWorkspace {
+  template <std::size_t W>
+  using Keys = std::vector<SlotSet<W>>;
+  std::tuple<Keys<1>, Keys<2>, Keys<4>, Keys<kMaxTreeKeyWords>> keys, live;
+  std::vector<double> f, b;
+  std::vector<int> child;
+  std::vector<std::size_t> level_begin, child_begin;
+  std::vector<int> outcome_slot;    ///< per edge of the level's track: its slot, or -1
+  std::vector<int> outcome_word;    ///< per edge: the word of its slot (0 without a slot)
+  std::vector<std::uint64_t> outcome_bit;  ///< per edge: the bit of its slot (0 without a slot)
+  std::vector<char> outcome_live;   ///< per edge: its slot is live after the level
+  LevelIndex index;
 };
 
 /// Forward-backward pass over the hypothesis tree with W-word keys. Returns false, leaving `out`
 /// unspecified, as soon as the tree holds more than max_nodes nodes; otherwise fills `out` and
 /// sets `nodes` to the number of nodes of all levels (root and leaf included).
+///
+/// Children: at node S of level l, with M = S n live_l the miss child's key, taking measurement i
+/// (slot s not in S) leads to M u {s} when s is live after l, and to M itself when i is gated by
+/// no later track (s = -1, or s not in live_l): such outcomes need no lookup.
 template <std::size_t W>
 bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::size_t max_nodes,
-                    ClusterFactors& out, std::size_t& nodes, const Interrupt* interrupt) {
+                    ClusterFactors& out, std::size_t& nodes, const Interrupt* interrupt,
+                    TreeWorkspace& ws) {
   using Key = SlotSet<W>;
   const int n = c.num_tracks;
   // live[l]: slots that may be set in the keys of level l + 1.
-  std::vector<Key> live(static_cast<std::size_t>(n));
+  std::vector<Key>& live = std::get<TreeWorkspace::Keys<W>>(ws.live);
+  live.assign(static_cast<std::size_t>(n), Key{});
   for (int i = 0; i < c.num_measurements; ++i) {
     if (layout.slot[i] < 0) continue;
     for (int l = layout.first[i]; l < layout.last[i]; ++l) live[l].set(layout.slot[i]);
   }
 
-  std::vector<Key> keys{Key{}};
-  std::vector<double> f{1.0};
-  std::vector<std::size_t> level_begin{0, 1};
-  std::vector<int> child;  // per node of level l: deg + 1 children in level l + 1 (-1: none)
-  std::vector<std::size_t> child_begin;
-  LevelIndex<Key> index;
+  std::vector<Key>& keys = std::get<TreeWorkspace::Keys<W>>(ws.keys);
+  std::vector<double>& f = ws.f;
+  keys.assign(1, Key{});
+  f.assign(1, 1.0);
+  std::vector<std::size_t>& level_begin = ws.level_begin;
+  level_begin.assign({0, 1});
+  // Per node of level l: deg + 1 children in level l + 1 (miss first; a used measurement's is
+  // -1 while the level is built, then the next level's width: see the backward pass).
+  std::vector<int>& child = ws.child;
+  std::vector<std::size_t>& child_begin = ws.child_begin;
+  child.clear();
+  child_begin.clear();
+  LevelIndex& index = ws.index;
   for (int l = 0; l < n; ++l) {
     const int t = layout.order[l];
     const int e0 = c.edge_begin[t];
@@ -268,6 +446,23 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
     const std::size_t begin = level_begin[l];
     const std::size_t end = level_begin[l + 1];
     const std::size_t next = end;
+    const Key lv = live[l];
+    ws.outcome_slot.resize(static_cast<std::size_t>(deg));
+    ws.outcome_word.resize(static_cast<std::size_t>(deg));
+    ws.outcome_bit.resize(static_cast<std::size_t>(deg));
+    ws.outcome_live.resize(static_cast<std::size_t>(deg));
+    for (int o = 0; o < deg; ++o) {
+      const int s = layout.slot[c.edge_measurement[e0 + o]];
+      ws.outcome_slot[o] = s;
+      ws.outcome_word[o] = s >= 0 ? s >> 6 : 0;
+      ws.outcome_bit[o] = s >= 0 ? std::uint64_t{1} << (s & 63) : 0;  // 0: never used
+      ws.outcome_live[o] = s >= 0 && lv.test(s);
+    }
+    const int* slot_of = ws.outcome_slot.data();
+    const int* word_of = ws.outcome_word.data();
+    const std::uint64_t* bit_of = ws.outcome_bit.data();
+    const char* live_of = ws.outcome_live.data();
+    const double* w = c.assign_weight.data() + e0;
     child_begin.push_back(child.size());
     child.resize(child.size() + (end - begin) * static_cast<std::size_t>(deg + 1), -1);
     index.reset((end - begin) * 2);
@@ -276,21 +471,32 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
       if (interrupt != nullptr) interrupt->poll();
       const Key key = keys[g];
       const double fg = f[g];
-      const std::size_t ch = child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
-      const int miss = index.find_or_insert(key & live[l], keys, f, next);
-      child[ch] = miss;
+      int* ch = child.data() + child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
+      const Key miss_key = key & lv;
+      const int miss = index.find_or_insert(miss_key, keys, f, next);
+      ch[0] = miss;
       f[next + static_cast<std::size_t>(miss)] += fg * a;
+      // Without a branch on "already used before level l" (unpredictable): a used outcome adds
+      // +0.0 to its miss child's f (which leaves it as it is: f >= 0) and gets child -1; a used
+      // live slot is in M, so its lookup finds M and inserts nothing.
       for (int o = 0; o < deg; ++o) {
-        const int i = c.edge_measurement[e0 + o];
-        const int s = layout.slot[i];
-        if (s >= 0 && key.test(s)) continue;  // already used before level l
-        Key k2 = key;
-        if (s >= 0) k2.set(s);
-        const int to = index.find_or_insert(k2 & live[l], keys, f, next);
-        child[ch + 1 + static_cast<std::size_t>(o)] = to;
-        f[next + static_cast<std::size_t>(to)] += fg * c.assign_weight[e0 + o];
+        const bool used = (key.bits[word_of[o]] & bit_of[o]) != 0;
+        int to = miss;
+        if (live_of[o]) {  // the same for every node of the level: predictable
+          Key k2 = miss_key;
+          k2.set(slot_of[o]);
+          to = index.find_or_insert(k2, keys, f, next);
+        }
+        ch[1 + o] = used ? -1 : to;
+        f[next + static_cast<std::size_t>(to)] += used ? 0.0 : fg * w[o];
       }
       if (keys.size() > max_nodes) return false;
+    }
+    {  // used outcomes point at the zero entry after the next level's b (backward pass)
+      const int width = static_cast<int>(keys.size() - next);
+      int* ch = child.data() + child_begin[l];
+      const std::size_t count = (end - begin) * static_cast<std::size_t>(deg + 1);
+      for (std::size_t k = 0; k < count; ++k) ch[k] = ch[k] < 0 ? width : ch[k];
     }
     level_begin.push_back(keys.size());
     double total = 0.0;
@@ -304,8 +510,13 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
   nodes = keys.size();
   out.miss.assign(static_cast<std::size_t>(n), 0.0);
   out.assign.assign(c.edge_measurement.size(), 0.0);
-  std::vector<double> b(keys.size(), 0.0);
-  b[level_begin[n]] = 1.0;
+  // b of level l is stored at level_begin[l] + l .. level_begin[l + 1] + l - 1, followed by a 0
+  // that the used outcomes read: they add fg x 0 and w x 0, i.e. +0.0, which leaves every sum
+  // as the skipped term would (all terms are >= 0), so no branch is needed.
+  std::vector<double>& b = ws.b;
+  b.resize(keys.size() + static_cast<std::size_t>(n) + 1);  // written before being read
+  b[level_begin[n] + n] = 1.0;
+  b[level_begin[n + 1] + n] = 0.0;
   for (int l = n - 1; l >= 0; --l) {
     const int t = layout.order[l];
     const int e0 = c.edge_begin[t];
@@ -313,28 +524,31 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
     const std::size_t begin = level_begin[l];
     const std::size_t next = level_begin[l + 1];
     const double a = c.miss_weight[t];
+    const double* w = c.assign_weight.data() + e0;
+    double* x = out.assign.data() + e0;
+    const double* b_next = b.data() + next + static_cast<std::size_t>(l) + 1;
+    double* b_here = b.data() + begin + static_cast<std::size_t>(l);
+    b_here[next - begin] = 0.0;
     double x0 = 0.0;
     double total = 0.0;
-    for (std::size_t g = begin; g < next; ++g) {
-      const std::size_t ch = child_begin[l] + (g - begin) * static_cast<std::size_t>(deg + 1);
-      const double fg = f[g];
-      const double bm = b[next + static_cast<std::size_t>(child[ch])];
+    const int* ch = child.data() + child_begin[l];
+    for (std::size_t g = 0; g < next - begin; ++g, ch += deg + 1) {
+      const double fg = f[begin + g];
+      const double bm = b_next[ch[0]];
       x0 += fg * bm;
       double sum = a * bm;
       for (int o = 0; o < deg; ++o) {
-        const int to = child[ch + 1 + static_cast<std::size_t>(o)];
-        if (to < 0) continue;
-        const double bo = b[next + static_cast<std::size_t>(to)];
-        out.assign[e0 + o] += fg * bo;
-        sum += c.assign_weight[e0 + o] * bo;
+        const double bo = b_next[ch[1 + o]];
+        x[o] += fg * bo;
+        sum += w[o] * bo;
       }
-      b[g] = sum;
+      b_here[g] = sum;
       total += sum;
     }
     out.miss[t] = x0;
     PEDTRACK_ASSERT(total > 0.0);
     const double inv = 1.0 / total;
-    for (std::size_t g = begin; g < next; ++g) b[g] *= inv;
+    for (std::size_t g = 0; g < next - begin; ++g) b_here[g] *= inv;
   }
   return true;
 }
@@ -435,22 +649,41 @@ inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nod
   return false;
 }
 
-/// Exact factors of a cluster, or false when its tree would exceed max_nodes nodes (or its keys
-/// kMaxTreeKeyWords words). Decided before the tree is built when dense_block_exceeds or
-/// tree_size_lower_bound already shows it exceeds max_nodes: the tree would then give up at the
-/// same bound, so the decision is the same as building it.
-inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, ClusterFactors& out,
-                         std::size_t& nodes, const Interrupt* interrupt = nullptr) {
-  if (dense_block_exceeds(c, max_nodes)) return false;
-  const TreeLayout layout = tree_layout(c, interrupt);
+/// The tree of one layout: false when it exceeds max_nodes nodes (decided before it is built
+/// when tree_size_lower_bound already shows it) or its keys kMaxTreeKeyWords words.
+inline bool tree_factors_of_layout(const AssociationCluster& c, const TreeLayout& layout,
+                                   std::size_t max_nodes, ClusterFactors& out, std::size_t& nodes,
+                                   const Interrupt* interrupt, TreeWorkspace& ws) {
   if (tree_size_lower_bound(c, layout) > max_nodes) return false;
   const std::size_t words = (static_cast<std::size_t>(layout.num_slots) + 63) / 64;
-  if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt);
-  if (words <= 2) return tree_factors_w<2>(c, layout, max_nodes, out, nodes, interrupt);
-  if (words <= 4) return tree_factors_w<4>(c, layout, max_nodes, out, nodes, interrupt);
+  if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt, ws);
+  if (words <= 2) return tree_factors_w<2>(c, layout, max_nodes, out, nodes, interrupt, ws);
+  if (words <= 4) return tree_factors_w<4>(c, layout, max_nodes, out, nodes, interrupt, ws);
   if (words <= kMaxTreeKeyWords)
-    return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes, interrupt);
+    return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes, interrupt, ws);
   return false;
+}
+
+/// Exact factors of a cluster, or false when its tree would exceed max_nodes nodes (or its keys
+/// kMaxTreeKeyWords words) both in tree_layout's order and in the greedy's own order (the one
+/// from its own first track, which tree_layout may have replaced by an order of smaller
+/// open-set bound): a cluster solved exactly with the greedy's own order alone stays exact.
+/// Decided before a tree is built when dense_block_exceeds (which holds for every order) or
+/// tree_size_lower_bound already shows it exceeds max_nodes: the tree would then give up at the
+/// same bound, so the decision is the same as building it.
+/// `workspace`, when given, lends its storage (kept between calls); otherwise a local one is used.
+inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, ClusterFactors& out,
+                         std::size_t& nodes, const Interrupt* interrupt = nullptr,
+                         TreeWorkspace* workspace = nullptr) {
+  if (dense_block_exceeds(c, max_nodes)) return false;
+  TreeWorkspace local;
+  TreeWorkspace& ws = workspace != nullptr ? *workspace : local;
+  const TreeLayout layout = tree_layout(c, interrupt);
+  if (tree_factors_of_layout(c, layout, max_nodes, out, nodes, interrupt, ws)) return true;
+  TreeLayout own = greedy_layout(c, MeasurementTracks(c), -1, interrupt);
+  if (own.order == layout.order) return false;
+  assign_slots(own);
+  return tree_factors_of_layout(c, own, max_nodes, out, nodes, interrupt, ws);
 }
 
 }  // namespace pedtrack::detail
