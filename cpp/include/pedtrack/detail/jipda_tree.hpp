@@ -82,35 +82,51 @@ struct MeasurementTracks {
   std::vector<int> begin;   ///< size m + 1
   std::vector<int> tracks;  ///< tracks of measurement i: begin[i] .. begin[i + 1] - 1
 
-  explicit MeasurementTracks(const AssociationCluster& c) {
+  MeasurementTracks() = default;
+  explicit MeasurementTracks(const AssociationCluster& c) { assign(c); }
+
+  /// The tracks of c's measurements, in this object's storage (kept between clusters).
+  void assign(const AssociationCluster& c) {
     const int m = c.num_measurements;
     begin.assign(static_cast<std::size_t>(m) + 1, 0);
     for (const int i : c.edge_measurement) ++begin[static_cast<std::size_t>(i) + 1];
     for (int i = 0; i < m; ++i) begin[i + 1] += begin[i];
     tracks.resize(c.edge_measurement.size());
-    std::vector<int> fill(begin.begin(), begin.end() - 1);
+    fill_.assign(begin.begin(), begin.end() - 1);
     for (int t = 0; t < c.num_tracks; ++t)
       for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e)
-        tracks[fill[c.edge_measurement[e]]++] = t;
+        tracks[fill_[c.edge_measurement[e]]++] = t;
   }
+
+ private:
+  std::vector<int> fill_;
 };
+
+// The layout functions below keep their scratch arrays in thread_local storage: a frame has many
+// small clusters, and allocating a dozen arrays for each cost more than the layout itself (the
+// arrays are re-filled on every call; each thread stepping trackers has its own).
 
 /// Greedy minimum-open-set order (see the header comment) from track `start` (-1: the track
 /// opening the fewest measurements), with each measurement's first and last level (no slots). After the first track, only
 /// tracks sharing a measurement with a processed one are candidates, so the order advances one
 /// front through the cluster (as Cuthill-McKee does) and costs O(sum over steps of candidates x
 /// degree) instead of O(n^2 degree).
-inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTracks& by_meas,
-                                int start, const Interrupt* interrupt = nullptr) {
+/// Into `layout` (its storage reused).
+inline void greedy_layout_into(const AssociationCluster& c, const MeasurementTracks& by_meas,
+                               int start, TreeLayout& layout,
+                               const Interrupt* interrupt = nullptr) {
   const int n = c.num_tracks;
   const int m = c.num_measurements;
-  std::vector<int> remaining(m, 0);  // unprocessed tracks gating each measurement
+  thread_local std::vector<int> remaining;  // unprocessed tracks gating each measurement
+  remaining.assign(static_cast<std::size_t>(m), 0);
   for (const int i : c.edge_measurement) ++remaining[i];
   const std::vector<int>& m_begin = by_meas.begin;
   const std::vector<int>& m_tracks = by_meas.tracks;
-  std::vector<char> seen(m, 0);   // gated by a processed track
-  std::vector<char> state(n, 0);  // 0 untouched, 1 candidate, 2 processed
-  std::vector<int> candidates;
+  thread_local std::vector<char> seen, state;
+  seen.assign(static_cast<std::size_t>(m), 0);   // gated by a processed track
+  state.assign(static_cast<std::size_t>(n), 0);  // 0 untouched, 1 candidate, 2 processed
+  thread_local std::vector<int> candidates;
+  candidates.clear();
   const auto delta_of = [&](int t) {
     int delta = 0;
     for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) {
@@ -120,8 +136,9 @@ inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTr
     }
     return delta;
   };
-  TreeLayout layout;
-  layout.order.reserve(n);
+  layout.order.clear();
+  layout.slot.clear();
+  layout.num_slots = 0;
   for (int step = 0; step < n; ++step) {
     int best = -1;
     int best_delta = 0;
@@ -177,6 +194,12 @@ inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTr
       layout.last[i] = l;
     }
   }
+}
+
+inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTracks& by_meas,
+                                int start, const Interrupt* interrupt = nullptr) {
+  TreeLayout layout;
+  greedy_layout_into(c, by_meas, start, layout, interrupt);
   return layout;
 }
 
@@ -184,36 +207,49 @@ inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTr
 inline void assign_slots(TreeLayout& layout) {
   const int m = static_cast<int>(layout.first.size());
   // Measurements by first level; a slot frees once its last level passed.
-  std::vector<int> by_first;
+  thread_local std::vector<int> by_first;
+  by_first.clear();
   for (int i = 0; i < m; ++i)
     if (layout.first[i] < layout.last[i]) by_first.push_back(i);
   std::stable_sort(by_first.begin(), by_first.end(),
                    [&](int a, int b) { return layout.first[a] < layout.first[b]; });
   layout.slot.assign(m, -1);
+  layout.num_slots = 0;
+  // Two min-heaps (std::push_heap / pop_heap with greater: what std::priority_queue does) on
+  // storage kept between calls.
   using Busy = std::pair<int, int>;  // (last level, slot)
-  std::priority_queue<Busy, std::vector<Busy>, std::greater<Busy>> busy;
-  std::priority_queue<int, std::vector<int>, std::greater<int>> free_slots;
+  thread_local std::vector<Busy> busy;
+  thread_local std::vector<int> free_slots;
+  busy.clear();
+  free_slots.clear();
+  const std::greater<Busy> busy_later;
+  const std::greater<int> slot_later;
   for (const int i : by_first) {
-    while (!busy.empty() && busy.top().first < layout.first[i]) {
-      free_slots.push(busy.top().second);
-      busy.pop();
+    while (!busy.empty() && busy.front().first < layout.first[i]) {
+      free_slots.push_back(busy.front().second);
+      std::push_heap(free_slots.begin(), free_slots.end(), slot_later);
+      std::pop_heap(busy.begin(), busy.end(), busy_later);
+      busy.pop_back();
     }
     int s;
     if (free_slots.empty()) {
       s = layout.num_slots++;
     } else {
-      s = free_slots.top();
-      free_slots.pop();
+      s = free_slots.front();
+      std::pop_heap(free_slots.begin(), free_slots.end(), slot_later);
+      free_slots.pop_back();
     }
     layout.slot[i] = s;
-    busy.push({layout.last[i], s});
+    busy.push_back({layout.last[i], s});
+    std::push_heap(busy.begin(), busy.end(), busy_later);
   }
 }
 
 /// U = 1 + sum_l 2^(number of measurements open after level l): at least the tree's nodes (the
 /// keys of level l + 1 are subsets of the open measurements). Saturates at 2^1000.
 inline double open_set_bound(const AssociationCluster& c, const TreeLayout& layout) {
-  std::vector<int> change(static_cast<std::size_t>(c.num_tracks) + 1, 0);
+  thread_local std::vector<int> change;
+  change.assign(static_cast<std::size_t>(c.num_tracks) + 1, 0);
   for (int i = 0; i < c.num_measurements; ++i)
     if (layout.first[i] < layout.last[i]) {
       ++change[layout.first[i]];
@@ -235,8 +271,7 @@ inline double open_set_bound(const AssociationCluster& c, const TreeLayout& layo
 inline std::pair<int, int> pseudo_diameter(const AssociationCluster& c,
                                            const MeasurementTracks& by_meas, int root) {
   const int n = c.num_tracks;
-  std::vector<int> depth(static_cast<std::size_t>(n));
-  std::vector<int> queue;
+  thread_local std::vector<int> depth, queue;
   const auto farthest = [&](int from, int& eccentricity) {
     depth.assign(static_cast<std::size_t>(n), -1);
     queue.assign(1, from);
@@ -280,19 +315,22 @@ inline std::pair<int, int> pseudo_diameter(const AssociationCluster& c,
 /// track and from the two ends of a pseudo-diameter, and from every track when the least bound
 /// still exceeds kTreeOrderAllStarts x tracks x edges (see the header comment).
 /// `trials` and `all_starts` replace kTreeOrderTrials and kTreeOrderAllStarts (tests).
-inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr,
-                              double trials = kTreeOrderTrials,
-                              double all_starts = kTreeOrderAllStarts) {
-  const MeasurementTracks by_meas(c);
-  TreeLayout layout = greedy_layout(c, by_meas, -1, interrupt);
+inline void tree_layout_into(const AssociationCluster& c, TreeLayout& layout,
+                             const Interrupt* interrupt = nullptr,
+                             double trials = kTreeOrderTrials,
+                             double all_starts = kTreeOrderAllStarts) {
+  thread_local MeasurementTracks by_meas;
+  by_meas.assign(c);
+  greedy_layout_into(c, by_meas, -1, layout, interrupt);
   double bound = open_set_bound(c, layout);
   if (bound > trials) {
     const int own = layout.order[0];
+    thread_local TreeLayout other;
     const auto try_start = [&](int start) {
-      TreeLayout other = greedy_layout(c, by_meas, start, interrupt);
+      greedy_layout_into(c, by_meas, start, other, interrupt);
       const double other_bound = open_set_bound(c, other);
       if (other_bound < bound) {
-        layout = std::move(other);
+        std::swap(layout, other);
         bound = other_bound;
       }
     };
@@ -306,6 +344,13 @@ inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* inte
         if (t != own && t != a && t != b) try_start(t);
   }
   assign_slots(layout);
+}
+
+inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr,
+                              double trials = kTreeOrderTrials,
+                              double all_starts = kTreeOrderAllStarts) {
+  TreeLayout layout;
+  tree_layout_into(c, layout, interrupt, trials, all_starts);
   return layout;
 }
 
@@ -561,8 +606,10 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
 /// so the tree has at least 1 + sum_l 2^k_l nodes. O(edges); saturates at SIZE_MAX.
 inline std::size_t tree_size_lower_bound(const AssociationCluster& c, const TreeLayout& layout) {
   const int n = c.num_tracks;
-  std::vector<char> matched(static_cast<std::size_t>(c.num_measurements), 0);
-  std::vector<int> closing(static_cast<std::size_t>(n), 0);  // matched measurements last at l
+  thread_local std::vector<char> matched;
+  thread_local std::vector<int> closing;  // matched measurements last at l
+  matched.assign(static_cast<std::size_t>(c.num_measurements), 0);
+  closing.assign(static_cast<std::size_t>(n), 0);
   constexpr std::size_t kSaturated = static_cast<std::size_t>(-1);
   std::size_t bound = 1;
   int open = 0;
@@ -602,9 +649,11 @@ inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nod
   int top = 0;
   for (int t = 1; t < n; ++t)
     if (c.degree(t) > c.degree(top)) top = t;
-  std::vector<char> in_block(static_cast<std::size_t>(c.num_measurements), 0);
+  thread_local std::vector<char> in_block;
+  in_block.assign(static_cast<std::size_t>(c.num_measurements), 0);
   for (int e = c.edge_begin[top]; e < c.edge_begin[top + 1]; ++e) in_block[c.edge_measurement[e]] = 1;
-  std::vector<std::pair<int, int>> overlap;  // (-|N(t) and B|, t)
+  thread_local std::vector<std::pair<int, int>> overlap;  // (-|N(t) and B|, t)
+  overlap.clear();
   for (int t = 0; t < n; ++t) {
     if (t == top) continue;
     int k = 0;
@@ -631,7 +680,8 @@ inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nod
   };
   int b = c.degree(top);
   int a = 1;
-  std::vector<char> hit(static_cast<std::size_t>(c.num_measurements), 0);
+  thread_local std::vector<char> hit;
+  hit.assign(static_cast<std::size_t>(c.num_measurements), 0);
   for (const auto& [negative_overlap, t] : overlap) {
     if (-negative_overlap == 0) break;
     for (int e = c.edge_begin[t]; e < c.edge_begin[t + 1]; ++e) hit[c.edge_measurement[e]] = 1;
@@ -678,9 +728,12 @@ inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, Clu
   if (dense_block_exceeds(c, max_nodes)) return false;
   TreeWorkspace local;
   TreeWorkspace& ws = workspace != nullptr ? *workspace : local;
-  const TreeLayout layout = tree_layout(c, interrupt);
+  thread_local TreeLayout layout, own;
+  tree_layout_into(c, layout, interrupt);
   if (tree_factors_of_layout(c, layout, max_nodes, out, nodes, interrupt, ws)) return true;
-  TreeLayout own = greedy_layout(c, MeasurementTracks(c), -1, interrupt);
+  thread_local MeasurementTracks by_meas;
+  by_meas.assign(c);
+  greedy_layout_into(c, by_meas, -1, own, interrupt);
   if (own.order == layout.order) return false;
   assign_slots(own);
   return tree_factors_of_layout(c, own, max_nodes, out, nodes, interrupt, ws);
