@@ -111,6 +111,8 @@ class DetectionMap {
   std::size_t cells() const noexcept { return cells_.size(); }
 
  private:
+  friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: saves and restores the cells
+
   struct Stats {
     double detected = 0.0, expected = 0.0;
     std::int64_t frame = 0;

@@ -133,6 +133,7 @@ class ScoreRanks {
   std::size_t size() const noexcept { return size_; }
 
  private:
+  friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: the window in arrival order
   using Block = std::array<double, kBlock>;
   /// Scratch lists up to this size are counted by a scan, longer ones sorted and searched.
   static constexpr std::size_t kLinear = 32;
@@ -435,6 +436,8 @@ class DetectorModel {
     target_total_ = total(target_, true);
     clutter_total_ = total(clutter_, false);
   }
+
+  friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: saves and restores the statistics
 
   double density(const std::vector<double>& counts, double total, double u, bool rising) const {
     if (!c_.score_evidence) return 1.0;

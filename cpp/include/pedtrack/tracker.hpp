@@ -73,6 +73,8 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -80,6 +82,7 @@
 #include "pedtrack/associator.hpp"
 #include "pedtrack/association.hpp"
 #include "pedtrack/camera_motion.hpp"
+#include "pedtrack/checkpoint.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/detection_map.hpp"
 #include "pedtrack/detector_model.hpp"
@@ -155,6 +158,19 @@ class Tracker {
   /// a ground track's image box is the last detection that updated it. Kept by reset().
   void use_image_projection(const GroundPlane& plane) { image_projection_ = plane; }
 
+  /// A versioned binary checkpoint of everything that changes what later steps return: the
+  /// config, the tracks, the counters, the detector model, the detection map and the image
+  /// projection (the format: pedtrack/checkpoint.hpp). load_state() of it steps bit for bit as
+  /// this tracker does.
+  std::string save_state() const { return CheckpointAccess::save_tracker(*this); }
+
+  /// The tracker a save_state() checkpoint holds. A truncated, corrupt, foreign or other-version
+  /// blob, or one whose values no tracker could hold, throws InvalidArgument naming the field,
+  /// its byte offset and what was expected against what was found.
+  static Tracker load_state(std::string_view bytes) {
+    return CheckpointAccess::load_tracker<Tracker>(bytes);
+  }
+
   /// Processes one frame (call it for every frame, also with no detections). A rejected frame
   /// (InvalidArgument) leaves the tracker exactly as it was, and so does a step cancelled by
   /// `interrupt` (its check's exception is rethrown).
@@ -181,6 +197,8 @@ class Tracker {
   }
 
  private:
+  friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: save_state, load_state
+
   /// The step of a validated frame at time t, dt after the previous one.
   FrameResult advance(const FrameView& f, double t, double dt, const Interrupt* interrupt) {
     if (f.embeddings.cols() > 0) embedding_dim_ = f.embeddings.cols();

@@ -1,0 +1,717 @@
+#pragma once
+// Checkpoints of a Tracker: a versioned binary image of everything that changes what its later
+// steps return, so that a tracker restored from one steps bit for bit as the tracker that never
+// stopped (Tracker::save_state, Tracker::load_state in pedtrack/tracker.hpp).
+//
+// What a checkpoint holds (the Tracker's state; everything else is derived from the config or is
+// per-frame scratch, rebuilt by every step):
+//   config          every field of the TrackerConfig schema (pedtrack/config_schema.hpp), by key
+//   counters        next track id, frames stepped, last time stamp (if any), embedding dimension
+//   tracks          every Track field: id, kinematic and size Gaussians, last box, existence,
+//                   hits, misses, confirmed, this frame's detection row, appearance memory (mean,
+//                   gallery ring buffer with its count and head)
+//   detector model  the online-EM statistics and score histograms of pedtrack/detector_model.hpp
+//                   and the scores of its rank window in arrival order (re-adding them rebuilds a
+//                   window with the same contents; its internal block layout may differ, the
+//                   ranks it gives cannot: they are counts of comparisons)
+//   detection map   the frame count and every cell's statistics (pedtrack/detection_map.hpp),
+//                   in ascending key order
+//   projection      the ground plane given to use_image_projection(): a camera or a homography
+//
+// Byte format, version 1 (all integers little-endian, fixed width; a double is its IEEE-754
+// 64-bit pattern as a u64, so every value, NaN payloads included, comes back exactly):
+//   header    8 bytes magic "PEDTRKCP", u32 format version, u64 body length L
+//   body      L bytes:
+//     config    u64 field count; per field: u32 key length, key bytes, u8 type tag ('d' f64,
+//               'i' i32, 'u' u64, 'b' u8 0 or 1, 'e' u32 length + enum member name), value
+//     counters  i64 next_id, i64 frame, u8 has_timestamp, f64 timestamp, i64 embedding_dim
+//     tracks    u64 count; per track: i64 id, f64 x 4 state mean, f64 x 16 state covariance
+//               (row-major), f64 x 2 size mean, f64 x 4 size covariance, f64 x 4 last box,
+//               f64 existence, i32 hits, i32 misses, u8 confirmed, i64 detection, appearance:
+//               u64 n + f64 x n mean, u64 rows, u64 cols, f64 x rows cols gallery (row-major),
+//               i32 gallery_count, i32 gallery_head
+//     detector  f64 detected, expected, births, clutter, frames; u64 n + f64 x n target
+//               histogram; the same for clutter; f64 target total, clutter total; u64 n + f64 x n
+//               window scores, oldest first
+//     map       i64 frame; u64 count; per cell: u64 key, f64 detected, f64 expected, i64 frame
+//     projection u8 kind (0 none, 1 camera, 2 homography); camera: f64 x 9 K, x 5 distortion,
+//               x 9 R, x 3 t; homography: f64 x 9 image-to-ground matrix (row-major)
+//   trailer   u64 FNV-1a 64-bit hash of header and body
+//
+// Loading checks, in this order, and throws InvalidArgument naming the field, its byte offset,
+// and what was expected against what was found: the magic, the version, the body length against
+// the bytes present (truncation), the hash (corruption), then every field as it is read: each
+// count and length against the bytes that remain before anything is allocated, each value's
+// range (counts >= 0, probabilities in [0, 1], finite statistics, track ids unique and below
+// the next id, memories of the embedding dimension, ...), the config by TrackerConfig::validate()
+// and the ground plane by its own constructors, and finally that the body has no bytes left.
+// A blob that passes is a state some tracker could be in; nothing is changed before it passes.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <vector>
+
+#include "pedtrack/config.hpp"
+#include "pedtrack/config_schema.hpp"
+#include "pedtrack/detection_map.hpp"
+#include "pedtrack/detector_model.hpp"
+#include "pedtrack/embedding_memory.hpp"
+#include "pedtrack/errors.hpp"
+#include "pedtrack/ground_plane.hpp"
+#include "pedtrack/track.hpp"
+#include "pedtrack/types.hpp"
+
+namespace pedtrack {
+namespace checkpoint {
+
+inline constexpr std::string_view kMagic{"PEDTRKCP", 8};
+inline constexpr std::uint32_t kVersion = 1;
+inline constexpr std::size_t kHeaderBytes = 8 + 4 + 8;  ///< magic, version, body length
+inline constexpr std::size_t kTrailerBytes = 8;         ///< FNV-1a hash
+
+/// FNV-1a, 64 bits (offset basis 14695981039346656037, prime 1099511628211): a corruption check,
+/// not a cryptographic one.
+inline std::uint64_t fnv1a(std::string_view bytes) noexcept {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+/// Appends little-endian fixed-width fields to a byte string.
+class Writer {
+ public:
+  void u8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
+  void u32(std::uint32_t v) { put(v, 4); }
+  void u64(std::uint64_t v) { put(v, 8); }
+  void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
+  void i64(std::int64_t v) { u64(static_cast<std::uint64_t>(v)); }
+  void boolean(bool v) { u8(v ? 1 : 0); }
+  void f64(double v) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &v, sizeof bits);
+    u64(bits);
+  }
+  void text(std::string_view s) {
+    u32(static_cast<std::uint32_t>(s.size()));
+    out_.append(s.data(), s.size());
+  }
+  /// The coefficients of a matrix of known shape, row by row.
+  template <typename Derived>
+  void fixed(const Eigen::DenseBase<Derived>& m) {
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      for (Eigen::Index c = 0; c < m.cols(); ++c) f64(m(r, c));
+  }
+  void vector(const Eigen::RowVectorXd& v) {
+    u64(static_cast<std::uint64_t>(v.size()));
+    fixed(v);
+  }
+  void matrix(const RowMatrixXd& m) {
+    u64(static_cast<std::uint64_t>(m.rows()));
+    u64(static_cast<std::uint64_t>(m.cols()));
+    fixed(m);
+  }
+  void doubles(const std::vector<double>& v) {
+    u64(v.size());
+    for (const double x : v) f64(x);
+  }
+
+  std::string& bytes() noexcept { return out_; }
+
+ private:
+  void put(std::uint64_t v, int n) {
+    for (int k = 0; k < n; ++k) out_.push_back(static_cast<char>((v >> (8 * k)) & 0xffu));
+  }
+  std::string out_;
+};
+
+/// Reads what Writer writes; every read checks the bytes that remain and every failure throws
+/// InvalidArgument "checkpoint: WHAT at byte OFFSET: PROBLEM".
+class Reader {
+ public:
+  /// `base`: the byte offset of `data` in the whole checkpoint (for the messages).
+  explicit Reader(std::string_view data, std::size_t base = 0) : data_(data), base_(base) {}
+
+  std::size_t offset() const noexcept { return base_ + pos_; }
+  std::size_t remaining() const noexcept { return data_.size() - pos_; }
+
+  [[noreturn]] void fail(std::size_t at, std::string_view what, const std::string& problem) const {
+    throw InvalidArgument(detail::concat("checkpoint: ", what, " at byte ", at, ": ", problem));
+  }
+  /// Throws "checkpoint: WHAT at byte AT: PROBLEM" unless `ok`.
+  template <typename... Args>
+  void require(bool ok, std::size_t at, std::string_view what, const Args&... problem) const {
+    if (!ok) fail(at, what, detail::concat(problem...));
+  }
+
+  std::uint8_t u8(std::string_view what) {
+    need(1, what);
+    return static_cast<std::uint8_t>(data_[pos_++]);
+  }
+  std::uint32_t u32(std::string_view what) { return static_cast<std::uint32_t>(get(4, what)); }
+  std::uint64_t u64(std::string_view what) { return get(8, what); }
+  std::int32_t i32(std::string_view what) { return static_cast<std::int32_t>(u32(what)); }
+  std::int64_t i64(std::string_view what) { return static_cast<std::int64_t>(u64(what)); }
+  bool boolean(std::string_view what) {
+    const std::size_t at = offset();
+    const std::uint8_t v = u8(what);
+    require(v <= 1, at, what, "expected a boolean (0 or 1), got ", int{v});
+    return v == 1;
+  }
+  double f64(std::string_view what) {
+    const std::uint64_t bits = u64(what);
+    double v = 0.0;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  std::string text(std::string_view what) {
+    const std::size_t at = offset();
+    const std::uint32_t n = u32(what);
+    require(n <= remaining(), at, what, "length ", n, " exceeds the ", remaining(),
+            " bytes that remain");
+    std::string s(data_.substr(pos_, n));
+    pos_ += n;
+    return s;
+  }
+  /// A u64 count of items of at least `item_bytes` bytes each, checked against the bytes that
+  /// remain (so that no allocation exceeds the blob).
+  std::size_t count(std::string_view what, std::size_t item_bytes) {
+    const std::size_t at = offset();
+    const std::uint64_t n = u64(what);
+    if (item_bytes > 0)
+      require(n <= remaining() / item_bytes, at, what, "count ", n, " of ", item_bytes,
+              "-byte items exceeds the ", remaining(), " bytes that remain");
+    return static_cast<std::size_t>(n);
+  }
+  /// The coefficients of a matrix of known shape, row by row.
+  template <typename Derived>
+  void fixed(Eigen::DenseBase<Derived>& m, std::string_view what) {
+    if (m.size() == 0) return;
+    need(static_cast<std::size_t>(m.size()) * 8, what);
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      for (Eigen::Index c = 0; c < m.cols(); ++c) m(r, c) = f64(what);
+  }
+  Eigen::RowVectorXd vector(std::string_view what) {
+    Eigen::RowVectorXd v(static_cast<Eigen::Index>(count(what, 8)));
+    fixed(v, what);
+    return v;
+  }
+  RowMatrixXd matrix(std::string_view what) {
+    const std::size_t at = offset();
+    const std::uint64_t rows = u64(what);
+    const std::uint64_t cols = u64(what);
+    const std::uint64_t limit = remaining() / 8;
+    // Each side at most 2^31 (an empty matrix is allocated and scanned by its shape too).
+    constexpr std::uint64_t kMaxSide = std::uint64_t{1} << 31;
+    require(rows <= kMaxSide && cols <= kMaxSide && (cols == 0 || rows <= limit / cols), at,
+            what, "shape ", rows, " x ", cols, " exceeds the ", remaining(),
+            " bytes that remain (or 2^31 rows or columns)");
+    RowMatrixXd m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+    fixed(m, what);
+    return m;
+  }
+  std::vector<double> doubles(std::string_view what) {
+    std::vector<double> v(count(what, 8));
+    for (double& x : v) x = f64(what);
+    return v;
+  }
+
+  /// Throws unless every byte has been read.
+  void expect_end(std::string_view what) const {
+    require(remaining() == 0, offset(), what, remaining(), " bytes left over after the last field");
+  }
+
+ private:
+  void need(std::size_t n, std::string_view what) const {
+    if (remaining() < n)
+      fail(offset(), what, detail::concat("truncated: needs ", n, " bytes, ", remaining(),
+                                          " remain"));
+  }
+  std::uint64_t get(int n, std::string_view what) {
+    need(static_cast<std::size_t>(n), what);
+    std::uint64_t v = 0;
+    for (int k = 0; k < n; ++k)
+      v |= static_cast<std::uint64_t>(static_cast<unsigned char>(data_[pos_ + k])) << (8 * k);
+    pos_ += static_cast<std::size_t>(n);
+    return v;
+  }
+
+  std::string_view data_;
+  std::size_t base_;
+  std::size_t pos_ = 0;
+};
+
+/// The bytes as text for a message: printable ASCII kept, anything else as \xNN.
+inline std::string printable(std::string_view bytes) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (const char c : bytes) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7f && c != '\\') {
+      out += c;
+    } else {
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xfu];
+    }
+  }
+  return out;
+}
+
+// ---- Header and trailer ----------------------------------------------------------------------
+
+/// Wraps a body in the header and the trailer.
+inline std::string seal(const std::string& body) {
+  Writer w;
+  w.bytes().append(kMagic.data(), kMagic.size());
+  w.u32(kVersion);
+  w.u64(body.size());
+  w.bytes() += body;
+  w.u64(fnv1a(w.bytes()));
+  return std::move(w.bytes());
+}
+
+/// The body of a sealed checkpoint after checking magic, version, length and hash.
+inline std::string_view open(std::string_view bytes) {
+  Reader r(bytes);
+  const std::string_view head = bytes.substr(0, std::min(bytes.size(), kMagic.size()));
+  r.require(head == kMagic.substr(0, head.size()), 0, "magic",
+            "not a pedtrack Tracker checkpoint: expected '", kMagic, "', got '", printable(head),
+            "'");
+  r.require(bytes.size() >= kHeaderBytes, 0, "header",
+            "truncated: a checkpoint starts with a ", kHeaderBytes, "-byte header, got ",
+            bytes.size(), " bytes");
+  Reader h(bytes.substr(kMagic.size()), kMagic.size());
+  const std::uint32_t version = h.u32("version");
+  h.require(version == kVersion, kMagic.size(), "version", "expected format version ", kVersion,
+            ", got ", version, " (this build reads version ", kVersion, " only)");
+  const std::uint64_t length = h.u64("body length");
+  const std::size_t present = bytes.size() - kHeaderBytes;
+  h.require(present >= kTrailerBytes && length == present - kTrailerBytes, kMagic.size() + 4,
+            "body length",
+            "expected the header's body length ", length, " + ", kTrailerBytes,
+            " hash bytes to follow the header, got ", present, " bytes (truncated or extended)");
+  Reader t(bytes.substr(bytes.size() - kTrailerBytes), bytes.size() - kTrailerBytes);
+  const std::uint64_t stored = t.u64("hash");
+  const std::uint64_t computed = fnv1a(bytes.substr(0, bytes.size() - kTrailerBytes));
+  t.require(stored == computed, bytes.size() - kTrailerBytes, "hash",
+            "corrupt checkpoint: stored FNV-1a hash ", stored, ", computed ", computed);
+  return bytes.substr(kHeaderBytes, static_cast<std::size_t>(length));
+}
+
+// ---- Value types ------------------------------------------------------------------------------
+
+/// Type tag of a config field's value.
+template <typename T>
+constexpr char type_tag() {
+  if constexpr (std::is_same_v<T, double>) return 'd';
+  else if constexpr (std::is_same_v<T, bool>) return 'b';
+  else if constexpr (std::is_enum_v<T>) return 'e';
+  else if constexpr (std::is_same_v<T, int>) return 'i';
+  else {
+    static_assert(std::is_same_v<T, std::size_t>);
+    return 'u';
+  }
+}
+
+/// Every field of the config schema, by key.
+inline void write_config(Writer& w, const TrackerConfig& config) {
+  const auto& fields = config_fields();
+  w.u64(fields.size());
+  for (const auto& field : fields) {
+    w.text(field.key);
+    std::visit(
+        [&](const auto& ref) {
+          using T = std::decay_t<decltype(ref.read(config))>;
+          const T& v = ref.read(config);
+          w.u8(static_cast<std::uint8_t>(type_tag<T>()));
+          if constexpr (std::is_same_v<T, double>) w.f64(v);
+          else if constexpr (std::is_same_v<T, bool>) w.boolean(v);
+          else if constexpr (std::is_enum_v<T>) w.text(enum_name(v));
+          else if constexpr (std::is_same_v<T, int>) w.i32(v);
+          else w.u64(v);
+        },
+        field.access);
+  }
+}
+
+/// The config written by write_config: every schema field exactly once, then validate().
+inline TrackerConfig read_config(Reader& r) {
+  const std::size_t start = r.offset();
+  const auto& fields = config_fields();
+  TrackerConfig config;
+  const std::size_t n = r.count("config field count", 4 + 1 + 1);  // key length, tag, value
+  std::vector<bool> seen(fields.size(), false);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t at = r.offset();
+    const std::string key = r.text(detail::concat("config field ", k, " key"));
+    std::size_t index = fields.size();
+    for (std::size_t f = 0; f < fields.size(); ++f)
+      if (key == fields[f].key) index = f;
+    r.require(index < fields.size(), at, detail::concat("config field ", k, " key"),
+              "unknown configuration key '", printable(key), "'");
+    r.require(!seen[index], at, detail::concat("config.", key), "appears twice");
+    seen[index] = true;
+    const std::string what = "config." + key;
+    std::visit(
+        [&](const auto& ref) {
+          using T = std::decay_t<decltype(ref.read(config))>;
+          const std::size_t tag_at = r.offset();
+          const char tag = static_cast<char>(r.u8(what));
+          r.require(tag == type_tag<T>(), tag_at, what, "expected type tag '", type_tag<T>(),
+                    "', got byte ", int{static_cast<unsigned char>(tag)});
+          const std::size_t value_at = r.offset();
+          T& v = ref.get(config);
+          if constexpr (std::is_same_v<T, double>) {
+            v = r.f64(what);
+          } else if constexpr (std::is_same_v<T, bool>) {
+            v = r.boolean(what);
+          } else if constexpr (std::is_enum_v<T>) {
+            const std::string name = r.text(what);
+            try {
+              v = parse_enum<T>(name, key);
+            } catch (const InvalidArgument& e) {
+              r.fail(value_at, what, e.what());
+            }
+          } else if constexpr (std::is_same_v<T, int>) {
+            v = r.i32(what);
+          } else {
+            v = static_cast<T>(r.u64(what));
+          }
+        },
+        fields[index].access);
+  }
+  for (std::size_t f = 0; f < fields.size(); ++f)
+    r.require(seen[f], r.offset(), "config", "field '", fields[f].key, "' is missing");
+  try {
+    config.validate();
+  } catch (const InvalidArgument& e) {
+    r.fail(start, "config", e.what());
+  }
+  return config;
+}
+
+/// One track (see the byte format in the header).
+inline void write_track(Writer& w, const Track& t) {
+  w.i64(t.id);
+  w.fixed(t.state.mean);
+  w.fixed(t.state.covariance);
+  w.fixed(t.size.mean);
+  w.fixed(t.size.covariance);
+  w.fixed(t.last_box);
+  w.f64(t.existence);
+  w.i32(t.hits);
+  w.i32(t.misses);
+  w.boolean(t.confirmed);
+  w.i64(t.detection);
+  w.vector(t.appearance.mean);
+  w.matrix(t.appearance.gallery);
+  w.i32(t.appearance.gallery_count);
+  w.i32(t.appearance.gallery_head);
+}
+
+/// Reads one track and checks its values: finite Gaussians and box, existence in [0, 1] (or NaN:
+/// GNN does not model it), hits and misses >= 0, detection >= -1, a memory of `rules`' kind and
+/// of `embedding_dim` columns.
+inline Track read_track(Reader& r, const std::string& name, const MemoryRules& rules,
+                        Eigen::Index embedding_dim) {
+  Track t;
+  auto field = [&](const char* f) { return name + "." + f; };
+  auto finite = [&](auto& m, const char* f) {
+    const std::size_t at = r.offset();
+    r.fixed(m, field(f));
+    r.require(m.allFinite(), at, field(f), "must be finite");
+  };
+  std::size_t at = r.offset();
+  t.id = r.i64(field("id"));
+  r.require(t.id >= 1, at, field("id"), "must be >= 1, got ", t.id);
+  finite(t.state.mean, "state.mean");
+  finite(t.state.covariance, "state.covariance");
+  finite(t.size.mean, "size.mean");
+  finite(t.size.covariance, "size.covariance");
+  finite(t.last_box, "last_box");
+  at = r.offset();
+  t.existence = r.f64(field("existence"));
+  r.require(std::isnan(t.existence) || (t.existence >= 0.0 && t.existence <= 1.0), at,
+            field("existence"), "must be in [0, 1] (or NaN), got ", t.existence);
+  at = r.offset();
+  t.hits = r.i32(field("hits"));
+  r.require(t.hits >= 0, at, field("hits"), "must be >= 0, got ", t.hits);
+  at = r.offset();
+  t.misses = r.i32(field("misses"));
+  r.require(t.misses >= 0, at, field("misses"), "must be >= 0, got ", t.misses);
+  t.confirmed = r.boolean(field("confirmed"));
+  at = r.offset();
+  t.detection = r.i64(field("detection"));
+  r.require(t.detection >= -1, at, field("detection"), "must be >= -1, got ", t.detection);
+
+  AppearanceMemory& a = t.appearance;
+  at = r.offset();
+  a.mean = r.vector(field("appearance.mean"));
+  r.require(a.mean.size() == 0 || (rules.kind == EmbeddingMemory::kMovingAverage &&
+                                   a.mean.size() == embedding_dim && a.mean.allFinite()),
+            at, field("appearance.mean"), "expected empty or ", embedding_dim,
+            " finite values of a moving-average memory, got ", a.mean.size(), " values");
+  at = r.offset();
+  a.gallery = r.matrix(field("appearance.gallery"));
+  r.require(a.gallery.rows() == 0 ||
+                (rules.kind == EmbeddingMemory::kGallery && a.gallery.rows() == rules.gallery_size &&
+                 a.gallery.cols() == embedding_dim && a.gallery.allFinite()),
+            at, field("appearance.gallery"), "expected empty or ", rules.gallery_size, " x ",
+            embedding_dim, " finite values of a gallery memory, got ", a.gallery.rows(), " x ",
+            a.gallery.cols());
+  const int rows = static_cast<int>(a.gallery.rows());
+  at = r.offset();
+  a.gallery_count = r.i32(field("appearance.gallery_count"));
+  r.require(a.gallery_count >= 0 && a.gallery_count <= rows, at,
+            field("appearance.gallery_count"), "must be in [0, ", rows, "], got ",
+            a.gallery_count);
+  at = r.offset();
+  a.gallery_head = r.i32(field("appearance.gallery_head"));
+  r.require(a.gallery_head >= 0 && (a.gallery_head < rows || a.gallery_head == 0), at,
+            field("appearance.gallery_head"), "must be in [0, ", std::max(rows - 1, 0),
+            "], got ", a.gallery_head);
+  return t;
+}
+
+/// The optional ground plane (0 none, 1 camera, 2 homography).
+inline void write_projection(Writer& w, const std::optional<GroundPlane>& plane) {
+  if (!plane) {
+    w.u8(0);
+  } else if (plane->has_camera()) {
+    w.u8(1);
+    const PinholeCamera& c = plane->camera();
+    w.fixed(c.K);
+    w.fixed(c.distortion);
+    w.fixed(c.R);
+    w.fixed(c.t);
+  } else {
+    w.u8(2);
+    w.fixed(plane->homography());
+  }
+}
+
+/// The plane of write_projection, rebuilt (and validated) by GroundPlane's constructors.
+inline std::optional<GroundPlane> read_projection(Reader& r) {
+  const std::size_t at = r.offset();
+  const std::uint8_t kind = r.u8("projection kind");
+  r.require(kind <= 2, at, "projection kind",
+            "expected 0 (none), 1 (camera) or 2 (homography), got ", int{kind});
+  if (kind == 0) return std::nullopt;
+  const std::size_t values_at = r.offset();
+  try {
+    if (kind == 1) {
+      PinholeCamera c;
+      r.fixed(c.K, "projection camera K");
+      r.fixed(c.distortion, "projection camera distortion");
+      r.fixed(c.R, "projection camera R");
+      r.fixed(c.t, "projection camera t");
+      return GroundPlane::from_camera(c);
+    }
+    Matrix3 h;
+    r.fixed(h, "projection homography");
+    return GroundPlane::from_homography(h);
+  } catch (const InvalidArgument& e) {
+    const std::string message = e.what();
+    if (message.rfind("checkpoint: ", 0) == 0) throw;  // truncation: already located
+    r.fail(values_at, kind == 1 ? "projection camera" : "projection homography", message);
+  }
+}
+
+}  // namespace checkpoint
+
+/// Reads and writes the private state of the classes that declare it a friend (ScoreRanks,
+/// DetectorModel, DetectionMap, Tracker) for pedtrack/checkpoint.hpp; not for other use.
+struct CheckpointAccess {
+  // ---- ScoreRanks: the window's scores in arrival order ----
+  static void write(checkpoint::Writer& w, const ScoreRanks& s) {
+    w.u64(s.size_);
+    for (std::size_t k = 0; k < s.size_; ++k) w.f64(s.oldest(k));
+  }
+  /// Re-adds the scores in arrival order into `s` (empty, of the config's window).
+  static void read(checkpoint::Reader& r, ScoreRanks& s) {
+    const std::size_t at = r.offset();
+    const std::size_t n = r.count("detector score window", 8);
+    r.require(n <= s.window_, at, "detector score window", "expected at most score_window = ",
+              s.window_, " scores, got ", n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t score_at = r.offset();
+      const std::string what = detail::concat("detector score window[", k, "]");
+      const double v = r.f64(what);
+      r.require(std::isfinite(v), score_at, what, "must be finite, got ", v);
+      s.add(v);
+    }
+  }
+
+  // ---- DetectorModel: the EM statistics, histograms and rank window ----
+  static void write(checkpoint::Writer& w, const DetectorModel& d) {
+    w.f64(d.detected_);
+    w.f64(d.expected_);
+    w.f64(d.births_n_);
+    w.f64(d.clutter_n_);
+    w.f64(d.frames_);
+    w.doubles(d.target_);
+    w.doubles(d.clutter_);
+    w.f64(d.target_total_);
+    w.f64(d.clutter_total_);
+    write(w, d.ranks_);
+  }
+  /// Into `d`, freshly built from the config.
+  static void read(checkpoint::Reader& r, DetectorModel& d) {
+    auto statistic = [&](double& v, const char* what) {
+      const std::size_t at = r.offset();
+      v = r.f64(what);
+      r.require(std::isfinite(v) && v >= 0.0, at, what, "must be finite and >= 0, got ", v);
+    };
+    statistic(d.detected_, "detector detected");
+    statistic(d.expected_, "detector expected");
+    statistic(d.births_n_, "detector births");
+    statistic(d.clutter_n_, "detector clutter");
+    statistic(d.frames_, "detector frames");
+    auto histogram = [&](std::vector<double>& h, const char* what) {
+      const std::size_t at = r.offset();
+      const std::size_t bins = h.size();
+      std::vector<double> v = r.doubles(what);
+      r.require(v.size() == bins, at, what, "expected score_bins = ", bins, " bins, got ",
+                v.size());
+      for (std::size_t b = 0; b < bins; ++b)
+        r.require(std::isfinite(v[b]) && v[b] >= 0.0, at + 8 + 8 * b, what,
+                  detail::concat("bin ", b, " must be finite and >= 0, got ", v[b]));
+      h = std::move(v);
+    };
+    histogram(d.target_, "detector target histogram");
+    histogram(d.clutter_, "detector clutter histogram");
+    auto total = [&](double& v, const char* what) {
+      const std::size_t at = r.offset();
+      v = r.f64(what);
+      r.require(std::isfinite(v) && v > 0.0, at, what, "must be finite and > 0, got ", v);
+    };
+    total(d.target_total_, "detector target total");
+    total(d.clutter_total_, "detector clutter total");
+    read(r, d.ranks_);
+  }
+
+  // ---- DetectionMap: frame count and cells (ascending key) ----
+  static void write(checkpoint::Writer& w, const DetectionMap& m) {
+    w.i64(m.frame_);
+    std::vector<std::uint64_t> keys;
+    keys.reserve(m.cells_.size());
+    for (const auto& cell : m.cells_) keys.push_back(cell.first);
+    std::sort(keys.begin(), keys.end());
+    w.u64(keys.size());
+    for (const std::uint64_t key : keys) {
+      const auto& s = m.cells_.at(key);
+      w.u64(key);
+      w.f64(s.detected);
+      w.f64(s.expected);
+      w.i64(s.frame);
+    }
+  }
+  /// Into `m`, freshly built from the config.
+  static void read(checkpoint::Reader& r, DetectionMap& m) {
+    std::size_t at = r.offset();
+    m.frame_ = r.i64("detection map frame");
+    r.require(m.frame_ >= 0, at, "detection map frame", "must be >= 0, got ", m.frame_);
+    const std::size_t n = r.count("detection map cell count", 32);
+    std::uint64_t previous = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::string name = detail::concat("detection map cell ", k);
+      at = r.offset();
+      const std::uint64_t key = r.u64(name + " key");
+      r.require(k == 0 || key > previous, at, name + " key",
+                "keys must be strictly ascending, got ", key, " after ", previous);
+      previous = key;
+      DetectionMap::Stats s;
+      at = r.offset();
+      s.detected = r.f64(name + " detected");
+      r.require(std::isfinite(s.detected) && s.detected >= 0.0, at, name + " detected",
+                "must be finite and >= 0, got ", s.detected);
+      at = r.offset();
+      s.expected = r.f64(name + " expected");
+      r.require(std::isfinite(s.expected) && s.expected >= 0.0, at, name + " expected",
+                "must be finite and >= 0, got ", s.expected);
+      at = r.offset();
+      s.frame = r.i64(name + " frame");
+      r.require(s.frame >= 0 && s.frame <= m.frame_, at, name + " frame", "must be in [0, ",
+                m.frame_, "], got ", s.frame);
+      m.cells_.emplace(key, s);
+    }
+  }
+
+  // ---- Tracker ----
+  template <typename TrackerT>
+  static std::string save_tracker(const TrackerT& t) {
+    checkpoint::Writer w;
+    checkpoint::write_config(w, t.config_);
+    w.i64(t.next_id_);
+    w.i64(t.frame_);
+    w.boolean(t.last_timestamp_.has_value());
+    w.f64(t.last_timestamp_.value_or(0.0));
+    w.i64(static_cast<std::int64_t>(t.embedding_dim_));
+    w.u64(t.tracks_.size());
+    for (const Track& track : t.tracks_) checkpoint::write_track(w, track);
+    write(w, t.detector_);
+    write(w, t.map_);
+    checkpoint::write_projection(w, t.image_projection_);
+    return checkpoint::seal(w.bytes());
+  }
+
+  template <typename TrackerT>
+  static TrackerT load_tracker(std::string_view bytes) {
+    const std::string_view body = checkpoint::open(bytes);
+    checkpoint::Reader r(body, checkpoint::kHeaderBytes);
+    TrackerT t(checkpoint::read_config(r));
+    std::size_t at = r.offset();
+    t.next_id_ = r.i64("next_id");
+    r.require(t.next_id_ >= 1, at, "next_id", "must be >= 1, got ", t.next_id_);
+    at = r.offset();
+    t.frame_ = r.i64("frame");
+    r.require(t.frame_ >= 0, at, "frame", "must be >= 0, got ", t.frame_);
+    at = r.offset();
+    const bool has_timestamp = r.boolean("has_timestamp");
+    r.require(has_timestamp == (t.frame_ > 0), at, "has_timestamp", "expected ",
+              t.frame_ > 0 ? "a time stamp after " : "no time stamp at ", t.frame_,
+              " frames, got ", has_timestamp ? "one" : "none");
+    at = r.offset();
+    const double timestamp = r.f64("timestamp");
+    r.require(std::isfinite(timestamp), at, "timestamp", "must be finite, got ", timestamp);
+    if (has_timestamp) t.last_timestamp_ = timestamp;
+    at = r.offset();
+    const std::int64_t dim = r.i64("embedding_dim");
+    r.require(dim >= 0 && dim <= std::numeric_limits<std::int32_t>::max(), at, "embedding_dim",
+              "must be in [0, 2^31), got ", dim);
+    t.embedding_dim_ = static_cast<Eigen::Index>(dim);
+    constexpr std::size_t kMinTrackBytes = 8 + 8 * (4 + 16 + 2 + 4 + 4 + 1) + 4 + 4 + 1 + 8 +
+                                           8 + 16 + 4 + 4;
+    const std::size_t n = r.count("track count", kMinTrackBytes);
+    t.tracks_.reserve(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::string name = detail::concat("tracks[", k, "]");
+      at = r.offset();
+      Track track = checkpoint::read_track(r, name, t.memory_, t.embedding_dim_);
+      r.require(track.id < t.next_id_, at, name + ".id", "must be below next_id ", t.next_id_,
+                ", got ", track.id);
+      for (const Track& other : t.tracks_)
+        r.require(other.id != track.id, at, name + ".id", "id ", track.id,
+                  " appears twice");
+      t.tracks_.push_back(std::move(track));
+    }
+    read(r, t.detector_);
+    read(r, t.map_);
+    t.image_projection_ = checkpoint::read_projection(r);
+    r.expect_end("end of body");
+    return t;
+  }
+};
+
+}  // namespace pedtrack
