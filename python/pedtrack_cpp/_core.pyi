@@ -1087,163 +1087,6 @@ class JipdaResult:
         """
         1 - sum_j P(H^j, H_i^j | Z) (M,) float64: probability that no track took i (birth).
         """
-class FrameResult:
-    """
-    One frame's tracks (K rows) and events.
-    """
-    def __len__(self) -> int:
-        ...
-    def __repr__(self) -> str:
-        ...
-    @property
-    def approximated_clusters(self) -> int:
-        ...
-    @property
-    def births(self) -> numpy.typing.NDArray[numpy.int64]:
-        ...
-    @property
-    def boxes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        """
-        (K, 4) float64 x1, y1, x2, y2
-        """
-    @property
-    def cluster_sizes(self) -> numpy.typing.NDArray[numpy.int32]:
-        ...
-    @property
-    def confirmed(self) -> numpy.typing.NDArray[numpy.bool]:
-        ...
-    @property
-    def deaths(self) -> numpy.typing.NDArray[numpy.int64]:
-        ...
-    @property
-    def detection(self) -> numpy.typing.NDArray[numpy.int64]:
-        """
-        (K,) input row that updated each track, or -1
-        """
-    @property
-    def existence(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        (K,) JIPDA existence; NaN for GNN
-        """
-    @property
-    def frame(self) -> int:
-        ...
-    @property
-    def hits(self) -> numpy.typing.NDArray[numpy.int32]:
-        ...
-    @property
-    def hypothesis_nodes(self) -> int:
-        ...
-    @property
-    def ids(self) -> numpy.typing.NDArray[numpy.int64]:
-        """
-        (K,) int64 track ids
-        """
-    @property
-    def misses(self) -> numpy.typing.NDArray[numpy.int32]:
-        ...
-    @property
-    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        """
-        (K, 2) float64 tracked point in the tracker's frame [unit] (metres on the ground)
-        """
-    @property
-    def timestamp(self) -> float:
-        ...
-    @property
-    def used_detections(self) -> int:
-        ...
-    @property
-    def velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        """
-        (K, 2) float64 [unit/s]
-        """
-class Tracker:
-    """
-    Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.
-    
-    Safe to share between Python threads: calls on one Tracker are
-    serialised by its own lock (taken with the GIL released), so
-    concurrent step() calls give the results of some serial order.
-    """
-    def __init__(self, config: TrackerConfig = ...) -> None:
-        ...
-    def apply_camera_motion(self, affine: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
-        """
-        Map every track from the previous frame's image coordinates to the current frame's;
-        call it before step() of the current frame. affine: (2, 3) [A | t] with p' = A p + t
-        (OpenCV's convention) or (3, 3) with last row (0, 0, 1). Positions p' = A p + t,
-        velocities A v, covariances T P T^T, box sizes scaled by sqrt|det A|. Raises
-        ValueError (tracker unchanged) unless affine is finite with an invertible A.
-        """
-    def reset(self) -> None:
-        """
-        Forget all tracks; ids restart at 1.
-        """
-    def step(self, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], embeddings: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, timestamp: typing.SupportsFloat | typing.SupportsIndex | None = None, position_covariances: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> FrameResult:
-        """
-        Process one frame (call it for every frame, also with no detections).
-        
-        boxes: (N, 4) float64 x1, y1, x2, y2 pixels; scores: (N,); embeddings: (N, D) or None;
-        positions: (N, 2) measurement points replacing the box anchor (e.g. ground-plane
-        metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt);
-        position_covariances: (N, 2, 2) covariance of each position, replacing sigma_r in the
-        gate, the likelihood and the update, or None.
-        Returns a FrameResult. Raises ValueError naming the argument and row on bad input;
-        the tracker is unchanged then.
-        """
-    @property
-    def config(self) -> TrackerConfig:
-        """
-        the tracker's TrackerConfig (a copy: changing it does not change the tracker)
-        """
-    @property
-    def frame(self) -> int:
-        """
-        frames stepped since start or reset()
-        """
-    @property
-    def num_tracks(self) -> int:
-        ...
-class MultiTracker:
-    """
-    N independent trackers (one per camera or stream) stepped together: step() takes one
-    frame per stream and runs the N Tracker steps on a pool of C++ threads with the GIL
-    released. Stream i gives exactly the FrameResults of a separate Tracker(configs[i]) fed
-    the same frames. Safe to share between Python threads (calls are serialised).
-    """
-    def __init__(self, configs: collections.abc.Sequence[TrackerConfig], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
-        """
-        One tracker per config; threads: C++ threads stepping them (0: one per core), at
-        most one per stream.
-        """
-    def __len__(self) -> int:
-        ...
-    def reset(self) -> None:
-        """
-        Forget every stream's tracks; ids restart at 1.
-        """
-    def step(self, boxes: list, scores: list, embeddings: list | None = None, positions: list | None = None, timestamps: list | None = None) -> list[FrameResult]:
-        """
-        Step every stream by one frame. boxes, scores: one (N_i, 4) and (N_i,) array per
-        stream (empty arrays for a stream without detections); embeddings, positions: None or
-        one array (or None) per stream; timestamps: None or one float (or None) per stream.
-        Returns a list of FrameResult, one per stream. Raises ValueError naming the stream,
-        with no tracker changed, on bad input.
-        """
-    @property
-    def frames(self) -> list[int]:
-        """
-        frames stepped by each stream
-        """
-    @property
-    def num_tracks(self) -> list[int]:
-        """
-        live tracks of each stream
-        """
-    @property
-    def threads(self) -> int:
-        ...
 class PinholeCamera:
     """
     OpenCV pinhole camera: K (3, 3), distortion (5,) k1, k2, p1, p2, k3,
@@ -1364,6 +1207,186 @@ class Calibration:
         ...
     @property
     def source(self) -> str:
+        ...
+class FrameResult:
+    """
+    One frame's tracks (K rows) and events.
+    """
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def approximated_clusters(self) -> int:
+        ...
+    @property
+    def births(self) -> numpy.typing.NDArray[numpy.int64]:
+        ...
+    @property
+    def boxes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (K, 4) float64 x1, y1, x2, y2
+        """
+    @property
+    def cluster_sizes(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def confirmed(self) -> numpy.typing.NDArray[numpy.bool]:
+        ...
+    @property
+    def deaths(self) -> numpy.typing.NDArray[numpy.int64]:
+        ...
+    @property
+    def detection(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        (K,) input row that updated each track, or -1
+        """
+    @property
+    def existence(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (K,) JIPDA existence; NaN for GNN
+        """
+    @property
+    def frame(self) -> int:
+        ...
+    @property
+    def hits(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def hypothesis_nodes(self) -> int:
+        ...
+    @property
+    def ids(self) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        (K,) int64 track ids
+        """
+    @property
+    def misses(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (K, 2) float64 tracked point in the tracker's frame [unit] (metres on the ground)
+        """
+    @property
+    def timestamp(self) -> float:
+        ...
+    @property
+    def used_detections(self) -> int:
+        ...
+    @property
+    def velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (K, 2) float64 [unit/s]
+        """
+class Tracker:
+    """
+    Multi-pedestrian tracker (exact JIPDA or GNN), one step() per frame.
+    
+    Safe to share between Python threads: calls on one Tracker are
+    serialised by its own lock (taken with the GIL released), so
+    concurrent step() calls give the results of some serial order.
+    """
+    @staticmethod
+    def load_state(data: bytes) -> Tracker:
+        """
+        The tracker a save_state() checkpoint holds. Raises ValueError naming the field, its
+        byte offset and the expected and found values for a truncated, corrupt, foreign or
+        other-version checkpoint.
+        """
+    def __getstate__(self) -> tuple[bytes]:
+        ...
+    def __init__(self, config: TrackerConfig = ...) -> None:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def apply_camera_motion(self, affine: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Map every track from the previous frame's image coordinates to the current frame's;
+        call it before step() of the current frame. affine: (2, 3) [A | t] with p' = A p + t
+        (OpenCV's convention) or (3, 3) with last row (0, 0, 1). Positions p' = A p + t,
+        velocities A v, covariances T P T^T, box sizes scaled by sqrt|det A|. Raises
+        ValueError (tracker unchanged) unless affine is finite with an invertible A.
+        """
+    def reset(self) -> None:
+        """
+        Forget all tracks; ids restart at 1.
+        """
+    def save_state(self) -> bytes:
+        """
+        A versioned binary checkpoint (bytes) of everything that changes what later steps
+        return: config, tracks, counters, the learned detector model and detection map, the
+        image projection. Tracker.load_state() of it steps bit for bit as this tracker.
+        """
+    def step(self, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], embeddings: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, timestamp: typing.SupportsFloat | typing.SupportsIndex | None = None, position_covariances: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> FrameResult:
+        """
+        Process one frame (call it for every frame, also with no detections).
+        
+        boxes: (N, 4) float64 x1, y1, x2, y2 pixels; scores: (N,); embeddings: (N, D) or None;
+        positions: (N, 2) measurement points replacing the box anchor (e.g. ground-plane
+        metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt);
+        position_covariances: (N, 2, 2) covariance of each position, replacing sigma_r in the
+        gate, the likelihood and the update, or None.
+        Returns a FrameResult. Raises ValueError naming the argument and row on bad input;
+        the tracker is unchanged then.
+        """
+    def use_image_projection(self, plane: GroundPlane) -> None:
+        """
+        Place ground-plane tracks (frames with positions) in the image by plane for the
+        occlusion model: the predicted ground position is the foot of a box of the track's
+        filtered size. Kept by reset().
+        """
+    @property
+    def config(self) -> TrackerConfig:
+        """
+        the tracker's TrackerConfig (a copy: changing it does not change the tracker)
+        """
+    @property
+    def frame(self) -> int:
+        """
+        frames stepped since start or reset()
+        """
+    @property
+    def num_tracks(self) -> int:
+        ...
+class MultiTracker:
+    """
+    N independent trackers (one per camera or stream) stepped together: step() takes one
+    frame per stream and runs the N Tracker steps on a pool of C++ threads with the GIL
+    released. Stream i gives exactly the FrameResults of a separate Tracker(configs[i]) fed
+    the same frames. Safe to share between Python threads (calls are serialised).
+    """
+    def __init__(self, configs: collections.abc.Sequence[TrackerConfig], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        One tracker per config; threads: C++ threads stepping them (0: one per core), at
+        most one per stream.
+        """
+    def __len__(self) -> int:
+        ...
+    def reset(self) -> None:
+        """
+        Forget every stream's tracks; ids restart at 1.
+        """
+    def step(self, boxes: list, scores: list, embeddings: list | None = None, positions: list | None = None, timestamps: list | None = None) -> list[FrameResult]:
+        """
+        Step every stream by one frame. boxes, scores: one (N_i, 4) and (N_i,) array per
+        stream (empty arrays for a stream without detections); embeddings, positions: None or
+        one array (or None) per stream; timestamps: None or one float (or None) per stream.
+        Returns a list of FrameResult, one per stream. Raises ValueError naming the stream,
+        with no tracker changed, on bad input.
+        """
+    @property
+    def frames(self) -> list[int]:
+        """
+        frames stepped by each stream
+        """
+    @property
+    def num_tracks(self) -> list[int]:
+        """
+        live tracks of each stream
+        """
+    @property
+    def threads(self) -> int:
         ...
 class SequenceRunner:
     """

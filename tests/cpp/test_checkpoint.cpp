@@ -70,7 +70,7 @@ void expect_same(const FrameResult& a, const FrameResult& b, const std::string& 
 /// after the first frame with a death); then for each checkpoint loads it, checks that saving
 /// the loaded tracker gives the same bytes, steps on and compares every result.
 void check_resume(const Tracker& start, const std::vector<Frame>& frames, const std::vector<int>& at) {
-  Tracker oracle = Tracker::load_state(start.save_state());
+  Tracker oracle = start;  // a copy: the oracle never goes through a checkpoint
   std::vector<FrameResult> expected;
   std::vector<std::pair<int, std::string>> saved;
   std::optional<int> after_death;  // the frame after the first that ended a track

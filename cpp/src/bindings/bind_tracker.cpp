@@ -8,8 +8,10 @@
 // and their calls are serialised by its mutex, taken after the GIL is released.
 #include <pybind11/stl.h>
 
+#include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "affine_arg.hpp"
 #include "common.hpp"
@@ -38,6 +40,13 @@ py::array_t<bool> to_bool_array(const std::vector<std::uint8_t>& v) {
 
 using LockedTracker = Locked<Tracker>;
 using LockedMultiTracker = Locked<MultiTracker>;
+
+/// Tracker::load_state of a Python bytes object (parsed with the GIL released).
+std::unique_ptr<LockedTracker> load_tracker(const py::bytes& data) {
+  const std::string_view bytes = data;  // a view of the bytes object, kept alive by the caller
+  py::gil_scoped_release release;
+  return std::make_unique<LockedTracker>(Tracker::load_state(bytes));
+}
 
 /// Zero-row inputs for absent optional arrays (no allocation).
 const RowMatrixXd& no_rows(Eigen::Index cols) {
@@ -169,6 +178,39 @@ void bind_tracker(py::module_& m) {
       .def(
           "reset", [](LockedTracker& t) { with_lock(t, [](Tracker& x) { x.reset(); }); },
           "Forget all tracks; ids restart at 1.")
+      .def(
+          "save_state",
+          [](const LockedTracker& t) {
+            return py::bytes(with_lock(t, [](const Tracker& x) { return x.save_state(); }));
+          },
+          "A versioned binary checkpoint (bytes) of everything that changes what later steps\n"
+          "return: config, tracks, counters, the learned detector model and detection map, the\n"
+          "image projection. Tracker.load_state() of it steps bit for bit as this tracker.")
+      .def_static(
+          "load_state",
+          [](const py::bytes& data) { return load_tracker(data); }, py::arg("data"),
+          "The tracker a save_state() checkpoint holds. Raises ValueError naming the field, its\n"
+          "byte offset and the expected and found values for a truncated, corrupt, foreign or\n"
+          "other-version checkpoint.")
+      .def(py::pickle(
+          [](const LockedTracker& t) {
+            return py::make_tuple(
+                py::bytes(with_lock(t, [](const Tracker& x) { return x.save_state(); })));
+          },
+          [](const py::tuple& state) {
+            PEDTRACK_CHECK(state.size() == 1 && py::isinstance<py::bytes>(state[0]),
+                           "Tracker pickle state must be (bytes,), got a tuple of ", state.size());
+            return load_tracker(state[0].cast<py::bytes>());
+          }))
+      .def(
+          "use_image_projection",
+          [](LockedTracker& t, const GroundPlane& plane) {
+            with_lock(t, [&](Tracker& x) { x.use_image_projection(plane); });
+          },
+          py::arg("plane"),
+          "Place ground-plane tracks (frames with positions) in the image by plane for the\n"
+          "occlusion model: the predicted ground position is the foot of a box of the track's\n"
+          "filtered size. Kept by reset().")
       .def(
           "apply_camera_motion",
           [](LockedTracker& t, const DoubleArray& affine) {
