@@ -47,7 +47,7 @@ PEDTRACK_MOT_EXE="$PWD/$ASAN/pedtrack-mot" "$VENV_PY" -m pytest -p no:cacheprovi
 # Each fuzzer for 15 s from its checked-in seed corpus; new inputs go to a scratch corpus, and a
 # crash stops the run with its input saved (the path is printed).
 FUZZ_WORK=$(mktemp -d)
-for target in detections seqinfo config tracker_step; do
+for target in detections seqinfo config tracker_step checkpoint; do
   mkdir -p "$FUZZ_WORK/$target"
   if ! "$ASAN/tests/fuzz/fuzz_$target" -seed=1 -max_total_time=15 -timeout=10 \
       -rss_limit_mb=2048 -artifact_prefix="$FUZZ_WORK/$target-" "$FUZZ_WORK/$target" \

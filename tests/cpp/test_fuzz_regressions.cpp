@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_checkpoint.hpp"
 #include "fuzz_config.hpp"
 #include "fuzz_detections.hpp"
 #include "fuzz_seqinfo.hpp"
@@ -49,6 +50,7 @@ TEST(FuzzRegressions, FoundInputsPassTheirChecks) {
   replay("regressions", "detections", pedtrack::fuzz::detections);
   replay("regressions", "seqinfo", pedtrack::fuzz::seqinfo);
   replay("regressions", "config", pedtrack::fuzz::config);
+  replay("regressions", "checkpoint", pedtrack::fuzz::checkpoint_load);
   std::error_code ignored;
   fs::remove(pedtrack::fuzz::detections_detail::scratch(), ignored);
 }
@@ -58,6 +60,7 @@ TEST(FuzzRegressions, SeedCorporaPassTheirChecks) {
   EXPECT_GE(replay("corpus", "seqinfo", pedtrack::fuzz::seqinfo), 2);
   EXPECT_GE(replay("corpus", "config", pedtrack::fuzz::config), 2);
   EXPECT_GE(replay("corpus", "tracker_step", pedtrack::fuzz::tracker_step), 3);
+  EXPECT_GE(replay("corpus", "checkpoint", pedtrack::fuzz::checkpoint_load), 4);
   std::error_code ignored;
   fs::remove(pedtrack::fuzz::detections_detail::scratch(), ignored);
 }

@@ -5,7 +5,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "PEDTRACK_BUILD_FUZZERS needs clang (libFuzzer): configure with "
     "-DCMAKE_CXX_COMPILER=clang++ (Debian: apt-get install clang)")
 endif()
-foreach(_target detections seqinfo config tracker_step)
+foreach(_target detections seqinfo config tracker_step checkpoint)
   add_executable(fuzz_${_target} fuzz_${_target}.cpp)
   target_include_directories(fuzz_${_target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(fuzz_${_target} PRIVATE pedtrack::pedtrack pedtrack_warnings
