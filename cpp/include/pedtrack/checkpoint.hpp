@@ -28,8 +28,9 @@
 //     tracks    u64 count; per track: i64 id, f64 x 4 state mean, f64 x 16 state covariance
 //               (row-major), f64 x 2 size mean, f64 x 4 size covariance, f64 x 4 last box,
 //               f64 existence, i32 hits, i32 misses, u8 confirmed, i64 detection, appearance:
-//               u64 n + f64 x n mean, u64 rows, u64 cols, f64 x rows cols gallery (row-major),
-//               i32 gallery_count, i32 gallery_head
+//               u64 n + f64 x n mean, u64 rows, u64 cols, f64 x rows cols gallery (row-major;
+//               the rows past gallery_count, never read, as zeros), i32 gallery_count,
+//               i32 gallery_head
 //     detector  f64 detected, expected, births, clutter, frames; u64 n + f64 x n target
 //               histogram; the same for clutter; f64 target total, clutter total; u64 n + f64 x n
 //               window scores, oldest first
@@ -354,13 +355,14 @@ inline TrackerConfig read_config(Reader& r) {
   std::vector<bool> seen(fields.size(), false);
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t at = r.offset();
-    const std::string key = r.text(detail::concat("config field ", k, " key"));
+    const std::string field_name = "config field " + std::to_string(k) + " key";
+    const std::string key = r.text(field_name);
     std::size_t index = fields.size();
     for (std::size_t f = 0; f < fields.size(); ++f)
       if (key == fields[f].key) index = f;
-    r.require(index < fields.size(), at, detail::concat("config field ", k, " key"),
+    r.require(index < fields.size(), at, field_name,
               "unknown configuration key '", printable(key), "'");
-    r.require(!seen[index], at, detail::concat("config.", key), "appears twice");
+    r.require(!seen[index], at, "config." + key, "appears twice");
     seen[index] = true;
     const std::string what = "config." + key;
     std::visit(
@@ -415,7 +417,13 @@ inline void write_track(Writer& w, const Track& t) {
   w.boolean(t.confirmed);
   w.i64(t.detection);
   w.vector(t.appearance.mean);
-  w.matrix(t.appearance.gallery);
+  // The rows a gallery has not filled yet hold whatever its allocation left there and are never
+  // read (AppearanceMemory::distance reads the first gallery_count): written as zeros.
+  const AppearanceMemory& a = t.appearance;
+  RowMatrixXd gallery = a.gallery;
+  if (a.gallery_count < gallery.rows())
+    gallery.bottomRows(gallery.rows() - a.gallery_count).setZero();
+  w.matrix(gallery);
   w.i32(t.appearance.gallery_count);
   w.i32(t.appearance.gallery_head);
 }
@@ -462,13 +470,13 @@ inline Track read_track(Reader& r, const std::string& name, const MemoryRules& r
                                    a.mean.size() == embedding_dim && a.mean.allFinite()),
             at, field("appearance.mean"), "expected empty or ", embedding_dim,
             " finite values of a moving-average memory, got ", a.mean.size(), " values");
-  at = r.offset();
+  const std::size_t gallery_at = r.offset();
   a.gallery = r.matrix(field("appearance.gallery"));
   r.require(a.gallery.rows() == 0 ||
                 (rules.kind == EmbeddingMemory::kGallery && a.gallery.rows() == rules.gallery_size &&
-                 a.gallery.cols() == embedding_dim && a.gallery.allFinite()),
-            at, field("appearance.gallery"), "expected empty or ", rules.gallery_size, " x ",
-            embedding_dim, " finite values of a gallery memory, got ", a.gallery.rows(), " x ",
+                 a.gallery.cols() == embedding_dim),
+            gallery_at, field("appearance.gallery"), "expected empty or ", rules.gallery_size,
+            " x ", embedding_dim, " values of a gallery memory, got ", a.gallery.rows(), " x ",
             a.gallery.cols());
   const int rows = static_cast<int>(a.gallery.rows());
   at = r.offset();
@@ -478,9 +486,18 @@ inline Track read_track(Reader& r, const std::string& name, const MemoryRules& r
             a.gallery_count);
   at = r.offset();
   a.gallery_head = r.i32(field("appearance.gallery_head"));
-  r.require(a.gallery_head >= 0 && (a.gallery_head < rows || a.gallery_head == 0), at,
-            field("appearance.gallery_head"), "must be in [0, ", std::max(rows - 1, 0),
-            "], got ", a.gallery_head);
+  // The ring fills rows 0, 1, ... in order: until it is full the next row is the count.
+  const bool full = rows > 0 && a.gallery_count == rows;
+  r.require(full ? a.gallery_head >= 0 && a.gallery_head < rows
+                 : a.gallery_head == a.gallery_count,
+            at, field("appearance.gallery_head"), "expected ",
+            full ? "a row in [0, " + std::to_string(rows - 1) + "]"
+                 : std::to_string(a.gallery_count) + " (the gallery count)",
+            ", got ", a.gallery_head);
+  r.require(a.gallery.topRows(a.gallery_count).allFinite() &&
+                (a.gallery.bottomRows(rows - a.gallery_count).array() == 0.0).all(),
+            gallery_at, field("appearance.gallery"), "the ", a.gallery_count,
+            " filled rows must be finite and the others 0");
   return t;
 }
 
@@ -544,11 +561,12 @@ struct CheckpointAccess {
     const std::size_t n = r.count("detector score window", 8);
     r.require(n <= s.window_, at, "detector score window", "expected at most score_window = ",
               s.window_, " scores, got ", n);
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t k = 0; k < n; ++k) {  // the bytes are there (count), so no name is built
       const std::size_t score_at = r.offset();
-      const std::string what = detail::concat("detector score window[", k, "]");
-      const double v = r.f64(what);
-      r.require(std::isfinite(v), score_at, what, "must be finite, got ", v);
+      const double v = r.f64("detector score window");
+      if (!std::isfinite(v))
+        r.fail(score_at, "detector score window[" + std::to_string(k) + "]",
+               detail::concat("must be finite, got ", v));
       s.add(v);
     }
   }
@@ -586,7 +604,7 @@ struct CheckpointAccess {
                 v.size());
       for (std::size_t b = 0; b < bins; ++b)
         r.require(std::isfinite(v[b]) && v[b] >= 0.0, at + 8 + 8 * b, what,
-                  detail::concat("bin ", b, " must be finite and >= 0, got ", v[b]));
+                  "bin ", b, " must be finite and >= 0, got ", v[b]);
       h = std::move(v);
     };
     histogram(d.target_, "detector target histogram");
@@ -625,7 +643,7 @@ struct CheckpointAccess {
     const std::size_t n = r.count("detection map cell count", 32);
     std::uint64_t previous = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      const std::string name = detail::concat("detection map cell ", k);
+      const std::string name = "detection map cell " + std::to_string(k);
       at = r.offset();
       const std::uint64_t key = r.u64(name + " key");
       r.require(k == 0 || key > previous, at, name + " key",
@@ -696,7 +714,7 @@ struct CheckpointAccess {
     const std::size_t n = r.count("track count", kMinTrackBytes);
     t.tracks_.reserve(n);
     for (std::size_t k = 0; k < n; ++k) {
-      const std::string name = detail::concat("tracks[", k, "]");
+      const std::string name = "tracks[" + std::to_string(k) + "]";
       at = r.offset();
       Track track = checkpoint::read_track(r, name, t.memory_, t.embedding_dim_);
       r.require(track.id < t.next_id_, at, name + ".id", "must be below next_id ", t.next_id_,
