@@ -19,12 +19,13 @@ if [ -x "$BUILD/pedtrack-mot" ]; then
 fi
 # Sanitizers and fuzzers (README "Sanitizers and fuzzing"): the GoogleTest suite, pedtrack-mot and
 # the libFuzzer targets of tests/fuzz, built with clang, ASan + UBSan (-O1, every report fatal).
-# The build runs on one core in the background while pytest (mostly one core) runs.
+# The build runs in the background while pytest (mostly one core) runs: two jobs at low priority,
+# so pytest keeps its core and the build takes the other one, and both once pytest is done.
 ASAN=build/asan
 cmake -S . -B "$ASAN" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
   -DPEDTRACK_SANITIZE=ON -DPEDTRACK_BUILD_FUZZERS=ON -DPEDTRACK_BUILD_TESTS=ON \
   -DPEDTRACK_BUILD_APPS=ON -DPEDTRACK_INSTALL=OFF
-nice -n 10 cmake --build "$ASAN" -j 1 > "$ASAN.log" 2>&1 &
+nice -n 10 cmake --build "$ASAN" -j 2 > "$ASAN.log" 2>&1 &
 ASAN_BUILD=$!
 trap 'kill "$ASAN_BUILD" 2> /dev/null || true' EXIT
 
