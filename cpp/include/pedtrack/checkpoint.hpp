@@ -212,11 +212,13 @@ class Reader {
     const std::uint64_t rows = u64(what);
     const std::uint64_t cols = u64(what);
     const std::uint64_t limit = remaining() / 8;
-    // Each side at most 2^31 (an empty matrix is allocated and scanned by its shape too).
-    constexpr std::uint64_t kMaxSide = std::uint64_t{1} << 31;
+    // Each side at most 2^24, far above any gallery or embedding size: an empty matrix holds
+    // no bytes, but Eigen still walks its rows (a fuzzed 2^31 x 0 gallery took seconds to scan;
+    // tests/fuzz/regressions/checkpoint).
+    constexpr std::uint64_t kMaxSide = std::uint64_t{1} << 24;
     require(rows <= kMaxSide && cols <= kMaxSide && (cols == 0 || rows <= limit / cols), at,
             what, "shape ", rows, " x ", cols, " exceeds the ", remaining(),
-            " bytes that remain (or 2^31 rows or columns)");
+            " bytes that remain (or 2^24 rows or columns)");
     RowMatrixXd m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
     fixed(m, what);
     return m;
@@ -494,8 +496,9 @@ inline Track read_track(Reader& r, const std::string& name, const MemoryRules& r
             full ? "a row in [0, " + std::to_string(rows - 1) + "]"
                  : std::to_string(a.gallery_count) + " (the gallery count)",
             ", got ", a.gallery_head);
-  r.require(a.gallery.topRows(a.gallery_count).allFinite() &&
-                (a.gallery.bottomRows(rows - a.gallery_count).array() == 0.0).all(),
+  r.require(a.gallery.cols() == 0 ||  // nothing to scan (and no rows to walk)
+                (a.gallery.topRows(a.gallery_count).allFinite() &&
+                 (a.gallery.bottomRows(rows - a.gallery_count).array() == 0.0).all()),
             gallery_at, field("appearance.gallery"), "the ", a.gallery_count,
             " filled rows must be finite and the others 0");
   return t;
