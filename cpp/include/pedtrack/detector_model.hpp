@@ -74,7 +74,9 @@ namespace pedtrack {
 class ScoreRanks {
  public:
   /// Capacity of a block: a block that fills splits in two halves; two neighbours that fit in
-  /// half a block merge, so a block holds kBlock / 4 or more values on average.
+  /// half a block merge, so a block holds kBlock / 4 or more values on average. Not tuned on any
+  /// data: it affects speed only (the ranks are exact counts), chosen so that a block's move
+  /// stays within a few cache lines and a 2,048-score window has a few dozen blocks.
   static constexpr std::size_t kBlock = 128;
 
   explicit ScoreRanks(int window = 2048) : window_(static_cast<std::size_t>(window)) {

@@ -73,7 +73,7 @@ inline void sparse_pairwise_gating(const std::vector<Track>& tracks,
         candidate_radius2(gate, largest_eigenvalue_bound<kMeasurementDim>(hph) + noise_bound);
     sweep.for_each_in_strip(predicted(0), std::sqrt(r2), [&](Eigen::Index i) {
       const Measurement z = m.z.row(i).transpose();
-      if (!((z - predicted).squaredNorm() <= r2) && std::isfinite(r2)) return;
+      if (!in_candidate_disc<kMeasurementDim>(z, predicted, r2)) return;
       const auto inn = innovate<kStateDim, kMeasurementDim>(track.state, h, m.covariance(i));
       d2(j, i) = mahalanobis_squared(inn, z);
       log_det(j, i) = inn.log_det;

@@ -113,6 +113,13 @@ inline double candidate_radius2(double gate, double eigen_bound) {
   return std::isfinite(r2) ? r2 : std::numeric_limits<double>::infinity();
 }
 
+/// Whether z is a candidate of a track: inside its disc |z - z^|^2 <= r2 (every measurement when
+/// r2 is not finite).
+template <int M>
+bool in_candidate_disc(const Vector<M>& z, const Vector<M>& predicted, double r2) {
+  return (z - predicted).squaredNorm() <= r2 || !std::isfinite(r2);
+}
+
 /// A row-major T x n scratch matrix that keeps its storage between frames: shape() reuses the
 /// buffer (growing it only when a frame is larger than every earlier one), so a Tracker's
 /// per-frame matrices do not return to the allocator (and the kernel's page faults) each frame.
@@ -160,7 +167,7 @@ void sparse_squared_mahalanobis_matrix(const std::vector<Innovation<N, M>>& inno
     const double r2 = candidate_radius2(gate, largest_eigenvalue_bound<M>(inn.covariance));
     sweep.for_each_in_strip(inn.predicted_measurement(0), std::sqrt(r2), [&](Eigen::Index i) {
       const Vector<M> z = measurements.row(i).transpose();
-      if (!((z - inn.predicted_measurement).squaredNorm() <= r2) && std::isfinite(r2)) return;
+      if (!in_candidate_disc<M>(z, inn.predicted_measurement, r2)) return;
       d2(j, i) = mahalanobis_squared(inn, z);
     });
   }
@@ -195,7 +202,7 @@ void sparse_gate_pairs(const std::vector<Innovation<N, M>>& innovations,
       const double r2 = candidate_radius2(gate, largest_eigenvalue_bound<M>(inn.covariance));
       for (Eigen::Index i = 0; i < count; ++i) {
         const Vector<M> z = measurements.row(i).transpose();
-        if (!((z - inn.predicted_measurement).squaredNorm() <= r2) && std::isfinite(r2)) continue;
+        if (!in_candidate_disc<M>(z, inn.predicted_measurement, r2)) continue;
         const double d2 = mahalanobis_squared(inn, z);
         if (d2 <= gate) pairs.push(static_cast<int>(i), d2);
       }
@@ -212,7 +219,7 @@ void sparse_gate_pairs(const std::vector<Innovation<N, M>>& innovations,
       const double r2 = candidate_radius2(gate, largest_eigenvalue_bound<M>(inn.covariance));
       sweep.for_each_in_strip(inn.predicted_measurement(0), std::sqrt(r2), [&](Eigen::Index i) {
         const Vector<M> z = measurements.row(i).transpose();
-        if (!((z - inn.predicted_measurement).squaredNorm() <= r2) && std::isfinite(r2)) return;
+        if (!in_candidate_disc<M>(z, inn.predicted_measurement, r2)) return;
         const double d2 = mahalanobis_squared(inn, z);
         if (d2 <= gate) row.emplace_back(static_cast<int>(i), d2);
       });
