@@ -1356,6 +1356,15 @@ class MultiTracker:
     released. Stream i gives exactly the FrameResults of a separate Tracker(configs[i]) fed
     the same frames. Safe to share between Python threads (calls are serialised).
     """
+    @staticmethod
+    def load_state(data: bytes, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> MultiTracker:
+        """
+        The MultiTracker a save_state() checkpoint holds, on `threads` C++ threads (as the
+        constructor's; not part of the state). Raises ValueError naming the field and byte
+        offset (and the stream, for an error inside one stream's checkpoint).
+        """
+    def __getstate__(self) -> tuple[bytes, int]:
+        ...
     def __init__(self, configs: collections.abc.Sequence[TrackerConfig], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         """
         One tracker per config; threads: C++ threads stepping them (0: one per core), at
@@ -1363,9 +1372,17 @@ class MultiTracker:
         """
     def __len__(self) -> int:
         ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
     def reset(self) -> None:
         """
         Forget every stream's tracks; ids restart at 1.
+        """
+    def save_state(self) -> bytes:
+        """
+        A versioned binary checkpoint (bytes) of every stream: each stream's
+        Tracker.save_state(), in stream order. MultiTracker.load_state() of it steps every
+        stream bit for bit as this MultiTracker.
         """
     def step(self, boxes: list, scores: list, embeddings: list | None = None, positions: list | None = None, timestamps: list | None = None) -> list[FrameResult]:
         """

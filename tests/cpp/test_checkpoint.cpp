@@ -3,6 +3,7 @@
 // bit for bit to the uninterrupted run's, for JIPDA (learning, appearance, occlusion, static
 // map, image projection by a camera and by a homography) and GNN (moving average and gallery
 // memories), on MOT15 ADL-Rundle-6 frcnn (when PEDTRACK_DATA is set) and synthetic scenes.
+// MultiTracker checkpoints: every stream resumed bit for bit, on any thread count.
 // Errors: every truncation, a flipped magic, version or byte, a value out of range and garbage
 // throw InvalidArgument naming the field and byte offset.
 #include <gtest/gtest.h>
@@ -20,6 +21,7 @@
 #include "pedtrack/config_schema.hpp"
 #include "pedtrack/ground_plane.hpp"
 #include "pedtrack/io/mot.hpp"
+#include "pedtrack/multi_tracker.hpp"
 #include "pedtrack/tracker.hpp"
 
 using namespace pedtrack;
@@ -544,4 +546,174 @@ TEST(CheckpointErrors, GarbageThrowsNamedErrors) {
     const std::string message = load_error(checkpoint::seal(mutated));
     ASSERT_TRUE(message.empty() || message.rfind("checkpoint: ", 0) == 0) << message;
   }
+}
+
+// ---- MultiTracker checkpoints ----------------------------------------------------------------
+// The oracle: a MultiTracker that never stopped. Its streams differ (JIPDA on the image plane,
+// GNN with a gallery, JIPDA on the ground with a camera projection), so a stream swapped,
+// dropped or given another's state would show.
+
+namespace {
+
+std::vector<Tracker> mixed_streams(const GroundPlane& plane) {
+  std::vector<Tracker> streams;
+  streams.emplace_back(TrackerConfig::image_plane());
+  TrackerConfig gnn = TrackerConfig::image_plane();
+  gnn.method = Method::kGnn;
+  gnn.gnn.memory = EmbeddingMemory::kGallery;
+  gnn.gnn.gallery_size = 3;
+  gnn.gnn.appearance_weight = 0.3;
+  gnn.gnn.max_appearance_distance = 2.0;
+  streams.emplace_back(gnn);
+  streams.emplace_back(ground_config());
+  streams.back().use_image_projection(plane);
+  return streams;
+}
+
+/// Frames of the three mixed streams: two image-plane walker scenes (the second with
+/// embeddings), seen as boxes, and the ground scene.
+std::vector<std::vector<Frame>> mixed_frames(const GroundPlane& plane, int count) {
+  std::vector<std::vector<Frame>> frames(3);
+  const std::vector<Frame> ground = ground_frames(plane, count, 0);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  for (int k = 0; k < count; ++k) {
+    for (int s = 0; s < 2; ++s) {
+      Frame f;
+      const int walkers = 4 + s;
+      const int seen = (k % 17 == 5 && s == 0) ? walkers - 1 : walkers;  // a miss now and then
+      f.boxes.resize(seen, 4);
+      f.scores = VectorXd::Constant(seen, 0.9);
+      if (s == 1) f.embeddings.resize(seen, 4);
+      for (int w = 0; w < seen; ++w) {
+        const double x = 60.0 + 140.0 * w + 2.0 * k + normal(rng);
+        const double y = 300.0 + 20.0 * s + normal(rng);
+        f.boxes.row(w) << x - 20, y - 90, x + 20, y;
+        if (s == 1)
+          for (int d = 0; d < 4; ++d) f.embeddings(w, d) = (d == w % 4 ? 1.0 : 0.1) + 0.01 * normal(rng);
+      }
+      f.timestamp = k / 25.0;
+      frames[static_cast<std::size_t>(s)].push_back(std::move(f));
+    }
+    frames[2].push_back(ground[static_cast<std::size_t>(k)]);
+  }
+  return frames;
+}
+
+std::vector<FrameResult> step_all(MultiTracker& m, const std::vector<std::vector<Frame>>& frames,
+                                  int k) {
+  std::vector<FrameView> views;
+  for (const auto& stream : frames) views.push_back(stream[static_cast<std::size_t>(k)].view());
+  return m.step(views);
+}
+
+std::string multi_load_error(const std::string& blob) {
+  try {
+    MultiTracker::load_state(blob, 1);
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(MultiTrackerCheckpoint, ResumesEveryStreamBitForBitOnAnyThreadCount) {
+  const GroundPlane plane = GroundPlane::from_camera(test_camera());
+  const auto frames = mixed_frames(plane, 120);
+  MultiTracker oracle(mixed_streams(plane), 2);
+  std::vector<std::vector<FrameResult>> expected;
+  std::vector<std::pair<int, std::string>> saved;
+  for (int k = 0; k < 120; ++k) {
+    if (k == 0 || k == 1 || k == 60 || k == 119) saved.emplace_back(k, oracle.save_state());
+    expected.push_back(step_all(oracle, frames, k));
+  }
+  std::size_t tracks = 0;
+  for (const auto& r : expected.back()) tracks += r.ids.size();
+  ASSERT_GT(tracks, 3u) << "the streams must have tracks";
+  for (const auto& [k, blob] : saved) {
+    // Each stream's part is exactly that stream's Tracker checkpoint, in stream order.
+    const auto parts = checkpoint::open_streams(blob);
+    ASSERT_EQ(parts.size(), 3u);
+    for (const std::size_t threads : {std::size_t{1}, std::size_t{3}}) {
+      MultiTracker resumed = MultiTracker::load_state(blob, threads);
+      ASSERT_EQ(resumed.size(), 3u);
+      EXPECT_EQ(resumed.threads(), threads);
+      EXPECT_EQ(resumed.save_state(), blob) << "before frame " << k;
+      for (std::size_t s = 0; s < 3; ++s) {
+        EXPECT_EQ(resumed.tracker(s).frame(), k);
+        EXPECT_EQ(std::string(parts[s].bytes), resumed.tracker(s).save_state());
+      }
+      for (int f = k; f < 120; ++f) {
+        const auto got = step_all(resumed, frames, f);
+        for (std::size_t s = 0; s < 3; ++s)
+          expect_same(got[s], expected[static_cast<std::size_t>(f)][s],
+                      "resumed before frame " + std::to_string(k) + " on " +
+                          std::to_string(threads) + " threads, stream " + std::to_string(s) +
+                          ", frame " + std::to_string(f));
+        if (::testing::Test::HasFailure()) return;
+      }
+      EXPECT_EQ(resumed.save_state(), oracle.save_state());
+    }
+  }
+}
+
+TEST(MultiTrackerCheckpoint, ATrackerListBecomesStreamsWithTheirState) {
+  // Trackers moved into a MultiTracker keep their state: the same checkpoint as the streams
+  // of a MultiTracker stepped from the start.
+  const GroundPlane plane = GroundPlane::from_camera(test_camera());
+  const auto frames = mixed_frames(plane, 30);
+  std::vector<Tracker> separate = mixed_streams(plane);
+  for (int k = 0; k < 30; ++k)
+    for (std::size_t s = 0; s < 3; ++s) separate[s].step(frames[s][static_cast<std::size_t>(k)].view());
+  MultiTracker together(mixed_streams(plane), 1);
+  for (int k = 0; k < 30; ++k) step_all(together, frames, k);
+  EXPECT_EQ(MultiTracker(std::move(separate), 2).save_state(), together.save_state());
+  EXPECT_THROW_MSG(MultiTracker(std::vector<Tracker>{}), InvalidArgument,
+                   "MultiTracker needs at least one stream (one tracker)");
+}
+
+TEST(MultiTrackerCheckpointErrors, TruncationCorruptionAndAStreamsErrorAreNamed) {
+  const std::string tracker_blob = small_blob();
+  std::vector<Tracker> two;
+  two.push_back(Tracker::load_state(tracker_blob));
+  two.push_back(Tracker::load_state(tracker_blob));
+  const std::string blob = MultiTracker(std::move(two), 1).save_state();
+  ASSERT_EQ(blob.size(), checkpoint::kHeaderBytes + 8 + 2 * (8 + tracker_blob.size()) +
+                             checkpoint::kTrailerBytes);
+  for (std::size_t n = 0; n < blob.size(); ++n) {
+    const std::string message = multi_load_error(blob.substr(0, n));
+    ASSERT_EQ(message.rfind("checkpoint: ", 0), 0u) << n << " bytes: '" << message << "'";
+  }
+  EXPECT_EQ(multi_load_error(tracker_blob),
+            "checkpoint: magic at byte 0: not a pedtrack MultiTracker checkpoint: expected "
+            "'PEDTRKMT', got 'PEDTRKCP' (a Tracker checkpoint: Tracker.load_state reads it)");
+  EXPECT_EQ(load_error(blob),
+            "checkpoint: magic at byte 0: not a pedtrack Tracker checkpoint: expected "
+            "'PEDTRKCP', got 'PEDTRKMT'");
+  std::string flipped = blob;
+  flipped[40] = static_cast<char>(flipped[40] ^ 4);
+  EXPECT_EQ(multi_load_error(flipped).rfind("checkpoint: hash at byte ", 0), 0u);
+  // The parser under a valid hash: no stream, a length past the end, bytes left over, and an
+  // error inside stream 1's checkpoint (prefixed with the stream and where it starts).
+  EXPECT_EQ(multi_load_error(checkpoint::seal(std::string(8, '\0'), checkpoint::kMultiMagic)),
+            "checkpoint: stream count at byte 20: must be >= 1, got 0");
+  std::string body = body_of(blob);
+  std::string long_length = body;
+  long_length[8 + 8 + tracker_blob.size() + 6] = '\x01';  // stream 1's length + 2^48
+  EXPECT_EQ(multi_load_error(checkpoint::seal(long_length, checkpoint::kMultiMagic))
+                .rfind("checkpoint: stream 1 length at byte " +
+                           std::to_string(20 + 8 + 8 + tracker_blob.size()) + ": length ",
+                       0),
+            0u);
+  EXPECT_EQ(multi_load_error(checkpoint::seal(body + "xy", checkpoint::kMultiMagic)),
+            "checkpoint: end of body at byte " + std::to_string(20 + body.size()) +
+                ": 2 bytes left over after the last field");
+  std::string inner = body;
+  const std::size_t stream1 = 20 + 8 + 8 + tracker_blob.size() + 8;  // where stream 1 starts
+  inner[stream1 - 20] = 'Q';                                          // its magic
+  EXPECT_EQ(multi_load_error(checkpoint::seal(inner, checkpoint::kMultiMagic)),
+            "stream 1 (its checkpoint starts at byte " + std::to_string(stream1) +
+                "): checkpoint: magic at byte 0: not a pedtrack Tracker checkpoint: expected "
+                "'PEDTRKCP', got 'QEDTRKCP'");
 }

@@ -269,3 +269,87 @@ def test_garbage_and_bad_pickle_state() -> None:
         pt.Tracker.load_state(b"a pickle of something else")
     with pytest.raises(ValueError, match=r"Tracker pickle state must be \(bytes,\)"):
         pt.Tracker.__new__(pt.Tracker).__setstate__((1, 2))
+
+
+# ---- MultiTracker checkpoints --------------------------------------------------------------------
+
+def _multi_step(m: object, frames: list[list[dict]], k: int) -> list:
+    return m.step([f[k]["boxes"] for f in frames], [f[k]["scores"] for f in frames],
+                  [f[k].get("embeddings") for f in frames],
+                  [f[k].get("positions") for f in frames],
+                  [f[k].get("timestamp") for f in frames])
+
+
+def test_a_multi_tracker_resumes_every_stream_bit_for_bit(data: Path) -> None:
+    """Three different streams (JIPDA image plane on ADL-Rundle-6, GNN with a gallery on the
+    same detections with embeddings, JIPDA on the synthetic ground scene): a MultiTracker loaded
+    from a checkpoint (or unpickled), on any thread count, steps every stream as the one that
+    never stopped, and each stream's state is that of a separate Tracker fed its frames."""
+    gnn = pt.TrackerConfig.image_plane()
+    gnn.method = pt.Method.gnn
+    gnn.gnn.memory = _core.EmbeddingMemory.gallery
+    gnn.gnn.gallery_size = 3
+    gnn.gnn.appearance_weight = 0.3
+    gnn.gnn.max_appearance_distance = 2.0
+    count = 160
+    mot = _mot_frames(data)[:count]
+    mot_embedded = _mot_frames(data, dim=6)[:count]
+    cam = _camera()
+    ground = _ground_frames(_core.GroundPlane.from_camera(cam), cam, count)
+    for f in ground:  # MultiTracker.step takes no position covariances: sigma_r instead
+        f.pop("position_covariances")
+    frames = [mot, mot_embedded, ground]
+    configs = [pt.TrackerConfig.image_plane(), gnn, _ground_config()]
+    oracle = pt.MultiTracker(configs, threads=2)
+    separate = [pt.Tracker(c) for c in configs]
+    expected, saved = [], []
+    for k in range(count):
+        if k in (0, 1, 80, count - 1):
+            saved.append((k, oracle.save_state()))
+        expected.append(_multi_step(oracle, frames, k))
+        for s, tracker in enumerate(separate):
+            _assert_same(_step(tracker, frames[s][k]), expected[-1][s], f"stream {s} frame {k}")
+    assert min(max(len(r[s]) for r in expected) for s in range(3)) > 0, "every stream tracks"
+    assert oracle.save_state() == pt.MultiTracker.load_state(oracle.save_state()).save_state()
+    for k, blob in saved:
+        for resumed in (pt.MultiTracker.load_state(blob, threads=1),
+                        pt.MultiTracker.load_state(blob, threads=3),
+                        pickle.loads(pickle.dumps(pt.MultiTracker.load_state(blob)))):
+            assert len(resumed) == 3
+            assert resumed.frames == [k, k, k]
+            assert resumed.save_state() == blob
+            for f in range(k, count):
+                got = _multi_step(resumed, frames, f)
+                for s in range(3):
+                    _assert_same(got[s], expected[f][s], f"resumed at {k}, stream {s}, frame {f}")
+    assert pickle.loads(pickle.dumps(oracle)).threads == oracle.threads
+
+
+def test_multi_tracker_checkpoint_errors_name_the_field_and_stream() -> None:
+    tracker_blob = _small_blob()
+    m = pt.MultiTracker([pt.TrackerConfig.image_plane()] * 2, threads=1)
+    boxes = np.array([[10.0, 10.0, 30.0, 60.0], [100.0, 20.0, 125.0, 80.0]])
+    for _ in range(3):
+        m.step([boxes, boxes], [np.array([0.99, 0.99])] * 2)
+    blob = m.save_state()
+    # Each stream's part is that stream's Tracker checkpoint (here both equal _small_blob's).
+    assert blob[20:28] == struct.pack("<Q", 2)
+    assert blob[28:36] == struct.pack("<Q", len(tracker_blob))
+    assert blob[36:36 + len(tracker_blob)] == tracker_blob
+    for n in range(0, len(blob), 13):
+        with pytest.raises(ValueError, match=r"^checkpoint: "):
+            pt.MultiTracker.load_state(blob[:n])
+    with pytest.raises(ValueError) as e:
+        pt.MultiTracker.load_state(tracker_blob)
+    assert str(e.value) == ("checkpoint: magic at byte 0: not a pedtrack MultiTracker checkpoint: "
+                            "expected 'PEDTRKMT', got 'PEDTRKCP' (a Tracker checkpoint: "
+                            "Tracker.load_state reads it)")
+    with pytest.raises(ValueError, match=r"^checkpoint: magic at byte 0: not a pedtrack Tracker "
+                                         r"checkpoint: expected 'PEDTRKCP', got 'PEDTRKMT'"):
+        pt.Tracker.load_state(blob)
+    flipped = bytearray(blob)
+    flipped[40] ^= 0x04
+    with pytest.raises(ValueError, match=r"^checkpoint: hash at byte"):
+        pt.MultiTracker.load_state(bytes(flipped))
+    with pytest.raises(ValueError, match=r"MultiTracker pickle state must be \(bytes, int\)"):
+        pt.MultiTracker.__new__(pt.MultiTracker).__setstate__((blob,))

@@ -39,6 +39,15 @@
 //               x 9 R, x 3 t; homography: f64 x 9 image-to-ground matrix (row-major)
 //   trailer   u64 FNV-1a 64-bit hash of header and body
 //
+// MultiTracker checkpoints (MultiTracker::save_state in pedtrack/multi_tracker.hpp) wrap one
+// Tracker checkpoint per stream, version 1:
+//   header    8 bytes magic "PEDTRKMT", u32 format version, u64 body length L
+//   body      u64 stream count S >= 1; per stream: u64 length, that many bytes: the stream's
+//             Tracker checkpoint (above), in stream order
+//   trailer   u64 FNV-1a 64-bit hash of header and body
+// Each stream's checkpoint is loaded and checked as a Tracker's; its messages are prefixed with
+// the stream and the byte where its checkpoint starts (its own offsets count from there).
+//
 // Loading checks, in this order, and throws InvalidArgument naming the field, its byte offset,
 // and what was expected against what was found: the magic, the version, the body length against
 // the bytes present (truncation), the hash (corruption), then every field as it is read: each
@@ -74,6 +83,7 @@ namespace pedtrack {
 namespace checkpoint {
 
 inline constexpr std::string_view kMagic{"PEDTRKCP", 8};
+inline constexpr std::string_view kMultiMagic{"PEDTRKMT", 8};  ///< MultiTracker checkpoints
 inline constexpr std::uint32_t kVersion = 1;
 inline constexpr std::size_t kHeaderBytes = 8 + 4 + 8;  ///< magic, version, body length
 inline constexpr std::size_t kTrailerBytes = 8;         ///< FNV-1a hash
@@ -229,6 +239,9 @@ class Reader {
     return v;
   }
 
+  /// Moves past n bytes (checked against the bytes that remain by the caller).
+  void skip(std::size_t n) { pos_ += std::min(n, remaining()); }
+
   /// Throws unless every byte has been read.
   void expect_end(std::string_view what) const {
     require(remaining() == 0, offset(), what, remaining(), " bytes left over after the last field");
@@ -273,10 +286,10 @@ inline std::string printable(std::string_view bytes) {
 
 // ---- Header and trailer ----------------------------------------------------------------------
 
-/// Wraps a body in the header and the trailer.
-inline std::string seal(const std::string& body) {
+/// Wraps a body in the header (of `magic`) and the trailer.
+inline std::string seal(const std::string& body, std::string_view magic = kMagic) {
   Writer w;
-  w.bytes().append(kMagic.data(), kMagic.size());
+  w.bytes().append(magic.data(), magic.size());
   w.u32(kVersion);
   w.u64(body.size());
   w.bytes() += body;
@@ -284,23 +297,24 @@ inline std::string seal(const std::string& body) {
   return std::move(w.bytes());
 }
 
-/// The body of a sealed checkpoint after checking magic, version, length and hash.
-inline std::string_view open(std::string_view bytes) {
+/// The body of a sealed checkpoint after checking magic, version, length and hash. `kind` names
+/// what `magic` is the checkpoint of, for the messages.
+inline std::string_view open(std::string_view bytes, std::string_view magic = kMagic,
+                             std::string_view kind = "Tracker") {
   Reader r(bytes);
-  const std::string_view head = bytes.substr(0, std::min(bytes.size(), kMagic.size()));
-  r.require(head == kMagic.substr(0, head.size()), 0, "magic",
-            "not a pedtrack Tracker checkpoint: expected '", kMagic, "', got '", printable(head),
-            "'");
+  const std::string_view head = bytes.substr(0, std::min(bytes.size(), magic.size()));
+  r.require(head == magic.substr(0, head.size()), 0, "magic", "not a pedtrack ", kind,
+            " checkpoint: expected '", magic, "', got '", printable(head), "'");
   r.require(bytes.size() >= kHeaderBytes, 0, "header",
             "truncated: a checkpoint starts with a ", kHeaderBytes, "-byte header, got ",
             bytes.size(), " bytes");
-  Reader h(bytes.substr(kMagic.size()), kMagic.size());
+  Reader h(bytes.substr(magic.size()), magic.size());
   const std::uint32_t version = h.u32("version");
-  h.require(version == kVersion, kMagic.size(), "version", "expected format version ", kVersion,
+  h.require(version == kVersion, magic.size(), "version", "expected format version ", kVersion,
             ", got ", version, " (this build reads version ", kVersion, " only)");
   const std::uint64_t length = h.u64("body length");
   const std::size_t present = bytes.size() - kHeaderBytes;
-  h.require(present >= kTrailerBytes && length == present - kTrailerBytes, kMagic.size() + 4,
+  h.require(present >= kTrailerBytes && length == present - kTrailerBytes, magic.size() + 4,
             "body length",
             "expected the header's body length ", length, " + ", kTrailerBytes,
             " hash bytes to follow the header, got ", present, " bytes (truncated or extended)");
@@ -310,6 +324,52 @@ inline std::string_view open(std::string_view bytes) {
   t.require(stored == computed, bytes.size() - kTrailerBytes, "hash",
             "corrupt checkpoint: stored FNV-1a hash ", stored, ", computed ", computed);
   return bytes.substr(kHeaderBytes, static_cast<std::size_t>(length));
+}
+
+/// A MultiTracker checkpoint of the streams' Tracker checkpoints (format above).
+inline std::string seal_streams(const std::vector<std::string>& streams) {
+  Writer w;
+  w.u64(streams.size());
+  for (const std::string& s : streams) {
+    w.u64(s.size());
+    w.bytes() += s;
+  }
+  return seal(w.bytes(), kMultiMagic);
+}
+
+/// One stream's checkpoint inside a MultiTracker checkpoint.
+struct StreamBytes {
+  std::string_view bytes;
+  std::size_t offset;  ///< where it starts in the whole checkpoint
+};
+
+/// The streams' Tracker checkpoints of a MultiTracker checkpoint, after checking its header,
+/// hash, count and lengths (not the streams' own contents: Tracker::load_state does).
+inline std::vector<StreamBytes> open_streams(std::string_view bytes) {
+  const std::string_view magic = bytes.substr(0, std::min(bytes.size(), kMagic.size()));
+  if (magic == kMagic)
+    Reader(bytes).fail(0, "magic", detail::concat(
+        "not a pedtrack MultiTracker checkpoint: expected '", kMultiMagic, "', got '", kMagic,
+        "' (a Tracker checkpoint: Tracker.load_state reads it)"));
+  const std::string_view body = open(bytes, kMultiMagic, "MultiTracker");
+  Reader r(body, kHeaderBytes);
+  std::size_t at = r.offset();
+  const std::size_t n = r.count("stream count", 8 + kHeaderBytes + kTrailerBytes);
+  r.require(n >= 1, at, "stream count", "must be >= 1, got 0");
+  std::vector<StreamBytes> streams;
+  streams.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::string name = "stream " + std::to_string(k) + " length";
+    at = r.offset();
+    const std::uint64_t length = r.u64(name);
+    r.require(length <= r.remaining(), at, name, "length ", length, " exceeds the ",
+              r.remaining(), " bytes that remain");
+    const std::size_t begin = r.offset() - kHeaderBytes;
+    streams.push_back({body.substr(begin, static_cast<std::size_t>(length)), r.offset()});
+    r.skip(static_cast<std::size_t>(length));
+  }
+  r.expect_end("end of body");
+  return streams;
 }
 
 // ---- Value types ------------------------------------------------------------------------------

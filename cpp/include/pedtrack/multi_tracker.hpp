@@ -18,9 +18,12 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
+#include "pedtrack/checkpoint.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
@@ -128,6 +131,48 @@ class MultiTracker {
         throw InvalidArgument(detail::concat("configs[", i, "]: ", e.what()));
       }
     }
+  }
+
+  /// The given trackers as streams 0, 1, ... (moved in: each keeps its state and config).
+  explicit MultiTracker(std::vector<Tracker> trackers, std::size_t threads = 0)
+      : pool_(pool_threads(trackers.size(), threads)), trackers_(std::move(trackers)) {
+    PEDTRACK_CHECK(!trackers_.empty(), "MultiTracker needs at least one stream (one tracker)");
+  }
+
+  /// A versioned binary checkpoint of every stream: one Tracker::save_state() per stream in
+  /// stream order (the format: pedtrack/checkpoint.hpp). load_state() of it steps every stream
+  /// bit for bit as this MultiTracker; the thread count is not state (results do not depend on
+  /// it) and is chosen again on loading.
+  std::string save_state() const {
+    std::vector<std::string> streams;
+    streams.reserve(trackers_.size());
+    for (const Tracker& tracker : trackers_) streams.push_back(tracker.save_state());
+    return checkpoint::seal_streams(streams);
+  }
+
+  /// The MultiTracker a save_state() checkpoint holds, on `threads` threads (as the
+  /// constructor's). Throws InvalidArgument naming the field and byte offset for a truncated,
+  /// corrupt, foreign or other-version checkpoint; a stream's error starts "stream i (its
+  /// checkpoint starts at byte B): " and gives offsets from B.
+  static MultiTracker load_state(std::string_view bytes, std::size_t threads = 0) {
+    return MultiTracker(load_streams(bytes), threads);
+  }
+
+  /// The streams' trackers of a save_state() checkpoint, in stream order (what load_state
+  /// builds its MultiTracker from), with load_state's checks and messages.
+  static std::vector<Tracker> load_streams(std::string_view bytes) {
+    const std::vector<checkpoint::StreamBytes> streams = checkpoint::open_streams(bytes);
+    std::vector<Tracker> trackers;
+    trackers.reserve(streams.size());
+    for (std::size_t i = 0; i < streams.size(); ++i) {
+      try {
+        trackers.push_back(Tracker::load_state(streams[i].bytes));
+      } catch (const InvalidArgument& e) {
+        throw InvalidArgument(detail::concat("stream ", i, " (its checkpoint starts at byte ",
+                                             streams[i].offset, "): ", e.what()));
+      }
+    }
+    return trackers;
   }
 
   std::size_t size() const noexcept { return trackers_.size(); }

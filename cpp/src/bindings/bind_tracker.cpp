@@ -48,6 +48,14 @@ std::unique_ptr<LockedTracker> load_tracker(const py::bytes& data) {
   return std::make_unique<LockedTracker>(Tracker::load_state(bytes));
 }
 
+/// MultiTracker::load_state of a Python bytes object (parsed with the GIL released).
+std::unique_ptr<LockedMultiTracker> load_multi_tracker(const py::bytes& data, std::size_t threads) {
+  const std::string_view bytes = data;  // a view of the bytes object, kept alive by the caller
+  py::gil_scoped_release release;
+  // MultiTracker does not move (its pool's threads point at it): built in place from the streams.
+  return std::make_unique<LockedMultiTracker>(MultiTracker::load_streams(bytes), threads);
+}
+
 /// Zero-row inputs for absent optional arrays (no allocation).
 const RowMatrixXd& no_rows(Eigen::Index cols) {
   static const RowMatrixXd none(0, 0);
@@ -285,6 +293,36 @@ void bind_tracker(py::module_& m) {
       .def(
           "reset", [](LockedMultiTracker& t) { with_lock(t, [](MultiTracker& x) { x.reset(); }); },
           "Forget every stream's tracks; ids restart at 1.")
+      .def(
+          "save_state",
+          [](const LockedMultiTracker& t) {
+            return py::bytes(with_lock(t, [](const MultiTracker& x) { return x.save_state(); }));
+          },
+          "A versioned binary checkpoint (bytes) of every stream: each stream's\n"
+          "Tracker.save_state(), in stream order. MultiTracker.load_state() of it steps every\n"
+          "stream bit for bit as this MultiTracker.")
+      .def_static(
+          "load_state",
+          [](const py::bytes& data, std::size_t threads) {
+            return load_multi_tracker(data, threads);
+          },
+          py::arg("data"), py::arg("threads") = 0,
+          "The MultiTracker a save_state() checkpoint holds, on `threads` C++ threads (as the\n"
+          "constructor's; not part of the state). Raises ValueError naming the field and byte\n"
+          "offset (and the stream, for an error inside one stream's checkpoint).")
+      .def(py::pickle(
+          [](const LockedMultiTracker& t) {
+            return py::make_tuple(
+                py::bytes(with_lock(t, [](const MultiTracker& x) { return x.save_state(); })),
+                t.value.threads());
+          },
+          [](const py::tuple& state) {
+            PEDTRACK_CHECK(state.size() == 2 && py::isinstance<py::bytes>(state[0]) &&
+                               py::isinstance<py::int_>(state[1]),
+                           "MultiTracker pickle state must be (bytes, int), got a tuple of ",
+                           state.size());
+            return load_multi_tracker(state[0].cast<py::bytes>(), state[1].cast<std::size_t>());
+          }))
       .def(
           "step",
           [](LockedMultiTracker& t, const py::list& boxes, const py::list& scores,
