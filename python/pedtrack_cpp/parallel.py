@@ -157,7 +157,8 @@ def frame_result_dict(result: Any) -> dict[str, Any]:
     """A FrameResult as a plain dict of its fields (NumPy arrays and numbers): what crosses a
     process or the network."""
     return {name: getattr(result, name) for name in (
-        "frame", "timestamp", "ids", "boxes", "velocities", "existence", "hits", "misses",
+        "frame", "timestamp", "ids", "boxes", "velocities", "positions", "existence", "hits",
+        "misses",
         "confirmed", "detection", "births", "deaths", "cluster_sizes", "approximated_clusters",
         "hypothesis_nodes", "used_detections")}
 
@@ -316,15 +317,16 @@ class StreamActor:
 
     def step(self, boxes: np.ndarray, scores: np.ndarray, embeddings: np.ndarray | None = None,
              positions: np.ndarray | None = None, timestamp: float | None = None,
-             camera_motion: np.ndarray | None = None) -> dict[str, Any]:
+             camera_motion: np.ndarray | None = None,
+             position_covariances: np.ndarray | None = None) -> dict[str, Any]:
         """``Tracker.apply_camera_motion`` (when given) and ``Tracker.step``; returns
         :func:`frame_result_dict` of the FrameResult. Puts the checkpoint in the store when the
         frame count reaches a multiple of ``checkpoint_every``; an error of the store's ``put`` is
         raised after the tracker has stepped (the frame counts, its result is lost)."""
         if camera_motion is not None:
             self._tracker.apply_camera_motion(camera_motion)
-        result = self._tracker.step(boxes, scores, embeddings=embeddings, positions=positions,
-                                    timestamp=timestamp)
+        result = self._tracker.step(boxes, scores, embeddings, positions, timestamp,
+                                    position_covariances)
         if self._every is not None and self._tracker.frame % self._every == 0:
             self._save()
         return frame_result_dict(result)

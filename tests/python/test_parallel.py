@@ -42,8 +42,11 @@ def test_ray_gives_the_serial_files_and_a_stream_actor_equals_a_tracker(
         assert track(data / "MOT15/train", tmp_path, "--ray") == serial
         # A live stream: one actor holding its Tracker, fed frame by frame.
         rng = np.random.default_rng(0)
-        actor = parallel.StreamActor.start(pt.TrackerConfig.mot15_acf(), num_cpus=0.5)
-        local = pt.Tracker(pt.TrackerConfig.mot15_acf())
+        # image_plane tracks these walkers (mot15_acf, tuned to ACF's score scale, never
+        # confirms scores of 1.0 here, which compared empty results).
+        actor = parallel.StreamActor.start(pt.TrackerConfig.image_plane(), num_cpus=0.5)
+        local = pt.Tracker(pt.TrackerConfig.image_plane())
+        tracked = 0
         points = rng.uniform(100, 900, (6, 2))
         for k in range(20):
             p = points + k * 3.0 + rng.normal(0, 1, points.shape)
@@ -54,6 +57,8 @@ def test_ray_gives_the_serial_files_and_a_stream_actor_equals_a_tracker(
             assert got.keys() == want.keys()
             for key, value in want.items():
                 np.testing.assert_array_equal(got[key], value, err_msg=f"frame {k} {key}")
+            tracked = max(tracked, int(np.sum(want["confirmed"])))
+        assert tracked == len(points), "every walker must be a confirmed track"
         assert ray.get(actor.frame.remote()) == 20
     finally:
         ray.shutdown()
