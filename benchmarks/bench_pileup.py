@@ -12,7 +12,14 @@ The up-front exactness decision cannot be switched off, so the first baseline do
 the cost of building a tree until it exceeds the bound, which the old code also paid (about
 0.3 s on 210 x 300): the "before" it shows is a lower bound.
 
+Many clusters at the exactness bound (``--clusters K``, default 136): K spots 2000 px apart
+with 15 detections each (1 px jitter), so after the first frame each spot is one 15 x 15 cluster,
+all gated, whose exact tree (245,761 nodes) is just under jipda.max_exact_nodes. Timed with the
+default frame budget (jipda.max_frame_nodes, 2^20 nodes) and, as the baseline in the same
+process, without it (2^62: every tree built, the behaviour before the budget; one frame).
+
     PYTHONPATH=python python benchmarks/bench_pileup.py [--sizes 300 500] [--frames 8]
+        [--clusters 136]
 """
 
 from __future__ import annotations
@@ -53,6 +60,30 @@ def dense_likelihoods(rng: np.random.Generator, t: int, n: int) -> np.ndarray:
     return np.exp(-0.5 * d2) / (2.0 * math.pi * 64.0) / 0.99999
 
 
+def many_clusters_frames(k: int, frames: int, max_frame_nodes: int | None,
+                         seed: int = 0) -> list[tuple[float, int, int]]:
+    """(seconds, exact tree nodes, approximated clusters) of each frame after the first."""
+    rng = np.random.default_rng(seed)
+    spots = np.array([(2000.0 * (i % 16), 2000.0 * (i // 16)) for i in range(k)])
+
+    def frame() -> np.ndarray:
+        xy = (spots[:, None, :] + rng.normal(0.0, 1.0, (k, 15, 2))).reshape(-1, 2)
+        return np.c_[xy - [20.0, 50.0], xy + [20.0, 50.0]]
+
+    config = pt.TrackerConfig.image_plane()
+    config.surveillance_area = 3.2e4 ** 2
+    if max_frame_nodes is not None:
+        config.jipda.max_frame_nodes = max_frame_nodes
+    tracker = pt.Tracker(config)
+    tracker.step(frame(), np.ones(15 * k))  # births only
+    out = []
+    for _ in range(frames):
+        start = time.perf_counter()
+        r = tracker.step(frame(), np.ones(15 * k))
+        out.append((time.perf_counter() - start, r.hypothesis_nodes, r.approximated_clusters))
+    return out
+
+
 def timed(fn, repeat: int = 3) -> float:
     best = math.inf
     for _ in range(repeat):
@@ -66,6 +97,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[300, 500])
     parser.add_argument("--frames", type=int, default=8)
+    parser.add_argument("--clusters", type=int, default=136)
     args = parser.parse_args()
 
     small = tracker_frames(12, args.frames)
@@ -87,6 +119,16 @@ def main() -> None:
                                                  belief_propagation_work=math.inf), repeat=1)
         print(f"  jipda_association {n} x {n}: {1e3 * new:.1f} ms with the work budget, "
               f"{1e3 * old:.1f} ms without it (before): {old / new:.0f}x")
+
+    k = args.clusters
+    budget = many_clusters_frames(k, 3, None)
+    before = many_clusters_frames(k, 1, 2 ** 62)
+    print(f"\n{k} clusters of 15 x 15 (all gated), Tracker.step per frame:")
+    print("  with the frame budget (jipda.max_frame_nodes 2^20): "
+          + ", ".join(f"{s:.2f} s" for s, _, _ in budget)
+          + f"; {budget[-1][1]} exact tree nodes, {budget[-1][2]} clusters approximated")
+    print(f"  without it (2^62, before): {before[0][0]:.2f} s; {before[0][1]} exact tree nodes, "
+          f"{before[0][2]} approximated: {before[0][0] / np.median([s for s, _, _ in budget]):.1f}x")
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ JPDA with EHM2 on the same frames.
 
     PYTHONPATH=python python benchmarks/crowds.py [--frames 60] [--repeat 1]
         [--pedestrians N ..] [--densities D ..] [--clutter C ..] [--dump-scenes DIR]
+        [--max-frame-nodes N]
 
 Scenes (metres, 25 fps): N pedestrians walk at about 1.3 m/s (constant velocity with a random
 acceleration of 0.5 m/s^2, reflected at the walls) in a square whose side gives the density
@@ -26,6 +27,9 @@ prints the rows and writes nothing). --repeat R runs each scene R times and keep
 fastest step. --dump-scenes writes the detections of each scene for
 benchmarks/cpp/profile_step.cpp --scene, which then times the same frames without Python.
 max_frame_nodes is the most hypothesis-tree nodes of one frame (all its exact clusters).
+--max-frame-nodes N runs under the frame budget jipda.max_frame_nodes = N and adds how far that
+run is from the exact one (frames whose track ids differ, largest position and existence
+difference on the tracks both have).
 A benchmark: nothing asserts a time.
 """
 
@@ -118,6 +122,30 @@ def run_tracker(sc: dict[str, Any], config: Any, warmup: int = 10,
             "tracks": int(tracker.num_tracks)}
 
 
+def against_exact(sc: dict[str, Any], config: Any, warmup: int = 10) -> dict[str, Any]:
+    """How far a run under config's jipda.max_frame_nodes is from the exact one (no frame
+    budget): frames whose track ids differ, and over the tracks both have, the largest
+    difference of position [m] and of existence, frames from `warmup` on."""
+    exact_config = pt.Tracker(config).config  # a copy
+    exact_config.jipda.max_frame_nodes = 2 ** 62
+    a, b = pt.Tracker(config), pt.Tracker(exact_config)
+    id_frames, dp, de = 0, 0.0, 0.0
+    for k, z in enumerate(sc["dets"]):
+        args = (boxes_at(z), np.ones(len(z)), None, np.ascontiguousarray(z), k * DT)
+        ra, rb = a.step(*args), b.step(*args)
+        if k < warmup:
+            continue
+        ia, ib = np.asarray(ra.ids), np.asarray(rb.ids)
+        id_frames += int(not np.array_equal(ia, ib))
+        common, xa, xb = np.intersect1d(ia, ib, return_indices=True)
+        if len(common):
+            dp = max(dp, float(np.abs(np.asarray(ra.positions)[xa]
+                                      - np.asarray(rb.positions)[xb]).max()))
+            de = max(de, float(np.abs(np.asarray(ra.existence)[xa]
+                                      - np.asarray(rb.existence)[xb]).max()))
+    return {"frames_ids_differ": id_frames, "max_position_diff_m": dp, "max_existence_diff": de}
+
+
 def stone_soup_frames(sc: dict[str, Any], config: Any, frames: list[int]) -> dict[str, float]:
     """Seconds per frame: Stone Soup JPDA+EHM2 associate(), pedtrack jipda_association()."""
     from scipy.stats import chi2, multivariate_normal
@@ -187,6 +215,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=1,
                     help="run each scene this many times, each frame's fastest step counted "
                          "(the tracking is deterministic; steadier on a shared machine)")
+    ap.add_argument("--max-frame-nodes", type=int, metavar="N",
+                    help="run under jipda.max_frame_nodes = N (the frame's budget of tree nodes; "
+                         "default 2^20) and compare with the exact run; prints, writes no file")
     ap.add_argument("--dump-scenes", type=Path, metavar="DIR",
                     help="also write each scene's detections to DIR/crowd_N_D_C.txt for "
                          "benchmarks/cpp/profile_step.cpp --scene")
@@ -194,7 +225,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     grid = [(n, d, c) for d in (0.05, 0.5, 2.0) for n in (10, 50, 100, 300, 1000)
             for c in (0.0, 0.02)]
-    filtered = any(x is not None for x in (args.pedestrians, args.densities, args.clutter))
+    filtered = any(x is not None for x in (args.pedestrians, args.densities, args.clutter,
+                                           args.max_frame_nodes))
     grid = [(n, d, c) for n, d, c in grid
             if (args.pedestrians is None or n in args.pedestrians)
             and (args.densities is None or d in args.densities)
@@ -209,9 +241,13 @@ def main(argv: list[str] | None = None) -> int:
         config = pt.TrackerConfig(surveillance_area=sc["side"] ** 2, default_dt=DT)
         config.jipda.p_detect = P_D
         config.jipda.clutter_count = max(clutter * sc["side"] ** 2, 0.5)
+        if args.max_frame_nodes is not None:
+            config.jipda.max_frame_nodes = args.max_frame_nodes
         row: dict[str, Any] = {"pedestrians": n, "density_per_m2": density,
                                "clutter_per_m2": clutter}
         row.update(run_tracker(sc, config, repeat=args.repeat))
+        if args.max_frame_nodes is not None:
+            row.update(against_exact(sc, config))
         row["us_per_pedestrian"] = 1e3 * row["ms_mean"] / n
         if not args.no_stonesoup and n <= 100 and args.frames > 40:
             row.update(stone_soup_frames(sc, config, [20, 30, 40]))

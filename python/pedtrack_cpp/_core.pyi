@@ -299,7 +299,7 @@ class JipdaConfig:
     """
     Data association of JIPDA: detection, gating, clutter and birth.
     """
-    _fields: typing.ClassVar[tuple] = ('p_detect', 'p_gate', 'clutter_count', 'birth_threshold', 'max_exact_nodes', 'hard_in_clusters')
+    _fields: typing.ClassVar[tuple] = ('p_detect', 'p_gate', 'clutter_count', 'birth_threshold', 'max_exact_nodes', 'max_frame_nodes', 'hard_in_clusters')
     def __init__(self, **kwargs) -> None:
         """
         Build with the documented defaults, overriding any field by keyword; validated.
@@ -345,6 +345,14 @@ class JipdaConfig:
         """
     @max_exact_nodes.setter
     def max_exact_nodes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_frame_nodes(self) -> int:
+        """
+        hypothesis-tree nodes a frame may build over all its clusters; clusters past it are approximated by loopy belief propagation
+        """
+    @max_frame_nodes.setter
+    def max_frame_nodes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def p_detect(self) -> float:
@@ -1575,11 +1583,12 @@ def gate_threshold(p_gate: typing.SupportsFloat | typing.SupportsIndex, measurem
     Gate threshold gamma with P(d^2 <= gamma) = P_G for a measurement of dimension
     measurement_dim: the chi-square quantile of p_gate.
     """
-def jipda_association(likelihood: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], existence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], p_detect: typing.SupportsFloat | typing.SupportsIndex, p_gate: typing.SupportsFloat | typing.SupportsIndex, clutter_density: typing.SupportsFloat | typing.SupportsIndex, max_exact_nodes: typing.SupportsInt | typing.SupportsIndex = 262144, belief_propagation_work: typing.SupportsFloat | typing.SupportsIndex = 1048576.0) -> JipdaResult:
+def jipda_association(likelihood: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], existence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], p_detect: typing.SupportsFloat | typing.SupportsIndex, p_gate: typing.SupportsFloat | typing.SupportsIndex, clutter_density: typing.SupportsFloat | typing.SupportsIndex, max_exact_nodes: typing.SupportsInt | typing.SupportsIndex = 262144, belief_propagation_work: typing.SupportsFloat | typing.SupportsIndex = 1048576.0, max_frame_nodes: typing.SupportsInt | typing.SupportsIndex = 1048576) -> JipdaResult:
     """
     JIPDA association of T tracks and M measurements (exact per cluster, loopy belief
     propagation past max_exact_nodes tree nodes within belief_propagation_work edge updates
-    per cluster, inf: to convergence; see pedtrack/jipda.hpp).
+    per cluster, inf: to convergence; and past max_frame_nodes tree nodes for all clusters
+    together, in cluster order; see pedtrack/jipda.hpp).
     
     likelihood: (T, M) float64, g_ij = N(z_i; z^_j, S_j) / P_G inside the gate, 0 outside.
     existence: (T,) float64, predicted existence r_j in [0, 1].

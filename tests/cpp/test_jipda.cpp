@@ -731,3 +731,132 @@ TEST(JipdaPerTrackDetection, MessagesNameTheEntry) {
   EXPECT_THROW_MSG(most_likely_joint_event(g, r, 0.9, 0.9, 1.0, &bad), InvalidArgument,
                    "track_p_detect[1] must be in (0, 1], got 1.5");
 }
+
+// ---- The frame's budget of tree nodes (JipdaConfig::max_frame_nodes) -------------------------
+
+namespace {
+
+/// Four dense clusters (5 tracks x 5 measurements each, all gated, different weights) and two
+/// lone tracks, block-diagonal: clusters 0..3 are tracks 5c .. 5c + 4, the lone tracks 20, 21.
+RowMatrixXd four_dense_clusters(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.1, 2.0);
+  RowMatrixXd g = RowMatrixXd::Zero(22, 22);
+  for (int c = 0; c < 4; ++c)
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) g(5 * c + j, 5 * c + i) = u(rng);
+  g(20, 20) = u(rng);
+  g(21, 21) = u(rng);
+  return g;
+}
+
+JipdaAssociationOptions budget(std::size_t max_frame_nodes,
+                               std::size_t max_exact_nodes = JipdaConfig{}.max_exact_nodes) {
+  JipdaAssociationOptions o = options(0.9, 0.95, 1.0, max_exact_nodes);
+  o.max_frame_nodes = max_frame_nodes;
+  return o;
+}
+
+/// Rows of tracks [first, first + count) equal bit for bit (beta, existence, joint).
+void expect_same_tracks(const JipdaAssociation& a, const JipdaAssociation& b, int first, int count,
+                        const std::string& what) {
+  for (int j = first; j < first + count; ++j) {
+    EXPECT_TRUE((a.beta.row(j).array() == b.beta.row(j).array()).all()) << what << " track " << j;
+    EXPECT_EQ(a.existence(j), b.existence(j)) << what << " track " << j;
+    EXPECT_TRUE((a.joint.row(j).array() == b.joint.row(j).array()).all()) << what << " track " << j;
+  }
+}
+
+}  // namespace
+
+TEST(JipdaFrameBudget, ClustersPastTheBudgetAreApproximatedInClusterOrder) {
+  std::mt19937 rng(21);
+  const RowMatrixXd g = four_dense_clusters(rng);
+  const VectorXd r = VectorXd::Constant(22, 0.8);
+  const auto exact = jipda_association(g, r, budget(std::size_t{1} << 40));
+  ASSERT_EQ(exact.cluster_sizes, (std::vector<int>{5, 5, 5, 5, 1, 1}));
+  EXPECT_EQ(exact.approximated_clusters, 0);
+  // Every cluster's tree alone: the exact run's nodes are the four trees plus 2 per lone track.
+  std::vector<std::size_t> tree(4);
+  for (int c = 0; c < 4; ++c) {
+    const RowMatrixXd block = g.block(5 * c, 5 * c, 5, 5);
+    const auto one = jipda_association(block, r.head(5), budget(1u << 30));
+    tree[static_cast<std::size_t>(c)] = one.hypothesis_nodes;
+    // exact, against the enumeration of the cluster's joint events
+    const Reference ref = BruteForce(block, r.head(5), 0.9, 0.95, 1.0).run();
+    EXPECT_EIGEN_NEAR(exact.existence.segment(5 * c, 5), ref.existence, 1e-10);
+  }
+  ASSERT_EQ(exact.hypothesis_nodes, tree[0] + tree[1] + tree[2] + tree[3] + 4);
+  // (max_exact_nodes 2: every tree approximated, the lone tracks' closed form kept)
+  const auto all_approximated = jipda_association(g, r, budget(std::size_t{1} << 40, 2));
+  ASSERT_EQ(all_approximated.approximated_clusters, 4);
+
+  // A budget of exactly the first two trees: clusters 0 and 1 exact, 2 and 3 approximated
+  // (cluster 2's tree is given up at once, 3 has nothing left), the lone tracks exact; each
+  // cluster's values bit for bit those of the run that solved it the same way.
+  const auto two = jipda_association(g, r, budget(tree[0] + tree[1]));
+  EXPECT_EQ(two.approximated_clusters, 2);
+  EXPECT_EQ(two.hypothesis_nodes, tree[0] + tree[1] + 4);
+  expect_same_tracks(two, exact, 0, 10, "exact clusters");
+  expect_same_tracks(two, all_approximated, 10, 10, "approximated clusters");
+  expect_same_tracks(two, exact, 20, 2, "lone tracks");
+  // One node short of the two trees: cluster 1's tree is given up and counts what it built, so
+  // clusters 2 and 3 find the budget spent even though cluster 1 was not solved exactly.
+  const auto short_one = jipda_association(g, r, budget(tree[0] + tree[1] - 1));
+  EXPECT_EQ(short_one.approximated_clusters, 3);
+  expect_same_tracks(short_one, exact, 0, 5, "exact cluster");
+  expect_same_tracks(short_one, all_approximated, 5, 15, "approximated clusters");
+  // A budget of 1: every tree approximated, the lone tracks still exact.
+  const auto none = jipda_association(g, r, budget(1));
+  EXPECT_EQ(none.approximated_clusters, 4);
+  expect_same_tracks(none, all_approximated, 0, 20, "approximated clusters");
+  expect_same_tracks(none, exact, 20, 2, "lone tracks");
+  // The per-cluster bound still applies under a large frame budget.
+  const auto per_cluster = jipda_association(g, r, budget(std::size_t{1} << 40, tree[0] - 1));
+  EXPECT_GE(per_cluster.approximated_clusters, 1);
+}
+
+TEST(JipdaFrameBudget, ATreeGivenUpCountsTheNodesItBuilt) {
+  // detail::tree_factors reports the work of every tree it tried: on success the exact tree's
+  // nodes; given up at max_nodes, a little more than max_nodes (the check is per parent node,
+  // after its children); nothing when a bound decides up front. A band cluster (track j gates
+  // j .. j + 3), whose lower bounds are below its tree.
+  std::mt19937 rng(5);
+  const RowMatrixXd g = band(12, 4, rng);
+  detail::AssociationCluster c;
+  c.num_tracks = static_cast<int>(g.rows());
+  c.num_measurements = static_cast<int>(g.cols());
+  c.edge_begin.assign(1, 0);
+  for (Eigen::Index j = 0; j < g.rows(); ++j) {
+    c.miss_weight.push_back(0.3);
+    for (Eigen::Index i = 0; i < g.cols(); ++i)
+      if (g(j, i) > 0.0) {
+        c.edge_measurement.push_back(static_cast<int>(i));
+        c.assign_weight.push_back(g(j, i));
+      }
+    c.edge_begin.push_back(static_cast<int>(c.edge_measurement.size()));
+  }
+  detail::ClusterFactors f;
+  std::size_t nodes = 0, built = 0;
+  ASSERT_TRUE(detail::tree_factors(c, std::size_t{1} << 20, f, nodes, nullptr, nullptr, &built));
+  EXPECT_EQ(built, nodes);
+  const std::size_t full = nodes;
+  const std::size_t bound = detail::tree_size_lower_bound(c, detail::tree_layout(c));
+  ASSERT_LT(bound + 1, full);
+  for (const std::size_t limit : {full - 1, bound}) {
+    built = 0;
+    EXPECT_FALSE(detail::tree_factors(c, limit, f, nodes, nullptr, nullptr, &built)) << limit;
+    EXPECT_GT(built, limit) << limit;
+    EXPECT_LE(built, 2 * (limit + 5)) << limit;  // at most two orders tried, each stopped
+  }
+  built = 0;
+  EXPECT_FALSE(detail::tree_factors(c, 1, f, nodes, nullptr, nullptr, &built));
+  EXPECT_EQ(built, 0u);  // decided up front: no tree built
+}
+
+TEST(JipdaFrameBudget, IsValidatedAndNamed) {
+  EXPECT_THROW_MSG(jipda_association(RowMatrixXd::Ones(1, 1), VectorXd::Ones(1), budget(0)),
+                   InvalidArgument, "max_frame_nodes must be at least 1, got 0");
+  JipdaConfig c;
+  c.max_frame_nodes = 0;
+  EXPECT_THROW_MSG(c.validate(), InvalidArgument, "max_frame_nodes must be at least 1, got 0");
+}

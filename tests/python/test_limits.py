@@ -141,6 +141,61 @@ def test_a_dense_association_has_normalised_rows() -> None:
     assert np.all((a.existence >= 0.0) & (a.existence <= 1.0))
 
 
+def test_the_frame_budget_approximates_the_clusters_past_it_in_order() -> None:
+    # Three separate clusters of 4 x 4 (all gated) and a lone track; per-cluster exact values
+    # from the brute-force enumeration. A budget of the first tree's nodes leaves clusters 1 and
+    # 2 to belief propagation; the lone track (no tree) stays exact.
+    rng = np.random.default_rng(7)
+    g = np.zeros((13, 13))
+    for c in range(3):
+        g[4 * c:4 * c + 4, 4 * c:4 * c + 4] = rng.uniform(0.2, 3.0, (4, 4))
+    g[12, 12] = 1.5
+    r = rng.uniform(0.3, 0.9, 13)
+    exact = pt.jipda_association(g, r, 0.9, 0.99, 0.7)
+    assert exact.approximated_clusters == 0
+    first = pt.jipda_association(g[:4, :4], r[:4], 0.9, 0.99, 0.7).hypothesis_nodes
+    cut = pt.jipda_association(g, r, 0.9, 0.99, 0.7, max_frame_nodes=first)
+    assert cut.approximated_clusters == 2
+    assert cut.hypothesis_nodes == first + 2  # the lone track's closed form counts 2
+    for c in range(3):
+        rows = slice(4 * c, 4 * c + 4)
+        beta, existence, _ = brute_force(g[rows, rows], r[rows], 0.9, 0.99, 0.7)
+        np.testing.assert_allclose(exact.existence[rows], existence, rtol=0.0, atol=1e-10)
+        if c == 0:
+            np.testing.assert_array_equal(cut.beta[rows], exact.beta[rows])
+        else:  # approximated: rows still normalised, and not the exact values
+            np.testing.assert_allclose(cut.beta[rows].sum(axis=1), 1.0, rtol=0.0, atol=1e-12)
+    np.testing.assert_array_equal(cut.beta[12], exact.beta[12])
+    with pytest.raises(ValueError, match=r"^max_frame_nodes must be at least 1, got 0$"):
+        pt.jipda_association(g, r, 0.9, 0.99, 0.7, max_frame_nodes=0)
+
+
+def test_the_frame_budget_is_a_configuration_field_the_tracker_uses() -> None:
+    # Pairs of pedestrians 30 px apart, pairs 1000 px apart: clusters of two tracks. With
+    # jipda.max_frame_nodes 1 every such cluster is approximated, with the default none is.
+    config = pt.TrackerConfig.image_plane()
+    assert config.jipda.max_frame_nodes == pt.JipdaConfig().max_frame_nodes == 2 ** 20
+    tight = pt.TrackerConfig.image_plane()
+    tight.set("jipda.max_frame_nodes", "1")
+    assert tight.jipda.max_frame_nodes == 1
+    rng = np.random.default_rng(0)
+    default_t, tight_t = pt.Tracker(config), pt.Tracker(tight)
+    shared = 0  # clusters of two or more tracks, over all frames
+    for k in range(12):
+        x = np.repeat(np.arange(5) * 1000.0, 2) + np.tile([0.0, 12.0], 5) + 2.0 * k
+        x += rng.normal(0.0, 3.0, 10)
+        boxes = np.column_stack([x - 20, np.full(10, 100.0), x + 20, np.full(10, 200.0)])
+        a = default_t.step(boxes, np.ones(10), timestamp=k / 25)
+        b = tight_t.step(boxes, np.ones(10), timestamp=k / 25)
+        assert a.approximated_clusters == 0
+        assert b.approximated_clusters == int(np.sum(np.asarray(b.cluster_sizes) >= 2))
+        shared += b.approximated_clusters
+    assert shared >= 5
+    with pytest.raises(ValueError, match=r"max_frame_nodes must be at least 1, got 0"):
+        tight.set("jipda.max_frame_nodes", "0")
+        pt.Tracker(tight)
+
+
 def test_a_small_dense_cluster_is_still_exact() -> None:
     # Below the bound the up-front decision keeps the exact tree: equal to the enumeration.
     rng = np.random.default_rng(3)
@@ -164,6 +219,7 @@ _SLOW_STEP = textwrap.dedent("""
         return np.c_[xy - [20, 50], xy + [20, 50]]
     c = pt.TrackerConfig.image_plane()
     c.surveillance_area = 3.2e4 ** 2
+    c.jipda.max_frame_nodes = 2 ** 62  # no frame budget: every cluster's tree is built
     t = pt.Tracker(c)
     t.step(frame(), np.ones(2040))  # births only: fast
     print("ready", flush=True)

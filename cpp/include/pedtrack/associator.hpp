@@ -38,6 +38,7 @@ class JipdaAssociator {
     options_.p_gate = c.jipda.p_gate;
     options_.clutter_density = c.jipda.clutter_count / c.surveillance_area;
     options_.max_exact_nodes = c.jipda.max_exact_nodes;
+    options_.max_frame_nodes = c.jipda.max_frame_nodes;
   }
 
   double gate() const noexcept { return gate_; }

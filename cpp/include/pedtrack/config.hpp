@@ -108,6 +108,18 @@ struct JipdaConfig {
   /// propagation instead, and counted in JipdaAssociation::approximated_clusters. Reaching 2^18
   /// nodes costs up to about 70 ms (a dense 20 x 20 cluster, measured) and some tens of MB.
   std::size_t max_exact_nodes = std::size_t{1} << 18;
+  /// Exactness budget of a frame: the hypothesis-tree nodes built for all its clusters together
+  /// (clusters of two or more tracks, in cluster order; a tree given up counts the nodes it had
+  /// built). Each cluster's tree is limited to what the frame has left (and to
+  /// max_exact_nodes); a cluster past it is approximated like one past max_exact_nodes. So a
+  /// frame's exact work is bounded, not only each cluster's. Not tuned on any data: four trees
+  /// of max_exact_nodes. A frame of 136 clusters just under max_exact_nodes took 5.7 s without
+  /// it and 0.55 to 0.87 s with it (benchmarks/bench_pileup.py); no frame of the golden files,
+  /// the MOT15 benchmarks or the crowds of benchmarks/crowds.py comes within 1/25 of it (the
+  /// most: 36,259 nodes, 1,000 pedestrians at 2 per m^2 with clutter), so their results are
+  /// unchanged. Not a latency knob for dense crowds: lowered there, belief propagation on their
+  /// large clusters costs more than the exact trees (README "Per-frame bounds").
+  std::size_t max_frame_nodes = std::size_t{1} << 20;
   /// State update of tracks that share a cluster with another track: false, the paper's PDA
   /// (every measurement weighted by beta_ij); true, a Kalman update with the measurement of the
   /// most likely joint event (or none), which cannot pull close tracks together (coalescence,
@@ -121,6 +133,8 @@ struct JipdaConfig {
     detail::check_probability_open("birth_threshold", birth_threshold);
     PEDTRACK_CHECK(max_exact_nodes >= 1, "max_exact_nodes must be at least 1, got ",
                    max_exact_nodes);
+    PEDTRACK_CHECK(max_frame_nodes >= 1, "max_frame_nodes must be at least 1, got ",
+                   max_frame_nodes);
   }
 };
 

@@ -297,6 +297,11 @@ void for_each_config_field(F&& f) {
               "clusters whose hypothesis tree exceeds this many nodes are approximated by loopy "
               "belief propagation",
               ""});
+  f(NestedField<&C::jipda, &J::max_frame_nodes>{},
+    FieldInfo{"jipda.max_frame_nodes",
+              "hypothesis-tree nodes a frame may build over all its clusters; clusters past it "
+              "are approximated by loopy belief propagation",
+              ""});
   f(NestedField<&C::jipda, &J::hard_in_clusters>{},
     FieldInfo{"jipda.hard_in_clusters",
               "state update of tracks sharing a cluster: the most likely joint event's measurement "

@@ -53,8 +53,13 @@
 //     by building it until the bound; both give the same decision. Belief propagation runs
 //     within a work budget (kBeliefPropagationWork edge updates per cluster), so one
 //     association costs O(edges + clusters x budget) past the exactness bound.
+//  5. The trees of one association together build at most options.max_frame_nodes nodes: the
+//     clusters are taken in order, each tree is limited to min(max_exact_nodes, what is left),
+//     a tree given up counts the nodes it built, and a cluster past the limit is approximated
+//     as in 4. Clusters of one track need no tree and are always exact.
 // The result does not depend on the order of tracks or measurements (up to rounding), except
-// for the numbering of clusters.
+// for the numbering of clusters and, once a frame reaches max_frame_nodes, which clusters are
+// approximated.
 
 #include <algorithm>
 #include <cmath>
@@ -91,6 +96,9 @@ struct JipdaAssociationOptions {
   double clutter_density = std::numeric_limits<double>::quiet_NaN();
   /// Clusters whose hypothesis tree would exceed this many nodes are approximated.
   std::size_t max_exact_nodes = JipdaConfig{}.max_exact_nodes;
+  /// Tree nodes of all clusters together (JipdaConfig::max_frame_nodes): each cluster's tree is
+  /// limited to what is left of it, and a cluster past that is approximated.
+  std::size_t max_frame_nodes = JipdaConfig{}.max_frame_nodes;
   /// Work budget of belief propagation per cluster, in edge updates
   /// (detail::kBeliefPropagationWork; +inf: to the tolerance or 10000 iterations, as before the
   /// budget, for comparison in benchmarks/bench_pileup.py).
@@ -104,6 +112,8 @@ struct JipdaAssociationOptions {
     detail::check_positive("clutter_density", clutter_density);
     PEDTRACK_CHECK(max_exact_nodes >= 1, "max_exact_nodes must be at least 1, got ",
                    max_exact_nodes);
+    PEDTRACK_CHECK(max_frame_nodes >= 1, "max_frame_nodes must be at least 1, got ",
+                   max_frame_nodes);
     PEDTRACK_CHECK(belief_propagation_work > 0.0, "belief_propagation_work must be positive, got ",
                    belief_propagation_work);
   }
@@ -325,6 +335,7 @@ inline void jipda_marginals(const SparseRows& likelihood,
   std::vector<double>& log_weight = ws.log_weight;
   std::vector<double>& assigned = ws.assigned;  // sum_j joint
   assigned.assign(static_cast<std::size_t>(num_meas), 0.0);
+  std::size_t tree_work = 0;  // nodes built by the trees so far (options.max_frame_nodes)
   for (std::size_t c = 0; c < num_clusters; ++c) {
     const int* tracks = ws.cluster_tracks.data() + ws.cluster_begin[c];
     // Local problem with per-track rescaled weights.
@@ -393,8 +404,14 @@ inline void jipda_marginals(const SparseRows& likelihood,
       out.hypothesis_nodes += 2;
     } else {
       std::size_t nodes = 0;
-      if (detail::tree_factors(cluster, options.max_exact_nodes, factors, nodes,
-                               options.interrupt, &ws.tree)) {
+      std::size_t built = 0;  // nodes of every tree tried, given up or not (the frame budget)
+      const std::size_t left =
+          options.max_frame_nodes - std::min(options.max_frame_nodes, tree_work);
+      const std::size_t limit = std::min(options.max_exact_nodes, left);
+      const bool exact = limit >= 1 && detail::tree_factors(cluster, limit, factors, nodes,
+                                                            options.interrupt, &ws.tree, &built);
+      tree_work += built;
+      if (exact) {
         out.hypothesis_nodes += nodes;
       } else {
         factors = detail::belief_propagation_factors(cluster, options.interrupt,

@@ -54,7 +54,7 @@ void bind_jipda(py::module_& m) {
       "jipda_association",
       [](const DoubleArray& likelihood, const DoubleArray& existence, double p_detect,
          double p_gate, double clutter_density, std::size_t max_exact_nodes,
-         double belief_propagation_work) {
+         double belief_propagation_work, std::size_t max_frame_nodes) {
         check_shape(likelihood, "likelihood", {-1, -1}, "(T, M)");
         check_shape(existence, "existence", {-1}, "(T,)");
         JipdaAssociationOptions options;
@@ -63,6 +63,7 @@ void bind_jipda(py::module_& m) {
         options.clutter_density = clutter_density;
         options.max_exact_nodes = max_exact_nodes;
         options.belief_propagation_work = belief_propagation_work;
+        options.max_frame_nodes = max_frame_nodes;
         py::gil_scoped_release release;
         const Interrupt interrupt = bindings::python_interrupt();  // Ctrl-C cancels
         options.interrupt = &interrupt;
@@ -71,9 +72,11 @@ void bind_jipda(py::module_& m) {
       py::arg("likelihood"), py::arg("existence"), py::arg("p_detect"), py::arg("p_gate"),
       py::arg("clutter_density"), py::arg("max_exact_nodes") = JipdaConfig{}.max_exact_nodes,
       py::arg("belief_propagation_work") = JipdaAssociationOptions{}.belief_propagation_work,
+      py::arg("max_frame_nodes") = JipdaConfig{}.max_frame_nodes,
       "JIPDA association of T tracks and M measurements (exact per cluster, loopy belief\n"
       "propagation past max_exact_nodes tree nodes within belief_propagation_work edge updates\n"
-      "per cluster, inf: to convergence; see pedtrack/jipda.hpp).\n\n"
+      "per cluster, inf: to convergence; and past max_frame_nodes tree nodes for all clusters\n"
+      "together, in cluster order; see pedtrack/jipda.hpp).\n\n"
       "likelihood: (T, M) float64, g_ij = N(z_i; z^_j, S_j) / P_G inside the gate, 0 outside.\n"
       "existence: (T,) float64, predicted existence r_j in [0, 1].\n"
       "p_detect: P_D in (0, 1]; p_gate: P_G in (0, 1); clutter_density: lambda > 0.\n"

@@ -451,8 +451,9 @@ struct TreeWorkspace {
 };
 
 /// Forward-backward pass over the hypothesis tree with W-word keys. Returns false, leaving `out`
-/// unspecified, as soon as the tree holds more than max_nodes nodes; otherwise fills `out` and
-/// sets `nodes` to the number of nodes of all levels (root and leaf included).
+/// unspecified, as soon as the tree holds more than max_nodes nodes; otherwise fills `out`. Sets
+/// `nodes` to the number of nodes built, of all levels (root and leaf included; when it gives
+/// up, those built until then).
 ///
 /// Children: at node S of level l, with M = S n live_l the miss child's key, taking measurement i
 /// (slot s not in S) leads to M u {s} when s is live after l, and to M itself when i is gated by
@@ -535,7 +536,10 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
         ch[1 + o] = used ? -1 : to;
         f[next + static_cast<std::size_t>(to)] += used ? 0.0 : fg * w[o];
       }
-      if (keys.size() > max_nodes) return false;
+      if (keys.size() > max_nodes) {
+        nodes = keys.size();
+        return false;
+      }
     }
     {  // used outcomes point at the zero entry after the next level's b (backward pass)
       const int width = static_cast<int>(keys.size() - next);
@@ -700,10 +704,12 @@ inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nod
 }
 
 /// The tree of one layout: false when it exceeds max_nodes nodes (decided before it is built
-/// when tree_size_lower_bound already shows it) or its keys kMaxTreeKeyWords words.
+/// when tree_size_lower_bound already shows it) or its keys kMaxTreeKeyWords words. `nodes`:
+/// the nodes built (0 when none was).
 inline bool tree_factors_of_layout(const AssociationCluster& c, const TreeLayout& layout,
                                    std::size_t max_nodes, ClusterFactors& out, std::size_t& nodes,
                                    const Interrupt* interrupt, TreeWorkspace& ws) {
+  nodes = 0;
   if (tree_size_lower_bound(c, layout) > max_nodes) return false;
   const std::size_t words = (static_cast<std::size_t>(layout.num_slots) + 63) / 64;
   if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt, ws);
@@ -722,21 +728,32 @@ inline bool tree_factors_of_layout(const AssociationCluster& c, const TreeLayout
 /// tree_size_lower_bound already shows it exceeds max_nodes: the tree would then give up at the
 /// same bound, so the decision is the same as building it.
 /// `workspace`, when given, lends its storage (kept between calls); otherwise a local one is used.
+/// `built`, when given, is increased by the nodes of every tree built, given up or not (the work
+/// done, for a frame's budget); `nodes` is the exact tree's alone.
 inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, ClusterFactors& out,
                          std::size_t& nodes, const Interrupt* interrupt = nullptr,
-                         TreeWorkspace* workspace = nullptr) {
+                         TreeWorkspace* workspace = nullptr, std::size_t* built = nullptr) {
   if (dense_block_exceeds(c, max_nodes)) return false;
   TreeWorkspace local;
   TreeWorkspace& ws = workspace != nullptr ? *workspace : local;
   thread_local TreeLayout layout, own;
   tree_layout_into(c, layout, interrupt);
-  if (tree_factors_of_layout(c, layout, max_nodes, out, nodes, interrupt, ws)) return true;
+  std::size_t tried = 0;
+  const bool first = tree_factors_of_layout(c, layout, max_nodes, out, tried, interrupt, ws);
+  if (built != nullptr) *built += tried;
+  if (first) {
+    nodes = tried;
+    return true;
+  }
   thread_local MeasurementTracks by_meas;
   by_meas.assign(c);
   greedy_layout_into(c, by_meas, -1, own, interrupt);
   if (own.order == layout.order) return false;
   assign_slots(own);
-  return tree_factors_of_layout(c, own, max_nodes, out, nodes, interrupt, ws);
+  const bool second = tree_factors_of_layout(c, own, max_nodes, out, tried, interrupt, ws);
+  if (built != nullptr) *built += tried;
+  if (second) nodes = tried;
+  return second;
 }
 
 }  // namespace pedtrack::detail
