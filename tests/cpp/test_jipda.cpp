@@ -851,6 +851,20 @@ TEST(JipdaFrameBudget, ATreeGivenUpCountsTheNodesItBuilt) {
   built = 0;
   EXPECT_FALSE(detail::tree_factors(c, 1, f, nodes, nullptr, nullptr, &built));
   EXPECT_EQ(built, 0u);  // decided up front: no tree built
+  // A budget for the trees together: both orders' trees within it (plus one node's children).
+  for (const std::size_t left : {full - 1, bound}) {
+    built = 0;
+    EXPECT_FALSE(detail::tree_factors(c, std::size_t{1} << 20, f, nodes, nullptr, nullptr, &built,
+                                      left))
+        << left;
+    EXPECT_GT(built, left) << left;
+    EXPECT_LE(built, left + 5) << left;
+  }
+  built = 0;
+  ASSERT_TRUE(detail::tree_factors(c, std::size_t{1} << 20, f, nodes, nullptr, nullptr, &built,
+                                   full));
+  EXPECT_EQ(nodes, full);
+  EXPECT_EQ(built, full);
 }
 
 TEST(JipdaFrameBudget, IsValidatedAndNamed) {

@@ -53,10 +53,11 @@
 //     by building it until the bound; both give the same decision. Belief propagation runs
 //     within a work budget (kBeliefPropagationWork edge updates per cluster), so one
 //     association costs O(edges + clusters x budget) past the exactness bound.
-//  5. The trees of one association together build at most options.max_frame_nodes nodes: the
-//     clusters are taken in order, each tree is limited to min(max_exact_nodes, what is left),
-//     a tree given up counts the nodes it built, and a cluster past the limit is approximated
-//     as in 4. Clusters of one track need no tree and are always exact.
+//  5. The trees of one association together build at most options.max_frame_nodes nodes (plus
+//     the children of the node at which the last one gives up): the clusters are taken in
+//     order, each tree is limited to min(max_exact_nodes, what is left), a tree given up counts
+//     the nodes it built, and a cluster past the limit is approximated as in 4. Clusters of one
+//     track need no tree and are always exact.
 // The result does not depend on the order of tracks or measurements (up to rounding), except
 // for the numbering of clusters and, once a frame reaches max_frame_nodes, which clusters are
 // approximated.
@@ -404,14 +405,11 @@ inline void jipda_marginals(const SparseRows& likelihood,
       out.hypothesis_nodes += 2;
     } else {
       std::size_t nodes = 0;
-      std::size_t built = 0;  // nodes of every tree tried, given up or not (the frame budget)
+      // Within what is left of the frame's budget (every tree tried counts what it built).
       const std::size_t left =
           options.max_frame_nodes - std::min(options.max_frame_nodes, tree_work);
-      const std::size_t limit = std::min(options.max_exact_nodes, left);
-      const bool exact = limit >= 1 && detail::tree_factors(cluster, limit, factors, nodes,
-                                                            options.interrupt, &ws.tree, &built);
-      tree_work += built;
-      if (exact) {
+      if (detail::tree_factors(cluster, options.max_exact_nodes, factors, nodes,
+                               options.interrupt, &ws.tree, &tree_work, left)) {
         out.hypothesis_nodes += nodes;
       } else {
         factors = detail::belief_propagation_factors(cluster, options.interrupt,

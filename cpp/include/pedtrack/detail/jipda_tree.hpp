@@ -43,6 +43,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <queue>
 #include <tuple>
 #include <utility>
@@ -729,31 +730,38 @@ inline bool tree_factors_of_layout(const AssociationCluster& c, const TreeLayout
 /// same bound, so the decision is the same as building it.
 /// `workspace`, when given, lends its storage (kept between calls); otherwise a local one is used.
 /// `built`, when given, is increased by the nodes of every tree built, given up or not (the work
-/// done, for a frame's budget); `nodes` is the exact tree's alone.
+/// done); `nodes` is the exact tree's alone. `budget`: the nodes the trees tried here may build
+/// together (what is left of a frame's budget): each is limited to min(max_nodes, what is left),
+/// so they build at most budget nodes plus the children of the node at which one gives up.
+/// With the default (no budget) the decision is max_nodes' alone.
 inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, ClusterFactors& out,
                          std::size_t& nodes, const Interrupt* interrupt = nullptr,
-                         TreeWorkspace* workspace = nullptr, std::size_t* built = nullptr) {
-  if (dense_block_exceeds(c, max_nodes)) return false;
+                         TreeWorkspace* workspace = nullptr, std::size_t* built = nullptr,
+                         std::size_t budget = std::numeric_limits<std::size_t>::max()) {
+  std::size_t spent = 0;
+  const auto limit = [&] { return std::min(max_nodes, budget - std::min(budget, spent)); };
+  const auto give = [&](bool exact, std::size_t tried) {
+    spent += tried;
+    if (exact) nodes = tried;
+    if (built != nullptr) *built += spent;
+    return exact;
+  };
+  if (dense_block_exceeds(c, limit())) return false;
   TreeWorkspace local;
   TreeWorkspace& ws = workspace != nullptr ? *workspace : local;
   thread_local TreeLayout layout, own;
   tree_layout_into(c, layout, interrupt);
   std::size_t tried = 0;
-  const bool first = tree_factors_of_layout(c, layout, max_nodes, out, tried, interrupt, ws);
-  if (built != nullptr) *built += tried;
-  if (first) {
-    nodes = tried;
-    return true;
-  }
+  if (tree_factors_of_layout(c, layout, limit(), out, tried, interrupt, ws))
+    return give(true, tried);
+  spent += tried;
   thread_local MeasurementTracks by_meas;
   by_meas.assign(c);
   greedy_layout_into(c, by_meas, -1, own, interrupt);
-  if (own.order == layout.order) return false;
+  if (own.order == layout.order) return give(false, 0);
   assign_slots(own);
-  const bool second = tree_factors_of_layout(c, own, max_nodes, out, tried, interrupt, ws);
-  if (built != nullptr) *built += tried;
-  if (second) nodes = tried;
-  return second;
+  const bool exact = tree_factors_of_layout(c, own, limit(), out, tried, interrupt, ws);
+  return give(exact, tried);
 }
 
 }  // namespace pedtrack::detail
