@@ -1392,11 +1392,12 @@ class MultiTracker:
         Tracker.save_state(), in stream order. MultiTracker.load_state() of it steps every
         stream bit for bit as this MultiTracker.
         """
-    def step(self, boxes: list, scores: list, embeddings: list | None = None, positions: list | None = None, timestamps: list | None = None) -> list[FrameResult]:
+    def step(self, boxes: list, scores: list, embeddings: list | None = None, positions: list | None = None, timestamps: list | None = None, position_covariances: list | None = None) -> list[FrameResult]:
         """
         Step every stream by one frame. boxes, scores: one (N_i, 4) and (N_i,) array per
-        stream (empty arrays for a stream without detections); embeddings, positions: None or
-        one array (or None) per stream; timestamps: None or one float (or None) per stream.
+        stream (empty arrays for a stream without detections); embeddings, positions,
+        position_covariances ((N_i, 2, 2), as Tracker.step's): None or one array (or None)
+        per stream; timestamps: None or one float (or None) per stream.
         Returns a list of FrameResult, one per stream. Raises ValueError naming the stream,
         with no tracker changed, on bad input.
         """

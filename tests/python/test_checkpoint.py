@@ -277,7 +277,8 @@ def _multi_step(m: object, frames: list[list[dict]], k: int) -> list:
     return m.step([f[k]["boxes"] for f in frames], [f[k]["scores"] for f in frames],
                   [f[k].get("embeddings") for f in frames],
                   [f[k].get("positions") for f in frames],
-                  [f[k].get("timestamp") for f in frames])
+                  [f[k].get("timestamp") for f in frames],
+                  [f[k].get("position_covariances") for f in frames])
 
 
 def test_a_multi_tracker_resumes_every_stream_bit_for_bit(data: Path) -> None:
@@ -296,8 +297,6 @@ def test_a_multi_tracker_resumes_every_stream_bit_for_bit(data: Path) -> None:
     mot_embedded = _mot_frames(data, dim=6)[:count]
     cam = _camera()
     ground = _ground_frames(_core.GroundPlane.from_camera(cam), cam, count)
-    for f in ground:  # MultiTracker.step takes no position covariances: sigma_r instead
-        f.pop("position_covariances")
     frames = [mot, mot_embedded, ground]
     configs = [pt.TrackerConfig.image_plane(), gnn, _ground_config()]
     oracle = pt.MultiTracker(configs, threads=2)

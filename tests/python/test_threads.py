@@ -143,6 +143,12 @@ def test_multitracker_rejects_bad_frames_naming_the_stream_and_changes_nothing()
         multi.step([good, "box"], [np.ones(1), np.ones(1)])
     with pytest.raises(ValueError, match=r"stream 0: timestamp must be a number or None"):
         multi.step([good, good], [np.ones(1), np.ones(1)], timestamps=["now", None])
+    with pytest.raises(ValueError, match=r"stream 1: position_covariances must have shape "
+                                         r"\(N, 2, 2\)"):
+        multi.step([good, good], [np.ones(1), np.ones(1)], positions=[None, np.ones((1, 2))],
+                   position_covariances=[None, np.ones((1, 4))])
+    with pytest.raises(ValueError, match=r"position_covariances must have one entry per stream"):
+        multi.step([good, good], [np.ones(1), np.ones(1)], position_covariances=[None])
     assert multi.frames == [1, 1]  # the rejected calls stepped no stream
     with pytest.raises(ValueError, match=r"configs\[1\]: "):
         bad_config = config(pt.Method.jipda)

@@ -327,7 +327,8 @@ void bind_tracker(py::module_& m) {
           "step",
           [](LockedMultiTracker& t, const py::list& boxes, const py::list& scores,
              const std::optional<py::list>& embeddings, const std::optional<py::list>& positions,
-             const std::optional<py::list>& timestamps) {
+             const std::optional<py::list>& timestamps,
+             const std::optional<py::list>& position_covariances) {
             const std::size_t n = t.value.size();
             PEDTRACK_CHECK(boxes.size() == n && scores.size() == n,
                            "boxes and scores must have one entry per stream (", n, "), got ",
@@ -340,7 +341,7 @@ void bind_tracker(py::module_& m) {
             std::vector<DoubleArray> held;
             std::vector<std::optional<DoubleArray>> extra;
             held.reserve(2 * n);
-            extra.reserve(2 * n);
+            extra.reserve(3 * n);
             std::vector<FrameView> views;
             views.reserve(n);
             for (std::size_t i = 0; i < n; ++i) {
@@ -349,6 +350,7 @@ void bind_tracker(py::module_& m) {
               held.push_back(array_item(scores[i], i, "scores"));
               extra.push_back(list_entry(embeddings, i, n, "embeddings"));
               extra.push_back(list_entry(positions, i, n, "positions"));
+              extra.push_back(list_entry(position_covariances, i, n, "position_covariances"));
               std::optional<double> ts;
               if (timestamps && !(*timestamps)[i].is_none()) {
                 try {
@@ -357,16 +359,19 @@ void bind_tracker(py::module_& m) {
                   throw InvalidArgument(where + "timestamp must be a number or None");
                 }
               }
-              views.push_back(frame_view(held[2 * i], held[2 * i + 1], optional_ptr(extra[2 * i]),
-                                         optional_ptr(extra[2 * i + 1]), ts, where));
+              views.push_back(frame_view(held[2 * i], held[2 * i + 1], optional_ptr(extra[3 * i]),
+                                         optional_ptr(extra[3 * i + 1]), ts, where,
+                                         optional_ptr(extra[3 * i + 2])));
             }
             return with_lock(t, [&](MultiTracker& x) { return x.step(views); });
           },
           py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
           py::arg("positions") = py::none(), py::arg("timestamps") = py::none(),
+          py::arg("position_covariances") = py::none(),
           "Step every stream by one frame. boxes, scores: one (N_i, 4) and (N_i,) array per\n"
-          "stream (empty arrays for a stream without detections); embeddings, positions: None or\n"
-          "one array (or None) per stream; timestamps: None or one float (or None) per stream.\n"
+          "stream (empty arrays for a stream without detections); embeddings, positions,\n"
+          "position_covariances ((N_i, 2, 2), as Tracker.step's): None or one array (or None)\n"
+          "per stream; timestamps: None or one float (or None) per stream.\n"
           "Returns a list of FrameResult, one per stream. Raises ValueError naming the stream,\n"
           "with no tracker changed, on bad input.");
 }
