@@ -260,14 +260,6 @@ def test_arguments_are_checked() -> None:
         StreamActor(checkpoint=b"not a checkpoint")
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    return True
-
-
 @pytest.fixture(scope="module")
 def ray():
     """One local Ray for this module's tests (test_parallel.py starts and stops its own)."""
@@ -295,20 +287,19 @@ def test_a_killed_ray_actor_is_restarted_from_its_latest_checkpoint(ray, tmp_pat
         return ray.get(actor.__ray_call__.remote(lambda self: os.getpid()), timeout=5)
 
     before = pid()
-    ray.kill(actor, no_restart=False)  # asynchronous: wait for the worker process to end
-    deadline = time.monotonic() + 20
-    while _alive(before):
-        assert time.monotonic() < deadline, "the killed actor's process is still running"
-        time.sleep(0.05)
-    while True:  # calls may fail while the actor is restarting
+    ray.kill(actor, no_restart=False)
+    # ray.kill is asynchronous: a call right after it may still reach the old worker, and calls
+    # fail while the actor restarts. Wait for an answer from a new worker process.
+    deadline = time.monotonic() + 30
+    after = before
+    while after == before:
+        assert time.monotonic() < deadline, "the killed actor was not restarted in 30 s"
         try:
             after = pid()
-            break
         except (ray.exceptions.RayActorError, ray.exceptions.GetTimeoutError):
-            if time.monotonic() > deadline:
-                raise
-            time.sleep(0.2)
-    assert after != before
+            pass
+        if after == before:
+            time.sleep(0.1)
     frame = ray.get(actor.frame.remote())
     latest = store.latest("camera-7")
     restored = pt.Tracker.load_state(latest)
