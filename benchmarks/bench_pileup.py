@@ -15,7 +15,7 @@ the cost of building a tree until it exceeds the bound, which the old code also 
 Many clusters at the exactness bound (``--clusters K``, default 136): K spots 2000 px apart
 with 15 detections each (1 px jitter), so after the first frame each spot is one 15 x 15 cluster,
 all gated, whose exact tree (245,761 nodes) is just under jipda.max_exact_nodes. Timed with the
-default frame budget (jipda.max_frame_nodes, 2^20 nodes) and, as the baseline in the same
+default frame budget (jipda.max_frame_nodes) and, as the baseline in the same
 process, without it (2^62: every tree built, the behaviour before the budget; one frame).
 
     PYTHONPATH=python python benchmarks/bench_pileup.py [--sizes 300 500] [--frames 8]
@@ -124,7 +124,7 @@ def main() -> None:
     budget = many_clusters_frames(k, 3, None)
     before = many_clusters_frames(k, 1, 2 ** 62)
     print(f"\n{k} clusters of 15 x 15 (all gated), Tracker.step per frame:")
-    print("  with the frame budget (jipda.max_frame_nodes 2^20): "
+    print(f"  with the frame budget (jipda.max_frame_nodes {pt.JipdaConfig().max_frame_nodes}): "
           + ", ".join(f"{s:.2f} s" for s, _, _ in budget)
           + f"; {budget[-1][1]} exact tree nodes, {budget[-1][2]} clusters approximated")
     print(f"  without it (2^62, before): {before[0][0]:.2f} s; {before[0][1]} exact tree nodes, "

@@ -122,12 +122,20 @@ def run_tracker(sc: dict[str, Any], config: Any, warmup: int = 10,
             "tracks": int(tracker.num_tracks)}
 
 
-def against_exact(sc: dict[str, Any], config: Any, warmup: int = 10) -> dict[str, Any]:
-    """How far a run under config's jipda.max_frame_nodes is from the exact one (no frame
+def scene_config(sc: dict[str, Any], clutter: float) -> Any:
+    """TrackerConfig() with the scene's area, P_D and clutter rate (the models agree; the gate
+    is the default's)."""
+    config = pt.TrackerConfig(surveillance_area=sc["side"] ** 2, default_dt=DT)
+    config.jipda.p_detect = P_D
+    config.jipda.clutter_count = max(clutter * sc["side"] ** 2, 0.5)
+    return config
+
+
+def against_exact(sc: dict[str, Any], config: Any, exact_config: Any,
+                  warmup: int = 10) -> dict[str, Any]:
+    """How far a run under config is from one under exact_config (the same without a frame
     budget): frames whose track ids differ, and over the tracks both have, the largest
     difference of position [m] and of existence, frames from `warmup` on."""
-    exact_config = pt.Tracker(config).config  # a copy
-    exact_config.jipda.max_frame_nodes = 2 ** 62
     a, b = pt.Tracker(config), pt.Tracker(exact_config)
     id_frames, dp, de = 0, 0.0, 0.0
     for k, z in enumerate(sc["dets"]):
@@ -216,8 +224,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="run each scene this many times, each frame's fastest step counted "
                          "(the tracking is deterministic; steadier on a shared machine)")
     ap.add_argument("--max-frame-nodes", type=int, metavar="N",
-                    help="run under jipda.max_frame_nodes = N (the frame's budget of tree nodes; "
-                         "default 2^20) and compare with the exact run; prints, writes no file")
+                    help="run under jipda.max_frame_nodes = N (the frame's budget of tree nodes) "
+                         "and compare with the exact run; prints, writes no file")
     ap.add_argument("--dump-scenes", type=Path, metavar="DIR",
                     help="also write each scene's detections to DIR/crowd_N_D_C.txt for "
                          "benchmarks/cpp/profile_step.cpp --scene")
@@ -237,17 +245,16 @@ def main(argv: list[str] | None = None) -> int:
         sc = scene(n, density, clutter, args.frames, seed=n)
         if args.dump_scenes is not None:
             dump_scene(sc, n, density, clutter, args.dump_scenes)
-        # The scene's own P_D and clutter rate (the models agree; the gate is the default's).
-        config = pt.TrackerConfig(surveillance_area=sc["side"] ** 2, default_dt=DT)
-        config.jipda.p_detect = P_D
-        config.jipda.clutter_count = max(clutter * sc["side"] ** 2, 0.5)
+        config = scene_config(sc, clutter)
         if args.max_frame_nodes is not None:
             config.jipda.max_frame_nodes = args.max_frame_nodes
         row: dict[str, Any] = {"pedestrians": n, "density_per_m2": density,
                                "clutter_per_m2": clutter}
         row.update(run_tracker(sc, config, repeat=args.repeat))
         if args.max_frame_nodes is not None:
-            row.update(against_exact(sc, config))
+            exact_config = scene_config(sc, clutter)
+            exact_config.jipda.max_frame_nodes = 2 ** 62  # no frame budget
+            row.update(against_exact(sc, config, exact_config))
         row["us_per_pedestrian"] = 1e3 * row["ms_mean"] / n
         if not args.no_stonesoup and n <= 100 and args.frames > 40:
             row.update(stone_soup_frames(sc, config, [20, 30, 40]))

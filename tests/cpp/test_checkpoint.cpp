@@ -225,6 +225,17 @@ TrackerConfig ground_config() {
   return c;
 }
 
+/// GNN on the image plane with a gallery of `size` embeddings per track and appearance on.
+TrackerConfig gnn_gallery_config(int size) {
+  TrackerConfig c = TrackerConfig::image_plane();
+  c.method = Method::kGnn;
+  c.gnn.memory = EmbeddingMemory::kGallery;
+  c.gnn.gallery_size = size;
+  c.gnn.appearance_weight = 0.3;
+  c.gnn.max_appearance_distance = 2.0;
+  return c;
+}
+
 /// A small tracker state for the error tests: two tracks after three frames.
 std::string small_blob() {
   Tracker t(TrackerConfig::image_plane());
@@ -281,12 +292,7 @@ TEST(Checkpoint, Mot15FrcnnJipdaWithAppearanceResumesBitForBit) {
 
 TEST(Checkpoint, GnnGalleryOnAdlRundle6ResumesBitForBit) {
   REQUIRE_MOT15(det);
-  TrackerConfig c = TrackerConfig::image_plane();
-  c.method = Method::kGnn;
-  c.gnn.memory = EmbeddingMemory::kGallery;
-  c.gnn.gallery_size = 4;
-  c.gnn.appearance_weight = 0.3;
-  c.gnn.max_appearance_distance = 2.0;
+  TrackerConfig c = gnn_gallery_config(4);
   c.gnn.kinematic_gate = true;
   check_resume(Tracker(c), mot_frames(*det, 8), {0, 2, 120, 333});
 }
@@ -558,13 +564,7 @@ namespace {
 std::vector<Tracker> mixed_streams(const GroundPlane& plane) {
   std::vector<Tracker> streams;
   streams.emplace_back(TrackerConfig::image_plane());
-  TrackerConfig gnn = TrackerConfig::image_plane();
-  gnn.method = Method::kGnn;
-  gnn.gnn.memory = EmbeddingMemory::kGallery;
-  gnn.gnn.gallery_size = 3;
-  gnn.gnn.appearance_weight = 0.3;
-  gnn.gnn.max_appearance_distance = 2.0;
-  streams.emplace_back(gnn);
+  streams.emplace_back(gnn_gallery_config(3));
   streams.emplace_back(ground_config());
   streams.back().use_image_projection(plane);
   return streams;

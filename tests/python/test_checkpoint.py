@@ -164,13 +164,19 @@ def test_jipda_with_appearance_memory_resumes_bit_for_bit(data: Path) -> None:
     _check_resume(pt.Tracker(config), _mot_frames(data, dim=16), [0, 5, 300])
 
 
-def test_gnn_with_a_gallery_resumes_bit_for_bit(data: Path) -> None:
+def _gnn_gallery_config(size: int) -> object:
+    """GNN on the image plane with a gallery of `size` embeddings per track and appearance on."""
     config = pt.TrackerConfig.image_plane()
     config.method = pt.Method.gnn
     config.gnn.memory = pt.EmbeddingMemory.gallery
-    config.gnn.gallery_size = 4
+    config.gnn.gallery_size = size
     config.gnn.appearance_weight = 0.3
     config.gnn.max_appearance_distance = 2.0
+    return config
+
+
+def test_gnn_with_a_gallery_resumes_bit_for_bit(data: Path) -> None:
+    config = _gnn_gallery_config(4)
     config.gnn.kinematic_gate = True
     _check_resume(pt.Tracker(config), _mot_frames(data, dim=8), [0, 2, 200])
 
@@ -286,12 +292,7 @@ def test_a_multi_tracker_resumes_every_stream_bit_for_bit(data: Path) -> None:
     same detections with embeddings, JIPDA on the synthetic ground scene): a MultiTracker loaded
     from a checkpoint (or unpickled), on any thread count, steps every stream as the one that
     never stopped, and each stream's state is that of a separate Tracker fed its frames."""
-    gnn = pt.TrackerConfig.image_plane()
-    gnn.method = pt.Method.gnn
-    gnn.gnn.memory = _core.EmbeddingMemory.gallery
-    gnn.gnn.gallery_size = 3
-    gnn.gnn.appearance_weight = 0.3
-    gnn.gnn.max_appearance_distance = 2.0
+    gnn = _gnn_gallery_config(3)
     count = 160
     mot = _mot_frames(data)[:count]
     mot_embedded = _mot_frames(data, dim=6)[:count]

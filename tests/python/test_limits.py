@@ -153,6 +153,9 @@ def test_the_frame_budget_approximates_the_clusters_past_it_in_order() -> None:
     r = rng.uniform(0.3, 0.9, 13)
     exact = pt.jipda_association(g, r, 0.9, 0.99, 0.7)
     assert exact.approximated_clusters == 0
+    # every tree approximated (max_exact_nodes 2 keeps only the lone track's closed form)
+    approximated = pt.jipda_association(g, r, 0.9, 0.99, 0.7, max_exact_nodes=2)
+    assert approximated.approximated_clusters == 3
     first = pt.jipda_association(g[:4, :4], r[:4], 0.9, 0.99, 0.7).hypothesis_nodes
     cut = pt.jipda_association(g, r, 0.9, 0.99, 0.7, max_frame_nodes=first)
     assert cut.approximated_clusters == 2
@@ -163,7 +166,9 @@ def test_the_frame_budget_approximates_the_clusters_past_it_in_order() -> None:
         np.testing.assert_allclose(exact.existence[rows], existence, rtol=0.0, atol=1e-10)
         if c == 0:
             np.testing.assert_array_equal(cut.beta[rows], exact.beta[rows])
-        else:  # approximated: rows still normalised, and not the exact values
+        else:  # approximated: belief propagation's values, which are not the exact ones
+            np.testing.assert_array_equal(cut.beta[rows], approximated.beta[rows])
+            assert np.abs(cut.existence[rows] - existence).max() > 1e-9
             np.testing.assert_allclose(cut.beta[rows].sum(axis=1), 1.0, rtol=0.0, atol=1e-12)
     np.testing.assert_array_equal(cut.beta[12], exact.beta[12])
     with pytest.raises(ValueError, match=r"^max_frame_nodes must be at least 1, got 0$"):
@@ -174,7 +179,7 @@ def test_the_frame_budget_is_a_configuration_field_the_tracker_uses() -> None:
     # Pairs of pedestrians 30 px apart, pairs 1000 px apart: clusters of two tracks. With
     # jipda.max_frame_nodes 1 every such cluster is approximated, with the default none is.
     config = pt.TrackerConfig.image_plane()
-    assert config.jipda.max_frame_nodes == pt.JipdaConfig().max_frame_nodes == 2 ** 20
+    assert config.jipda.max_frame_nodes == pt.JipdaConfig().max_frame_nodes
     tight = pt.TrackerConfig.image_plane()
     tight.set("jipda.max_frame_nodes", "1")
     assert tight.jipda.max_frame_nodes == 1
