@@ -239,8 +239,11 @@ _SLOW_STEP = textwrap.dedent("""
 
 
 def _interrupted(args: list[str], wait: float) -> tuple[subprocess.Popen, str, str]:
-    """Run `python -c ARGS...`, send SIGINT `wait` s after it prints "ready"; (child, out, err)."""
-    child = subprocess.Popen([sys.executable, "-c", *args], stdout=subprocess.PIPE,
+    """Run `python -c ARGS...`, send SIGINT `wait` s after it prints "ready"; (child, out, err).
+    The child installs Python's own SIGINT handler first: a child of a shell's background job
+    inherits SIGINT ignored, and Python then keeps it ignored (Ctrl-C would do nothing)."""
+    code = "import signal; signal.signal(signal.SIGINT, signal.default_int_handler)\n" + args[0]
+    child = subprocess.Popen([sys.executable, "-c", code, *args[1:]], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True, env=os.environ.copy())
     try:
         assert child.stdout.readline().strip() == "ready"
