@@ -466,12 +466,13 @@ std::vector<double> factor_event_probabilities(const detail::AssociationCluster&
 TEST(Jipda, TreeOrdersFromOtherFirstTracksMatchBruteForce) {
   // tree_layout forced to try the ends of a pseudo-diameter and every first track (bounds 0),
   // against brute force and against the greedy's own order: the order changes rounding only,
-  // its open-set bound is at most the greedy's, and it is a permutation of the tracks.
+  // its open-set bound is at most the greedy's, and it is a permutation of the tracks. Each tree
+  // is built with both node indices (hash and direct-address), which must agree bit for bit.
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> size(2, 9);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   detail::TreeWorkspace ws;
-  int changed = 0;
+  int changed = 0, direct_checked = 0;
   for (int trial = 0; trial < 300; ++trial) {
     SCOPED_TRACE(trial);
     const detail::AssociationCluster c = random_cluster(rng, size(rng), size(rng), 0.6 * u(rng));
@@ -488,15 +489,32 @@ TEST(Jipda, TreeOrdersFromOtherFirstTracksMatchBruteForce) {
     changed += tried.order != own.order;
     const std::vector<double> ref = brute_force_event_probabilities(c);
     for (const detail::TreeLayout* layout : {static_cast<const detail::TreeLayout*>(&own), &tried}) {
-      detail::ClusterFactors f;
-      std::size_t nodes = 0;
+      detail::ClusterFactors f, direct;
+      std::size_t nodes = 0, direct_nodes = 0;
       ASSERT_TRUE(detail::tree_factors_w<1>(c, *layout, std::size_t{1} << 20, f, nodes, nullptr,
-                                            ws));
+                                            ws, ws.index));
       const std::vector<double> p = factor_event_probabilities(c, f);
       for (std::size_t k = 0; k < p.size(); ++k) EXPECT_NEAR(p[k], ref[k], 1e-12);
+      // The direct-address index numbers the nodes as the hash index does: the same bits. A
+      // tree given up first (its table entries must be cleared) changes nothing.
+      if (layout->num_slots <= detail::kDirectIndexSlots) {
+        if (nodes > 2) {
+          detail::ClusterFactors scrap;
+          std::size_t scrap_nodes = 0;
+          ASSERT_FALSE(detail::tree_factors_w<1>(c, *layout, nodes / 2, scrap, scrap_nodes,
+                                                 nullptr, ws, ws.direct));
+        }
+        ASSERT_TRUE(detail::tree_factors_w<1>(c, *layout, std::size_t{1} << 20, direct,
+                                              direct_nodes, nullptr, ws, ws.direct));
+        EXPECT_EQ(direct_nodes, nodes);
+        EXPECT_EQ(direct.miss, f.miss);
+        EXPECT_EQ(direct.assign, f.assign);
+        ++direct_checked;
+      }
     }
   }
   EXPECT_GT(changed, 30);  // the other orders were exercised
+  EXPECT_GT(direct_checked, 300);
 }
 
 TEST(Jipda, WideClusterTakesAnotherFirstTrackAndIgnoresOrder) {

@@ -46,6 +46,7 @@
 #include <limits>
 #include <queue>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -435,6 +436,61 @@ class LevelIndex {
   int shift_ = 60;  // 64 - log2(table size)
 };
 
+/// Index of the keys of one level when they fit in kDirectIndexSlots slots: a table with one
+/// entry per possible key (the key's bits are its position) holding the node's position in
+/// `keys`, which is the level's (it is >= base) or left from an earlier level (< base, i.e.
+/// absent). The same positions, in the same order, as LevelIndex gives, without hashing,
+/// probing or comparing keys (the crowds' widest levels hold nearly every subset of their live
+/// slots). Every entry is -1 between trees: the tree's keys are cleared when it ends (Clear).
+class DirectIndex {
+ public:
+  /// Table entries for keys of `slots` slots (allocated once, kept between trees).
+  void prepare(int slots) {
+    const std::size_t size = std::size_t{1} << slots;
+    if (table_.size() < size) table_.assign(size, -1);
+  }
+  void reset(std::size_t /*expected*/) {}
+
+  template <typename Key>
+  int find_or_insert(const Key& key, std::vector<Key>& keys, std::vector<double>& weights,
+                     std::size_t base) {
+    std::int32_t& at = table_[static_cast<std::size_t>(key.bits[0])];
+    if (static_cast<std::int64_t>(at) >= static_cast<std::int64_t>(base))
+      return static_cast<int>(static_cast<std::size_t>(at) - base);
+    at = static_cast<std::int32_t>(keys.size());
+    keys.push_back(key);
+    weights.push_back(0.0);
+    return static_cast<int>(keys.size() - 1 - base);
+  }
+
+  /// Sets the entries of `keys` back to -1 when it goes out of scope (also when the tree gives
+  /// up or an interrupt throws), so the next tree starts from an empty table.
+  template <typename Key>
+  struct Clear {
+    DirectIndex& index;
+    const std::vector<Key>& keys;
+    ~Clear() {
+      for (const Key& k : keys) index.table_[static_cast<std::size_t>(k.bits[0])] = -1;
+    }
+  };
+
+ private:
+  std::vector<std::int32_t> table_;
+};
+
+/// Keys of at most this many slots use DirectIndex (a table of 2^16 entries, 256 KiB), wider
+/// ones LevelIndex. Not tuned: the largest table that stays in a core's L2 cache.
+inline constexpr int kDirectIndexSlots = 16;
+
+/// One outcome of a level's track: its edge (0 .. deg - 1), the word and bit of its measurement's
+/// slot in a key (bit 0 when the measurement has no slot) and the slot (-1: none).
+struct Outcome {
+  int edge;
+  int word;
+  std::uint64_t bit;
+  int slot;
+};
+
 /// Storage of the hypothesis tree, kept between clusters (and frames, in JipdaWorkspace) so a
 /// large tree does not allocate and fault in its arrays again each time. Contents are scratch.
 struct TreeWorkspace {
@@ -444,11 +500,10 @@ struct TreeWorkspace {
   std::vector<double> f, b;
   std::vector<int> child;
   std::vector<std::size_t> level_begin, child_begin;
-  std::vector<int> outcome_slot;    ///< per edge of the level's track: its slot, or -1
-  std::vector<int> outcome_word;    ///< per edge: the word of its slot (0 without a slot)
-  std::vector<std::uint64_t> outcome_bit;  ///< per edge: the bit of its slot (0 without a slot)
-  std::vector<char> outcome_live;   ///< per edge: its slot is live after the level
+  /// The outcomes of a level's track (tree_factors_w): to the miss child, to a live slot.
+  std::vector<Outcome> to_miss, to_live;
   LevelIndex index;
+  DirectIndex direct;
 };
 
 /// Forward-backward pass over the hypothesis tree with W-word keys. Returns false, leaving `out`
@@ -459,10 +514,10 @@ struct TreeWorkspace {
 /// Children: at node S of level l, with M = S n live_l the miss child's key, taking measurement i
 /// (slot s not in S) leads to M u {s} when s is live after l, and to M itself when i is gated by
 /// no later track (s = -1, or s not in live_l): such outcomes need no lookup.
-template <std::size_t W>
+template <std::size_t W, typename Index>
 bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::size_t max_nodes,
                     ClusterFactors& out, std::size_t& nodes, const Interrupt* interrupt,
-                    TreeWorkspace& ws) {
+                    TreeWorkspace& ws, Index& index) {
   using Key = SlotSet<W>;
   const int n = c.num_tracks;
   // live[l]: slots that may be set in the keys of level l + 1.
@@ -476,16 +531,24 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
   std::vector<Key>& keys = std::get<TreeWorkspace::Keys<W>>(ws.keys);
   std::vector<double>& f = ws.f;
   keys.assign(1, Key{});
+  [[maybe_unused]] const auto clear = [&] {
+    if constexpr (std::is_same_v<Index, DirectIndex>) {
+      index.prepare(layout.num_slots);
+      return DirectIndex::Clear<Key>{index, keys};
+    } else {
+      return 0;
+    }
+  }();
   f.assign(1, 1.0);
   std::vector<std::size_t>& level_begin = ws.level_begin;
   level_begin.assign({0, 1});
-  // Per node of level l: deg + 1 children in level l + 1 (miss first; a used measurement's is
-  // -1 while the level is built, then the next level's width: see the backward pass).
+  // Per node of level l: deg + 1 children in level l + 1 (miss first, then one per outcome in
+  // edge order; a used measurement's is -1, which the backward pass reads as the 0 stored just
+  // before the next level's b).
   std::vector<int>& child = ws.child;
   std::vector<std::size_t>& child_begin = ws.child_begin;
   child.clear();
   child_begin.clear();
-  LevelIndex& index = ws.index;
   for (int l = 0; l < n; ++l) {
     const int t = layout.order[l];
     const int e0 = c.edge_begin[t];
@@ -494,24 +557,28 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
     const std::size_t end = level_begin[l + 1];
     const std::size_t next = end;
     const Key lv = live[l];
-    ws.outcome_slot.resize(static_cast<std::size_t>(deg));
-    ws.outcome_word.resize(static_cast<std::size_t>(deg));
-    ws.outcome_bit.resize(static_cast<std::size_t>(deg));
-    ws.outcome_live.resize(static_cast<std::size_t>(deg));
+    // The level's outcomes in two lists, each in edge order: those whose measurement is gated
+    // by no later track (its child is the miss child: no lookup; `bit` 0 when no earlier track
+    // gates it either, so it is never used) and those whose slot stays live (a lookup unless
+    // used). The lists depend on the level only, so the loops over them branch predictably.
+    ws.to_miss.clear();
+    ws.to_live.clear();
     for (int o = 0; o < deg; ++o) {
       const int s = layout.slot[c.edge_measurement[e0 + o]];
-      ws.outcome_slot[o] = s;
-      ws.outcome_word[o] = s >= 0 ? s >> 6 : 0;
-      ws.outcome_bit[o] = s >= 0 ? std::uint64_t{1} << (s & 63) : 0;  // 0: never used
-      ws.outcome_live[o] = s >= 0 && lv.test(s);
+      const Outcome out{o, s >= 0 ? s >> 6 : 0, s >= 0 ? std::uint64_t{1} << (s & 63) : 0, s};
+      if (s >= 0 && lv.test(s)) {
+        ws.to_live.push_back(out);
+      } else {
+        ws.to_miss.push_back(out);
+      }
     }
-    const int* slot_of = ws.outcome_slot.data();
-    const int* word_of = ws.outcome_word.data();
-    const std::uint64_t* bit_of = ws.outcome_bit.data();
-    const char* live_of = ws.outcome_live.data();
+    const Outcome* miss_begin = ws.to_miss.data();
+    const Outcome* miss_end = miss_begin + ws.to_miss.size();
+    const Outcome* live_begin = ws.to_live.data();
+    const Outcome* live_end = live_begin + ws.to_live.size();
     const double* w = c.assign_weight.data() + e0;
     child_begin.push_back(child.size());
-    child.resize(child.size() + (end - begin) * static_cast<std::size_t>(deg + 1), -1);
+    child.resize(child.size() + (end - begin) * static_cast<std::size_t>(deg + 1));
     index.reset((end - begin) * 2);
     const double a = c.miss_weight[t];
     for (std::size_t g = begin; g < end; ++g) {
@@ -522,31 +589,30 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
       const Key miss_key = key & lv;
       const int miss = index.find_or_insert(miss_key, keys, f, next);
       ch[0] = miss;
-      f[next + static_cast<std::size_t>(miss)] += fg * a;
-      // Without a branch on "already used before level l" (unpredictable): a used outcome adds
-      // +0.0 to its miss child's f (which leaves it as it is: f >= 0) and gets child -1; a used
-      // live slot is in M, so its lookup finds M and inserts nothing.
-      for (int o = 0; o < deg; ++o) {
-        const bool used = (key.bits[word_of[o]] & bit_of[o]) != 0;
-        int to = miss;
-        if (live_of[o]) {  // the same for every node of the level: predictable
-          Key k2 = miss_key;
-          k2.set(slot_of[o]);
-          to = index.find_or_insert(k2, keys, f, next);
+      // The miss child's terms in edge order, as one sum (a used outcome adds +0.0, which
+      // leaves it as it is: every term is >= 0); the live outcomes' children differ from it.
+      double fm = f[next + static_cast<std::size_t>(miss)] + fg * a;
+      for (const Outcome* q = miss_begin; q != miss_end; ++q) {
+        const bool used = (key.bits[q->word] & q->bit) != 0;
+        ch[1 + q->edge] = used ? -1 : miss;
+        fm += used ? 0.0 : fg * w[q->edge];
+      }
+      f[next + static_cast<std::size_t>(miss)] = fm;
+      for (const Outcome* q = live_begin; q != live_end; ++q) {
+        if ((key.bits[q->word] & q->bit) != 0) {  // used before level l
+          ch[1 + q->edge] = -1;
+          continue;
         }
-        ch[1 + o] = used ? -1 : to;
-        f[next + static_cast<std::size_t>(to)] += used ? 0.0 : fg * w[o];
+        Key k2 = miss_key;
+        k2.set(q->slot);
+        const int to = index.find_or_insert(k2, keys, f, next);
+        ch[1 + q->edge] = to;
+        f[next + static_cast<std::size_t>(to)] += fg * w[q->edge];
       }
       if (keys.size() > max_nodes) {
         nodes = keys.size();
         return false;
       }
-    }
-    {  // used outcomes point at the zero entry after the next level's b (backward pass)
-      const int width = static_cast<int>(keys.size() - next);
-      int* ch = child.data() + child_begin[l];
-      const std::size_t count = (end - begin) * static_cast<std::size_t>(deg + 1);
-      for (std::size_t k = 0; k < count; ++k) ch[k] = ch[k] < 0 ? width : ch[k];
     }
     level_begin.push_back(keys.size());
     double total = 0.0;
@@ -560,13 +626,13 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
   nodes = keys.size();
   out.miss.assign(static_cast<std::size_t>(n), 0.0);
   out.assign.assign(c.edge_measurement.size(), 0.0);
-  // b of level l is stored at level_begin[l] + l .. level_begin[l + 1] + l - 1, followed by a 0
-  // that the used outcomes read: they add fg x 0 and w x 0, i.e. +0.0, which leaves every sum
-  // as the skipped term would (all terms are >= 0), so no branch is needed.
+  // b of level l is stored at level_begin[l] + l + 1 .. level_begin[l + 1] + l, after a 0 that
+  // the used outcomes read (child -1): they add fg x 0 and w x 0, i.e. +0.0, which leaves every
+  // sum as the skipped term would (all terms are >= 0), so no branch is needed.
   std::vector<double>& b = ws.b;
   b.resize(keys.size() + static_cast<std::size_t>(n) + 1);  // written before being read
-  b[level_begin[n] + n] = 1.0;
-  b[level_begin[n + 1] + n] = 0.0;
+  b[level_begin[n] + n] = 0.0;
+  b[level_begin[n] + n + 1] = 1.0;
   for (int l = n - 1; l >= 0; --l) {
     const int t = layout.order[l];
     const int e0 = c.edge_begin[t];
@@ -576,9 +642,9 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
     const double a = c.miss_weight[t];
     const double* w = c.assign_weight.data() + e0;
     double* x = out.assign.data() + e0;
-    const double* b_next = b.data() + next + static_cast<std::size_t>(l) + 1;
-    double* b_here = b.data() + begin + static_cast<std::size_t>(l);
-    b_here[next - begin] = 0.0;
+    const double* b_next = b.data() + next + static_cast<std::size_t>(l) + 2;
+    double* b_here = b.data() + begin + static_cast<std::size_t>(l) + 1;
+    b_here[-1] = 0.0;
     double x0 = 0.0;
     double total = 0.0;
     const int* ch = child.data() + child_begin[l];
@@ -713,11 +779,17 @@ inline bool tree_factors_of_layout(const AssociationCluster& c, const TreeLayout
   nodes = 0;
   if (tree_size_lower_bound(c, layout) > max_nodes) return false;
   const std::size_t words = (static_cast<std::size_t>(layout.num_slots) + 63) / 64;
-  if (words <= 1) return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt, ws);
-  if (words <= 2) return tree_factors_w<2>(c, layout, max_nodes, out, nodes, interrupt, ws);
-  if (words <= 4) return tree_factors_w<4>(c, layout, max_nodes, out, nodes, interrupt, ws);
+  if (layout.num_slots <= kDirectIndexSlots)
+    return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt, ws, ws.direct);
+  if (words <= 1)
+    return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt, ws, ws.index);
+  if (words <= 2)
+    return tree_factors_w<2>(c, layout, max_nodes, out, nodes, interrupt, ws, ws.index);
+  if (words <= 4)
+    return tree_factors_w<4>(c, layout, max_nodes, out, nodes, interrupt, ws, ws.index);
   if (words <= kMaxTreeKeyWords)
-    return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes, interrupt, ws);
+    return tree_factors_w<kMaxTreeKeyWords>(c, layout, max_nodes, out, nodes, interrupt, ws,
+                                            ws.index);
   return false;
 }
 
