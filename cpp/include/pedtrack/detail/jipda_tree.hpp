@@ -44,6 +44,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <queue>
 #include <tuple>
 #include <type_traits>
@@ -482,6 +483,33 @@ class DirectIndex {
 /// ones LevelIndex. Not tuned: the largest table that stays in a core's L2 cache.
 inline constexpr int kDirectIndexSlots = 16;
 
+/// A growable array whose new elements are left uninitialised (std::vector::resize writes every
+/// new element, and the tree's child and b arrays, rewritten for each tree, would be filled
+/// twice). Growth keeps the contents; `resize` keeps capacity between trees.
+template <typename T>
+class ScratchArray {
+ public:
+  void resize(std::size_t n) {
+    if (n > capacity_) {
+      const std::size_t capacity = std::max(n, 2 * capacity_);
+      std::unique_ptr<T[]> grown(new T[capacity]);  // default-initialised: no writes
+      std::copy(data_.get(), data_.get() + size_, grown.get());
+      data_ = std::move(grown);
+      capacity_ = capacity;
+    }
+    size_ = n;
+  }
+  void clear() { size_ = 0; }
+  std::size_t size() const { return size_; }
+  T* data() { return data_.get(); }
+  const T* data() const { return data_.get(); }
+  T& operator[](std::size_t k) { return data_[k]; }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  std::size_t size_ = 0, capacity_ = 0;
+};
+
 /// One outcome of a level's track: its edge (0 .. deg - 1), the word and bit of its measurement's
 /// slot in a key (bit 0 when the measurement has no slot) and the slot (-1: none).
 struct Outcome {
@@ -497,8 +525,9 @@ struct TreeWorkspace {
   template <std::size_t W>
   using Keys = std::vector<SlotSet<W>>;
   std::tuple<Keys<1>, Keys<2>, Keys<4>, Keys<kMaxTreeKeyWords>> keys, live;
-  std::vector<double> f, b;
-  std::vector<int> child;
+  std::vector<double> f;
+  ScratchArray<double> b;
+  ScratchArray<int> child;
   std::vector<std::size_t> level_begin, child_begin;
   /// The outcomes of a level's track (tree_factors_w): to the miss child, to a live slot.
   std::vector<Outcome> to_miss, to_live;
@@ -545,7 +574,7 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
   // Per node of level l: deg + 1 children in level l + 1 (miss first, then one per outcome in
   // edge order; a used measurement's is -1, which the backward pass reads as the 0 stored just
   // before the next level's b).
-  std::vector<int>& child = ws.child;
+  ScratchArray<int>& child = ws.child;
   std::vector<std::size_t>& child_begin = ws.child_begin;
   child.clear();
   child_begin.clear();
@@ -629,7 +658,7 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
   // b of level l is stored at level_begin[l] + l + 1 .. level_begin[l + 1] + l, after a 0 that
   // the used outcomes read (child -1): they add fg x 0 and w x 0, i.e. +0.0, which leaves every
   // sum as the skipped term would (all terms are >= 0), so no branch is needed.
-  std::vector<double>& b = ws.b;
+  ScratchArray<double>& b = ws.b;
   b.resize(keys.size() + static_cast<std::size_t>(n) + 1);  // written before being read
   b[level_begin[n] + n] = 0.0;
   b[level_begin[n] + n + 1] = 1.0;
