@@ -220,7 +220,7 @@ struct JipdaMarginals {
 struct JipdaWorkspace {
   std::vector<int> parent, owner, cluster_of_root, cluster_begin, cluster_fill, cluster_tracks;
   std::vector<int> local_of_meas, meas_of_local;
-  std::vector<double> log_weight, assigned;
+  std::vector<double> log_weight, assigned, single;
   detail::AssociationCluster cluster;
   detail::ClusterFactors factors;
   detail::TreeWorkspace tree;
@@ -336,11 +336,88 @@ inline void jipda_marginals(const SparseRows& likelihood,
   std::vector<double>& log_weight = ws.log_weight;
   std::vector<double>& assigned = ws.assigned;  // sum_j joint
   assigned.assign(static_cast<std::size_t>(num_meas), 0.0);
+  // eq:p_exist_detected_i .. eq:beta_a_posteriori of track j from its cluster's rescaled
+  // weights (miss_w, assign_w per pair of row j) and factors (x_miss, x_assign).
+  const auto posterior = [&](int j, double miss_w, const double* assign_w, double x_miss,
+                             const double* x_assign) {
+    const double r = existence[j];
+    const int g0 = row_begin[j];
+    const int deg = row_begin[j + 1] - g0;
+    const double miss_mass = miss_w * x_miss;
+    double total = miss_mass;
+    for (int e = 0; e < deg; ++e) total += assign_w[e] * x_assign[e];
+    PEDTRACK_ASSERT(total > 0.0);
+    const double p_missed = miss_mass / total;  // sum over A(0, j) of P(A | Z)
+    const double pdg = pdg_of(j);
+    double existence_post = (1.0 - pdg) * r / (1.0 - pdg * r) * p_missed;
+    const double p_exist_missed = existence_post;  // P(H^j, H_0^j | Z)
+    for (int e = 0; e < deg; ++e) {
+      const double p = assign_w[e] * x_assign[e] / total;
+      out.joint[g0 + e] = p;
+      assigned[row_meas[g0 + e]] += p;
+      existence_post += p;
+    }
+    out.existence[j] = existence_post;
+    if (r == 0.0) {
+      out.missed[j] = 1.0;
+    } else if (existence_post >= kLinearMin) {
+      out.missed[j] = p_exist_missed / existence_post;
+      for (int e = 0; e < deg; ++e) out.beta[g0 + e] = out.joint[g0 + e] / existence_post;
+    } else {
+      // r_j^+ (nearly) underflows: beta from (1 - P_D,j P_G) X_0 and P_D,j P_G g / lambda X_i.
+      const double log_b0 = std::log1p(-pdg) + std::log(x_miss);  // finite: P_G < 1
+      log_weight.clear();
+      double log_top = log_b0;
+      for (int e = 0; e < deg; ++e) {
+        log_weight.push_back(log_detect(j, g0 + e) + std::log(x_assign[e]));
+        log_top = std::max(log_top, log_weight.back());
+      }
+      double sum = std::exp(log_b0 - log_top);
+      for (const double lw : log_weight) sum += std::exp(lw - log_top);
+      out.missed[j] = std::exp(log_b0 - log_top) / sum;
+      for (int e = 0; e < deg; ++e) out.beta[g0 + e] = std::exp(log_weight[e] - log_top) / sum;
+    }
+  };
+  std::vector<double>& single = ws.single;  // a one-track cluster's assign weights, then factors
   std::size_t tree_work = 0;  // nodes built by the trees so far (options.max_frame_nodes)
   for (std::size_t c = 0; c < num_clusters; ++c) {
     const int* tracks = ws.cluster_tracks.data() + ws.cluster_begin[c];
     // Local problem with per-track rescaled weights.
     const int n = ws.cluster_begin[c + 1] - ws.cluster_begin[c];
+    if (n == 1 && options.max_exact_nodes >= 2) {
+      // One track: the general path below without its local problem. Its events are "missed"
+      // and one per gated measurement, none excluding another, so every factor is 1 (what the
+      // hypothesis tree's two nodes, root and leaf, give exactly). The same arithmetic, so the
+      // same bits; a weight outside the linear range takes the general path.
+      const int j = tracks[0];
+      const int g0 = row_begin[j];
+      const int deg = row_begin[j + 1] - g0;
+      const double r = existence[j];
+      const double pdg = pdg_of(j);
+      const double miss = 1.0 - pdg * r;
+      const double detect = pdg * r / options.clutter_density;
+      double top = miss;
+      bool linear = true;
+      for (int e = 0; e < deg; ++e) {
+        const double w = detect * likelihood.value[g0 + e];
+        linear = linear && (r == 0.0 || (w >= kLinearMin && w <= kLinearMax));
+        top = std::max(top, w);
+      }
+      if (linear) {
+        single.resize(2 * static_cast<std::size_t>(deg));
+        for (int e = 0; e < deg; ++e) {
+          single[e] = detect * likelihood.value[g0 + e] / top;
+          single[deg + e] = 1.0;
+        }
+        posterior(j, miss / top, single.data(), 1.0, single.data() + deg);
+        for (int e = 0; e < deg; ++e) {
+          const int i = row_meas[g0 + e];
+          out.measurement_unassigned[i] = std::clamp(1.0 - assigned[i], 0.0, 1.0);
+        }
+        if (deg > 0) out.hypothesis_nodes += 2;
+        continue;
+      }
+    }
     cluster.num_tracks = n;
     cluster.edge_begin.assign(1, 0);
     cluster.edge_measurement.clear();
@@ -420,50 +497,9 @@ inline void jipda_marginals(const SparseRows& likelihood,
 
     // eq:p_exist_detected_i .. eq:beta_a_posteriori from the factors.
     for (int t = 0; t < n; ++t) {
-      const int j = tracks[t];
-      const double r = existence[j];
       const int e0 = cluster.edge_begin[t];
-      const int e1 = cluster.edge_begin[t + 1];
-      const int g0 = row_begin[j];  // the pair of local edge e is g0 + (e - e0)
-      const double miss_mass = cluster.miss_weight[t] * factors.miss[t];
-      double total = miss_mass;
-      for (int e = e0; e < e1; ++e) total += cluster.assign_weight[e] * factors.assign[e];
-      PEDTRACK_ASSERT(total > 0.0);
-      const double p_missed = miss_mass / total;  // sum over A(0, j) of P(A | Z)
-      const double pdg = pdg_of(j);
-      double existence_post = (1.0 - pdg) * r / (1.0 - pdg * r) * p_missed;
-      const double p_exist_missed = existence_post;  // P(H^j, H_0^j | Z)
-      for (int e = e0; e < e1; ++e) {
-        const double p = cluster.assign_weight[e] * factors.assign[e] / total;
-        const int g = g0 + (e - e0);
-        out.joint[g] = p;
-        assigned[row_meas[g]] += p;
-        existence_post += p;
-      }
-      out.existence[j] = existence_post;
-      if (r == 0.0) {
-        out.missed[j] = 1.0;
-      } else if (existence_post >= kLinearMin) {
-        out.missed[j] = p_exist_missed / existence_post;
-        for (int e = e0; e < e1; ++e) {
-          const int g = g0 + (e - e0);
-          out.beta[g] = out.joint[g] / existence_post;
-        }
-      } else {
-        // r_j^+ (nearly) underflows: beta from (1 - P_D,j P_G) X_0 and P_D,j P_G g / lambda X_i.
-        const double log_b0 = std::log1p(-pdg) + std::log(factors.miss[t]);  // finite: P_G < 1
-        log_weight.clear();
-        double log_top = log_b0;
-        for (int e = e0; e < e1; ++e) {
-          log_weight.push_back(log_detect(j, g0 + (e - e0)) + std::log(factors.assign[e]));
-          log_top = std::max(log_top, log_weight.back());
-        }
-        double sum = std::exp(log_b0 - log_top);
-        for (const double lw : log_weight) sum += std::exp(lw - log_top);
-        out.missed[j] = std::exp(log_b0 - log_top) / sum;
-        for (int e = e0; e < e1; ++e)
-          out.beta[g0 + (e - e0)] = std::exp(log_weight[e - e0] - log_top) / sum;
-      }
+      posterior(tracks[t], cluster.miss_weight[t], cluster.assign_weight.data() + e0,
+                factors.miss[t], factors.assign.data() + e0);
     }
     for (const int i : meas_of_local) {
       out.measurement_unassigned[i] = std::clamp(1.0 - assigned[i], 0.0, 1.0);

@@ -15,6 +15,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
 
 #include "pedtrack/errors.hpp"
 #include "pedtrack/types.hpp"
@@ -76,14 +77,19 @@ KalmanGain<N, M> gain_from_factor(const Eigen::LLT<Covariance<M>>& factor, const
 }  // namespace detail
 
 /// S, its factor, K = P H^T S^{-1} and log|S| of an Innovation from P H^T (`pht`) and
-/// S = H P H^T + R before symmetrisation (the second half of innovate()).
+/// S = H P H^T + R before symmetrisation (the second half of innovate()). With_log_det false
+/// leaves log_det NaN (M logarithms saved where no likelihood reads it, e.g. the box size).
 template <int N, int M>
-void finish_innovation(Innovation<N, M>& inn, const Matrix<N, M>& pht) {
+void finish_innovation(Innovation<N, M>& inn, const Matrix<N, M>& pht, bool with_log_det = true) {
   inn.covariance = (0.5 * (inn.covariance + inn.covariance.transpose())).eval();
   inn.factor.compute(inn.covariance);
   PEDTRACK_CHECK(inn.factor.info() == Eigen::Success,
                  "innovation covariance S is not positive definite");
   inn.gain = detail::gain_from_factor(inn.factor, pht);
+  if (!with_log_det) {
+    inn.log_det = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
   const auto& l = inn.factor.matrixL();
   double log_det = 0.0;
   for (int i = 0; i < M; ++i) log_det += std::log(l(i, i));
@@ -118,11 +124,12 @@ Gaussian<N> predict_identity(const Gaussian<N>& prior, const Covariance<N>& proc
 }
 
 template <int N>
-Innovation<N, N> innovate_identity(const Gaussian<N>& predicted, const Covariance<N>& r) {
+Innovation<N, N> innovate_identity(const Gaussian<N>& predicted, const Covariance<N>& r,
+                                   bool with_log_det = true) {
   Innovation<N, N> inn;
   inn.predicted_measurement = predicted.mean;
   inn.covariance = predicted.covariance + r;
-  finish_innovation(inn, Matrix<N, N>(predicted.covariance));
+  finish_innovation(inn, Matrix<N, N>(predicted.covariance), with_log_det);
   return inn;
 }
 

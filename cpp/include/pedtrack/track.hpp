@@ -124,10 +124,12 @@ class TrackModel {
   }
 
   /// Innovation statistics of the predicted track (throws InvalidArgument when S is not
-  /// positive definite).
+  /// positive definite). The size's log|S| is left NaN: no likelihood reads it (the size enters
+  /// only its own Kalman update).
   TrackInnovation innovate(const Track& track) const {
     return TrackInnovation{position_innovate(track.state, measurement_noise(track)),
-                           innovate_identity<2>(track.size, size_noise(track))};
+                           innovate_identity<2>(track.size, size_noise(track),
+                                                /*with_log_det=*/false)};
   }
 
   /// R of the tracked point.

@@ -485,10 +485,18 @@ inline constexpr int kDirectIndexSlots = 16;
 
 /// A growable array whose new elements are left uninitialised (std::vector::resize writes every
 /// new element, and the tree's child and b arrays, rewritten for each tree, would be filled
-/// twice). Growth keeps the contents; `resize` keeps capacity between trees.
+/// twice). Growth keeps the contents; `resize` keeps capacity between trees. Copies are empty.
 template <typename T>
 class ScratchArray {
  public:
+  ScratchArray() = default;
+  // Scratch: a copy (of a Tracker, say) starts empty and keeps its own storage.
+  ScratchArray(const ScratchArray& /*other*/) {}
+  ScratchArray& operator=(const ScratchArray& /*other*/) { return *this; }
+  ScratchArray(ScratchArray&&) noexcept = default;
+  ScratchArray& operator=(ScratchArray&&) noexcept = default;
+  ~ScratchArray() = default;
+
   void resize(std::size_t n) {
     if (n > capacity_) {
       const std::size_t capacity = std::max(n, 2 * capacity_);
