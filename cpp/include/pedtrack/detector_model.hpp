@@ -197,7 +197,11 @@ class ScoreRanks {
       }
       const std::size_t l = rank_in<false>(v, sizes_[b], s);
       less += l;
-      equal += rank_in<true>(v, sizes_[b], s) - l;
+      // The values equal to s follow v[l]: counted by a scan, not a second search (ties are
+      // rare, and a block of ties is the case above).
+      std::size_t h = l;
+      while (h < sizes_[b] && v[h] == s) ++h;
+      equal += h - l;
       if (last_[b] > s) break;  // the next block starts at or above this one's last
     }
     return {less, equal};
@@ -334,6 +338,7 @@ class DetectorModel {
         gamma_(1.0 - 1.0 / learning.memory_frames),
         target_(static_cast<std::size_t>(learning.score_bins), 0.0),
         clutter_(static_cast<std::size_t>(learning.score_bins), 0.0) {
+    tabulate_priors();
     update_totals();
   }
 
@@ -379,9 +384,7 @@ class DetectorModel {
   }
   /// q(u): probability that an unassigned detection of rank u is a new target.
   double new_target_probability(double u) const {
-    const double b = birth_count() * target_density(u);
-    const double c = clutter_count() * clutter_density(u);
-    return b / (b + c);
+    return new_target_probability(u, birth_count(), clutter_count());
   }
 
   /// The E- and M-step of one frame (after its association).
@@ -392,9 +395,10 @@ class DetectorModel {
     std::vector<double>& k = frame_clutter_;
     t.assign(target_.size(), 0.0);
     k.assign(clutter_.size(), 0.0);
+    const double birth = birth_count(), clutter_rate = clutter_count();  // fixed in the loop
     for (Eigen::Index i = 0; i < e.ranks.size(); ++i) {
       const double un = std::clamp(e.unassigned(i), 0.0, 1.0);
-      const double q = new_target_probability(e.ranks(i));
+      const double q = new_target_probability(e.ranks(i), birth, clutter_rate);
       const std::size_t b = bin(e.ranks(i));
       detected += 1.0 - un;
       births += un * q;
@@ -415,6 +419,13 @@ class DetectorModel {
   }
 
  private:
+  /// q(u) with the birth and clutter rates given.
+  double new_target_probability(double u, double birth, double clutter_rate) const {
+    const double b = birth * target_density(u);
+    const double c = clutter_rate * clutter_density(u);
+    return b / (b + c);
+  }
+
   std::size_t bin(double u) const {
     const auto b = static_cast<std::size_t>(u * static_cast<double>(target_.size()));
     return std::min(b, target_.size() - 1);
@@ -422,9 +433,19 @@ class DetectorModel {
 
   /// Prior pseudo-count of bin b: a ramp up (targets) or down (clutter), prior_weight in all.
   double prior(std::size_t b, bool rising) const {
-    const double bins = static_cast<double>(target_.size());
-    const double centre = (static_cast<double>(b) + 0.5) / bins;
-    return c_.prior_weight * (rising ? 2.0 * centre : 2.0 * (1.0 - centre)) / bins;
+    return rising ? prior_target_[b] : prior_clutter_[b];
+  }
+  /// The priors of every bin, formed once (prior() is read per measurement and per bin).
+  void tabulate_priors() {
+    const std::size_t n = target_.size();
+    const double bins = static_cast<double>(n);
+    prior_target_.resize(n);
+    prior_clutter_.resize(n);
+    for (std::size_t b = 0; b < n; ++b) {
+      const double centre = (static_cast<double>(b) + 0.5) / bins;
+      prior_target_[b] = c_.prior_weight * (2.0 * centre) / bins;
+      prior_clutter_[b] = c_.prior_weight * (2.0 * (1.0 - centre)) / bins;
+    }
   }
 
   /// sum_b (alpha_b + counts_b), the normaliser of a density.
@@ -453,6 +474,7 @@ class DetectorModel {
   ScoreRanks ranks_;
   double gamma_;
   std::vector<double> target_, clutter_;
+  std::vector<double> prior_target_, prior_clutter_;  ///< prior(b, true), prior(b, false)
   double target_total_ = 0.0, clutter_total_ = 0.0;  ///< total() of target_, clutter_
   std::vector<double> frame_target_, frame_clutter_;  ///< scratch of learn()
   double detected_ = 0.0, expected_ = 0.0, births_n_ = 0.0, clutter_n_ = 0.0, frames_ = 0.0;

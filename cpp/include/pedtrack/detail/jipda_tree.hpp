@@ -45,6 +45,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <queue>
 #include <tuple>
 #include <type_traits>
@@ -105,9 +106,24 @@ struct MeasurementTracks {
   std::vector<int> fill_;
 };
 
-// The layout functions below keep their scratch arrays in thread_local storage: a frame has many
-// small clusters, and allocating a dozen arrays for each cost more than the layout itself (the
-// arrays are re-filled on every call; each thread stepping trackers has its own).
+/// Scratch arrays of the layout functions below: a frame has many small clusters, and allocating
+/// a dozen arrays for each cost more than the layout itself (the arrays are re-filled on every
+/// call). The solver passes the one in its TreeWorkspace; called without one, a function uses
+/// its thread's (thread_local, reached once per call: in a shared library every access to a
+/// thread_local goes through __tls_get_addr and an initialisation check).
+struct LayoutScratch {
+  std::vector<int> remaining, candidates, by_first, free_slots, change, depth, queue, closing;
+  std::vector<char> seen, state, in_block, hit, matched;
+  std::vector<std::pair<int, int>> busy, overlap;
+  MeasurementTracks by_meas;
+  TreeLayout other, layout, own;
+};
+
+/// This thread's LayoutScratch (for the calls that pass none).
+inline LayoutScratch& thread_layout_scratch() {
+  thread_local LayoutScratch scratch;
+  return scratch;
+}
 
 /// Greedy minimum-open-set order (see the header comment) from track `start` (-1: the track
 /// opening the fewest measurements), with each measurement's first and last level (no slots). After the first track, only
@@ -117,18 +133,20 @@ struct MeasurementTracks {
 /// Into `layout` (its storage reused).
 inline void greedy_layout_into(const AssociationCluster& c, const MeasurementTracks& by_meas,
                                int start, TreeLayout& layout,
-                               const Interrupt* interrupt = nullptr) {
+                               const Interrupt* interrupt = nullptr,
+                               LayoutScratch& scratch = thread_layout_scratch()) {
   const int n = c.num_tracks;
   const int m = c.num_measurements;
-  thread_local std::vector<int> remaining;  // unprocessed tracks gating each measurement
+  std::vector<int>& remaining = scratch.remaining;  // unprocessed tracks gating each measurement
   remaining.assign(static_cast<std::size_t>(m), 0);
   for (const int i : c.edge_measurement) ++remaining[i];
   const std::vector<int>& m_begin = by_meas.begin;
   const std::vector<int>& m_tracks = by_meas.tracks;
-  thread_local std::vector<char> seen, state;
+  std::vector<char>& seen = scratch.seen;
+  std::vector<char>& state = scratch.state;
   seen.assign(static_cast<std::size_t>(m), 0);   // gated by a processed track
   state.assign(static_cast<std::size_t>(n), 0);  // 0 untouched, 1 candidate, 2 processed
-  thread_local std::vector<int> candidates;
+  std::vector<int>& candidates = scratch.candidates;
   candidates.clear();
   const auto delta_of = [&](int t) {
     int delta = 0;
@@ -207,10 +225,10 @@ inline TreeLayout greedy_layout(const AssociationCluster& c, const MeasurementTr
 }
 
 /// Interval colouring of the measurements of `layout` (order, first and last set) into slots.
-inline void assign_slots(TreeLayout& layout) {
+inline void assign_slots(TreeLayout& layout, LayoutScratch& scratch = thread_layout_scratch()) {
   const int m = static_cast<int>(layout.first.size());
   // Measurements by first level; a slot frees once its last level passed.
-  thread_local std::vector<int> by_first;
+  std::vector<int>& by_first = scratch.by_first;
   by_first.clear();
   for (int i = 0; i < m; ++i)
     if (layout.first[i] < layout.last[i]) by_first.push_back(i);
@@ -221,8 +239,8 @@ inline void assign_slots(TreeLayout& layout) {
   // Two min-heaps (std::push_heap / pop_heap with greater: what std::priority_queue does) on
   // storage kept between calls.
   using Busy = std::pair<int, int>;  // (last level, slot)
-  thread_local std::vector<Busy> busy;
-  thread_local std::vector<int> free_slots;
+  std::vector<Busy>& busy = scratch.busy;
+  std::vector<int>& free_slots = scratch.free_slots;
   busy.clear();
   free_slots.clear();
   const std::greater<Busy> busy_later;
@@ -250,8 +268,9 @@ inline void assign_slots(TreeLayout& layout) {
 
 /// U = 1 + sum_l 2^(number of measurements open after level l): at least the tree's nodes (the
 /// keys of level l + 1 are subsets of the open measurements). Saturates at 2^1000.
-inline double open_set_bound(const AssociationCluster& c, const TreeLayout& layout) {
-  thread_local std::vector<int> change;
+inline double open_set_bound(const AssociationCluster& c, const TreeLayout& layout,
+                             LayoutScratch& scratch = thread_layout_scratch()) {
+  std::vector<int>& change = scratch.change;
   change.assign(static_cast<std::size_t>(c.num_tracks) + 1, 0);
   for (int i = 0; i < c.num_measurements; ++i)
     if (layout.first[i] < layout.last[i]) {
@@ -272,9 +291,11 @@ inline double open_set_bound(const AssociationCluster& c, const TreeLayout& layo
 /// common measurement) and move to the farthest track of least degree (lowest index on ties)
 /// while the eccentricity grows. O(edges x tracks per measurement) per search.
 inline std::pair<int, int> pseudo_diameter(const AssociationCluster& c,
-                                           const MeasurementTracks& by_meas, int root) {
+                                           const MeasurementTracks& by_meas, int root,
+                                           LayoutScratch& scratch = thread_layout_scratch()) {
   const int n = c.num_tracks;
-  thread_local std::vector<int> depth, queue;
+  std::vector<int>& depth = scratch.depth;
+  std::vector<int>& queue = scratch.queue;
   const auto farthest = [&](int from, int& eccentricity) {
     depth.assign(static_cast<std::size_t>(n), -1);
     queue.assign(1, from);
@@ -321,23 +342,24 @@ inline std::pair<int, int> pseudo_diameter(const AssociationCluster& c,
 inline void tree_layout_into(const AssociationCluster& c, TreeLayout& layout,
                              const Interrupt* interrupt = nullptr,
                              double trials = kTreeOrderTrials,
-                             double all_starts = kTreeOrderAllStarts) {
-  thread_local MeasurementTracks by_meas;
+                             double all_starts = kTreeOrderAllStarts,
+                             LayoutScratch& scratch = thread_layout_scratch()) {
+  MeasurementTracks& by_meas = scratch.by_meas;
   by_meas.assign(c);
-  greedy_layout_into(c, by_meas, -1, layout, interrupt);
-  double bound = open_set_bound(c, layout);
+  greedy_layout_into(c, by_meas, -1, layout, interrupt, scratch);
+  double bound = open_set_bound(c, layout, scratch);
   if (bound > trials) {
     const int own = layout.order[0];
-    thread_local TreeLayout other;
+    TreeLayout& other = scratch.other;
     const auto try_start = [&](int start) {
-      greedy_layout_into(c, by_meas, start, other, interrupt);
-      const double other_bound = open_set_bound(c, other);
+      greedy_layout_into(c, by_meas, start, other, interrupt, scratch);
+      const double other_bound = open_set_bound(c, other, scratch);
       if (other_bound < bound) {
         std::swap(layout, other);
         bound = other_bound;
       }
     };
-    const auto [a, b] = pseudo_diameter(c, by_meas, own);
+    const auto [a, b] = pseudo_diameter(c, by_meas, own, scratch);
     if (a != own) try_start(a);
     if (b != own && b != a) try_start(b);
     const double work = static_cast<double>(c.num_tracks) *
@@ -346,7 +368,7 @@ inline void tree_layout_into(const AssociationCluster& c, TreeLayout& layout,
       for (int t = 0; t < c.num_tracks; ++t)
         if (t != own && t != a && t != b) try_start(t);
   }
-  assign_slots(layout);
+  assign_slots(layout, scratch);
 }
 
 inline TreeLayout tree_layout(const AssociationCluster& c, const Interrupt* interrupt = nullptr,
@@ -541,6 +563,7 @@ struct TreeWorkspace {
   std::vector<Outcome> to_miss, to_live;
   LevelIndex index;
   DirectIndex direct;
+  LayoutScratch scratch;  ///< of the layout functions
 };
 
 /// Forward-backward pass over the hypothesis tree with W-word keys. Returns false, leaving `out`
@@ -712,10 +735,11 @@ bool tree_factors_w(const AssociationCluster& c, const TreeLayout& layout, std::
 /// still open after level l, each of their 2^k_l subsets is a distinct key of level l + 1 (the
 /// matched tracks of the subset take their measurement, every other processed track misses),
 /// so the tree has at least 1 + sum_l 2^k_l nodes. O(edges); saturates at SIZE_MAX.
-inline std::size_t tree_size_lower_bound(const AssociationCluster& c, const TreeLayout& layout) {
+inline std::size_t tree_size_lower_bound(const AssociationCluster& c, const TreeLayout& layout,
+                                          LayoutScratch& scratch = thread_layout_scratch()) {
   const int n = c.num_tracks;
-  thread_local std::vector<char> matched;
-  thread_local std::vector<int> closing;  // matched measurements last at l
+  std::vector<char>& matched = scratch.matched;
+  std::vector<int>& closing = scratch.closing;  // matched measurements last at l
   matched.assign(static_cast<std::size_t>(c.num_measurements), 0);
   closing.assign(static_cast<std::size_t>(n), 0);
   constexpr std::size_t kSaturated = static_cast<std::size_t>(-1);
@@ -751,16 +775,17 @@ inline std::size_t tree_size_lower_bound(const AssociationCluster& c, const Tree
 /// adding tracks by decreasing overlap with B and intersecting B with theirs. O(edges + tracks
 /// log tracks + tracks x |B|), before the elimination order (whose greedy search costs
 /// O(tracks^2 x degree) on such clusters) is computed.
-inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nodes) {
+inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nodes,
+                                LayoutScratch& scratch = thread_layout_scratch()) {
   const int n = c.num_tracks;
   if (n < 2) return false;
   int top = 0;
   for (int t = 1; t < n; ++t)
     if (c.degree(t) > c.degree(top)) top = t;
-  thread_local std::vector<char> in_block;
+  std::vector<char>& in_block = scratch.in_block;
   in_block.assign(static_cast<std::size_t>(c.num_measurements), 0);
   for (int e = c.edge_begin[top]; e < c.edge_begin[top + 1]; ++e) in_block[c.edge_measurement[e]] = 1;
-  thread_local std::vector<std::pair<int, int>> overlap;  // (-|N(t) and B|, t)
+  std::vector<std::pair<int, int>>& overlap = scratch.overlap;  // (-|N(t) and B|, t)
   overlap.clear();
   for (int t = 0; t < n; ++t) {
     if (t == top) continue;
@@ -788,7 +813,7 @@ inline bool dense_block_exceeds(const AssociationCluster& c, std::size_t max_nod
   };
   int b = c.degree(top);
   int a = 1;
-  thread_local std::vector<char> hit;
+  std::vector<char>& hit = scratch.hit;
   hit.assign(static_cast<std::size_t>(c.num_measurements), 0);
   for (const auto& [negative_overlap, t] : overlap) {
     if (-negative_overlap == 0) break;
@@ -814,7 +839,7 @@ inline bool tree_factors_of_layout(const AssociationCluster& c, const TreeLayout
                                    std::size_t max_nodes, ClusterFactors& out, std::size_t& nodes,
                                    const Interrupt* interrupt, TreeWorkspace& ws) {
   nodes = 0;
-  if (tree_size_lower_bound(c, layout) > max_nodes) return false;
+  if (tree_size_lower_bound(c, layout, ws.scratch) > max_nodes) return false;
   const std::size_t words = (static_cast<std::size_t>(layout.num_slots) + 63) / 64;
   if (layout.num_slots <= kDirectIndexSlots)
     return tree_factors_w<1>(c, layout, max_nodes, out, nodes, interrupt, ws, ws.direct);
@@ -855,20 +880,22 @@ inline bool tree_factors(const AssociationCluster& c, std::size_t max_nodes, Clu
     if (built != nullptr) *built += spent;
     return exact;
   };
-  if (dense_block_exceeds(c, limit())) return false;
-  TreeWorkspace local;
-  TreeWorkspace& ws = workspace != nullptr ? *workspace : local;
-  thread_local TreeLayout layout, own;
-  tree_layout_into(c, layout, interrupt);
+  std::optional<TreeWorkspace> local;  // only when the caller lends none
+  TreeWorkspace& ws = workspace != nullptr ? *workspace : local.emplace();
+  LayoutScratch& scratch = workspace != nullptr ? workspace->scratch : thread_layout_scratch();
+  if (dense_block_exceeds(c, limit(), scratch)) return false;
+  TreeLayout& layout = scratch.layout;
+  TreeLayout& own = scratch.own;
+  tree_layout_into(c, layout, interrupt, kTreeOrderTrials, kTreeOrderAllStarts, scratch);
   std::size_t tried = 0;
   if (tree_factors_of_layout(c, layout, limit(), out, tried, interrupt, ws))
     return give(true, tried);
   spent += tried;
-  thread_local MeasurementTracks by_meas;
+  MeasurementTracks& by_meas = scratch.by_meas;
   by_meas.assign(c);
-  greedy_layout_into(c, by_meas, -1, own, interrupt);
+  greedy_layout_into(c, by_meas, -1, own, interrupt, scratch);
   if (own.order == layout.order) return give(false, 0);
-  assign_slots(own);
+  assign_slots(own, scratch);
   const bool exact = tree_factors_of_layout(c, own, limit(), out, tried, interrupt, ws);
   return give(exact, tried);
 }
