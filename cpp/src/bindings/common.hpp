@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cstdint>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "pedtrack/errors.hpp"
@@ -19,6 +21,51 @@ namespace py = pybind11;
 
 /// A C-contiguous float64 array, converted (copied) only when the caller's array is not one.
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+}  // namespace pedtrack::bindings
+
+namespace pybind11::detail {
+
+/// The argument caster of DoubleArray: pybind11's own (pyobject_caster<array_t>) with one change.
+/// pybind11's holds a default-constructed array_t, and array_t() allocates an empty NumPy array:
+/// every call with a DoubleArray parameter made and freed one such array per parameter (five
+/// for Tracker.step, about 3,000 instructions a call, found by callgrind), before reading its
+/// argument. This caster starts from a null handle instead; loading, conversion (forcecast:
+/// lists and other dtypes are converted, as before), the failure rule and the signature's type
+/// name are pybind11's.
+template <>
+struct pyobject_caster<pedtrack::bindings::DoubleArray> {
+  using type = pedtrack::bindings::DoubleArray;
+
+  bool load(handle src, bool convert) {
+    if (!convert && !type::check_(src)) return false;
+    value = type::ensure(src);
+    return static_cast<bool>(value);
+  }
+
+  static handle cast(const handle& src, return_value_policy /*policy*/, handle /*parent*/) {
+    return src.inc_ref();
+  }
+  template <typename T_, enable_if_t<std::is_same<type, remove_cv_t<T_>>::value, int> = 0>
+  static handle cast(T_* src, return_value_policy policy, handle parent) {
+    if (src == nullptr) return none().release();
+    return cast(*src, policy, parent);
+  }
+
+  static constexpr auto name = handle_type_name<type>::name;
+  operator type*() { return &value; }
+  operator type&() { return value; }
+  operator type&&() && { return std::move(value); }
+  template <typename T_>
+  using cast_op_type = movable_cast_op_type<T_>;
+
+ protected:
+  type value = reinterpret_steal<type>(handle());  // null: no NumPy array until load()
+};
+
+}  // namespace pybind11::detail
+
+namespace pedtrack::bindings {
 
 /// Checks ndim and, where given (>= 0), each extent; names the argument in the message.
 inline void check_shape(const DoubleArray& a, const char* name, std::initializer_list<long> shape,
