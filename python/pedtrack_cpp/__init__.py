@@ -77,23 +77,11 @@ from ._core import (
     __version__,
 )
 
-# Tracker.step with keyword arguments, at CPython's price. pybind11 matches each keyword by
-# interning every parameter name on every call (pybind/pybind11#2050): a call such as
-# step(boxes, scores, timestamp=t) spent about 5,500 instructions on that alone (callgrind),
-# about an eighth of a whole MOT15 frame's tracking. A Python function matches keywords by
-# pointer, so step is this function, which hands every argument positionally to the bound C++
-# method (same arguments, same checks and errors, same result; tests/python/test_tracker.py).
-_cpp_step = Tracker.step
-
-
-def _step(self, boxes, scores, embeddings=None, positions=None, timestamp=None,
-          position_covariances=None):
-    return _cpp_step(self, boxes, scores, embeddings, positions, timestamp, position_covariances)
-
-
-_step.__doc__ = _cpp_step.__doc__
-_step.__qualname__ = "Tracker.step"
-Tracker.step = _step
+# Tracker.step is a CPython vectorcall method written in the binding (bind_tracker.cpp): pybind11's
+# dispatcher interns every parameter name on each call with keywords (pybind/pybind11#2050), which
+# cost about 5,500 instructions on step(boxes, scores, timestamp=t). The pybind11 binding of the
+# same function stays as Tracker._pybind_step, the oracle of tests/python/test_tracker.py.
+_cpp_step = Tracker._pybind_step
 
 __all__ = [
     "Anchor",

@@ -116,3 +116,66 @@ TEST(Tracker, RejectsTimeGoingBackwardsWithoutChangingState) {
   EXPECT_EQ(tracker.frame(), 1);
   EXPECT_EQ(tracker.tracks().size(), 1u);
 }
+
+TEST(Tracker, SteppingIntoAReusedResultEqualsFreshResults) {
+  // step(f, interrupt, out) overwrites every field of out: one FrameResult, passed back and
+  // forth between two trackers of different scenes (its arrays then hold another tracker's
+  // tracks, births and deaths), gives each tracker exactly the results step(f) returns.
+  TrackerConfig config;
+  config.surveillance_area = 900.0;
+  Tracker fresh_a(config), fresh_b(config), reused_a(config), reused_b(config);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> uniform(0.0, 30.0);
+  std::bernoulli_distribution detected(0.8);
+  std::vector<Eigen::RowVector2d> walkers_a(7), walkers_b(2);
+  for (auto& w : walkers_a) w << uniform(rng), uniform(rng);
+  for (auto& w : walkers_b) w << uniform(rng), uniform(rng);
+  const auto frame_of = [&](std::vector<Eigen::RowVector2d>& walkers, int k) {
+    std::vector<Eigen::RowVector4d> rows;
+    for (auto& w : walkers) {
+      w(0) += 0.05;
+      if (detected(rng) && k % 17 != 16) rows.emplace_back(w(0) - 0.25, w(1) - 0.85, w(0) + 0.25, w(1) + 0.85);
+    }
+    RowMatrixXd boxes(static_cast<Eigen::Index>(rows.size()), 4);
+    for (std::size_t i = 0; i < rows.size(); ++i) boxes.row(static_cast<Eigen::Index>(i)) = rows[i];
+    return boxes;
+  };
+  const auto expect_same = [](const FrameResult& got, const FrameResult& want, int k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(got.frame, want.frame);
+    EXPECT_EQ(got.timestamp, want.timestamp);
+    EXPECT_EQ(got.ids, want.ids);
+    EXPECT_EQ(got.boxes, want.boxes);
+    EXPECT_EQ(got.velocities, want.velocities);
+    EXPECT_EQ(got.positions, want.positions);
+    EXPECT_EQ(got.existence, want.existence);
+    EXPECT_EQ(got.hits, want.hits);
+    EXPECT_EQ(got.misses, want.misses);
+    EXPECT_EQ(got.confirmed, want.confirmed);
+    EXPECT_EQ(got.detection, want.detection);
+    EXPECT_EQ(got.births, want.births);
+    EXPECT_EQ(got.deaths, want.deaths);
+    EXPECT_EQ(got.cluster_sizes, want.cluster_sizes);
+    EXPECT_EQ(got.approximated_clusters, want.approximated_clusters);
+    EXPECT_EQ(got.hypothesis_nodes, want.hypothesis_nodes);
+    EXPECT_EQ(got.used_detections, want.used_detections);
+  };
+  const Interrupt never([] {});  // the cancellable path too
+  FrameResult out;
+  int births = 0, deaths = 0;
+  for (int k = 0; k < 120; ++k) {
+    const RowMatrixXd a = frame_of(walkers_a, k), b = frame_of(walkers_b, k);
+    const VectorXd sa = VectorXd::Ones(a.rows()), sb = VectorXd::Ones(b.rows());
+    const RowMatrixXd none(0, 0);
+    const FrameView fa{a, sa, none, none, k * 0.04}, fb{b, sb, none, none, k * 0.04};
+    const FrameResult want_a = fresh_a.step(fa), want_b = fresh_b.step(fb);
+    reused_a.step(fa, k % 2 == 0 ? never : Interrupt{}, out);
+    expect_same(out, want_a, k);
+    reused_b.step(fb, Interrupt{}, out);
+    expect_same(out, want_b, k);
+    births += static_cast<int>(want_a.births.size() + want_b.births.size());
+    deaths += static_cast<int>(want_a.deaths.size() + want_b.deaths.size());
+  }
+  EXPECT_GT(births, 0);
+  EXPECT_GT(deaths, 0);  // the walkers leave the 30 m area; deaths and births were both reused
+}

@@ -1,6 +1,8 @@
 """pedtrack_cpp.Tracker scenarios with known answers, checked against independent NumPy/SciPy
 references written here from the paper's equations."""
 
+import inspect
+
 import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
@@ -337,10 +339,10 @@ def test_boxes_beyond_the_coordinate_bound_are_rejected():
 
 
 def test_step_with_keywords_equals_the_bound_cpp_method():
-    # Tracker.step is a Python function that hands its arguments positionally to the bound C++
-    # method (pedtrack_cpp/__init__.py, for the speed of keyword calls): every calling form gives
-    # what the C++ method itself gives, frame by frame, and an unknown keyword or a missing
-    # argument is a TypeError naming it.
+    # Tracker.step is a CPython vectorcall method that matches its arguments itself
+    # (bind_tracker.cpp, for the speed of calls with keywords): every calling form gives what the
+    # pybind11 binding of the same function (Tracker._pybind_step) gives, frame by frame, and a
+    # wrong call is a TypeError naming the argument, as CPython words it.
     from pedtrack_cpp import _cpp_step
 
     rng = np.random.default_rng(3)
@@ -370,5 +372,57 @@ def test_step_with_keywords_equals_the_bound_cpp_method():
         t.step(np.zeros((0, 4)), np.zeros(0), timestmp=1.0)
     with pytest.raises(TypeError, match="missing 1 required positional argument: 'scores'"):
         t.step(np.zeros((0, 4)))
+    with pytest.raises(TypeError, match="missing 2 required positional arguments"):
+        t.step()
+    with pytest.raises(TypeError, match="multiple values for argument 'boxes'"):
+        t.step(np.zeros((0, 4)), np.zeros(0), boxes=np.zeros((0, 4)))
+    with pytest.raises(TypeError, match="takes from 3 to 7 positional arguments but 8 were given"):
+        t.step(np.zeros((0, 4)), np.zeros(0), None, None, 0.0, None, None)
+    with pytest.raises(TypeError, match="scores must be a float64 array or convertible to one, got"):
+        t.step(np.zeros((0, 4)), "abc")
+    with pytest.raises(TypeError, match="timestamp must be a float or None, got str"):
+        t.step(np.zeros((0, 4)), np.zeros(0), timestamp="now")
+    with pytest.raises(ValueError, match="boxes must have shape"):
+        t.step(np.zeros(3), np.zeros(0))
     assert t.frame == 0
+    # Lists and other dtypes are converted as pybind11 converts them; an int timestamp is taken.
+    r = t.step([[0.0, 0.0, 1.0, 2.0]], np.ones(1, dtype=np.float32), timestamp=1)
+    assert r.timestamp == 1.0 and r.used_detections == 1
     assert "Process one frame" in pt.Tracker.step.__doc__
+    assert list(inspect.signature(pt.Tracker.step).parameters) == [
+        "self", "boxes", "scores", "embeddings", "positions", "timestamp",
+        "position_covariances"]
+
+
+def test_results_keep_their_values_while_later_steps_reuse_storage():
+    # Tracker.step fills a FrameResult from a pool of dead ones (bindings: FrameResultRecycler).
+    # A result, or a NumPy view of one of its arrays, that is still referenced keeps its values
+    # however many steps follow; a dropped result's storage is reused without changing any
+    # later result (compared with a second tracker whose results are all kept).
+    import gc
+
+    rng = np.random.default_rng(8)
+    kept_tracker, pooled_tracker = pt.Tracker(world_config()), pt.Tracker(world_config())
+    kept, views, snapshots = [], [], []
+    walkers = rng.uniform(0, 8, size=(5, 2))
+    for k in range(60):
+        walkers = walkers + 0.02
+        seen = walkers[rng.uniform(size=len(walkers)) < 0.8]
+        b = boxes_at(seen) if len(seen) else np.zeros((0, 4))
+        s = np.ones(len(b))
+        ref = kept_tracker.step(b, s, timestamp=DT * k)
+        kept.append(ref)
+        r = pooled_tracker.step(b, s, timestamp=DT * k)
+        for name in ("ids", "boxes", "velocities", "positions", "existence", "hits", "misses",
+                     "confirmed", "detection", "births", "deaths"):
+            np.testing.assert_array_equal(getattr(r, name), getattr(ref, name), err_msg=name)
+        if k % 3 == 0:
+            views.append(r.boxes)  # a view of the result's storage, kept; the result is dropped
+            snapshots.append(np.array(r.boxes))
+        del r
+        gc.collect()
+    assert any(len(v) for v in views)
+    for view, snapshot in zip(views, snapshots):
+        np.testing.assert_array_equal(view, snapshot)
+    for k, ref in enumerate(kept):
+        assert ref.frame == k  # the kept results still hold their own frames

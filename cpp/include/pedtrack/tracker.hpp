@@ -175,20 +175,32 @@ class Tracker {
   /// (InvalidArgument) leaves the tracker exactly as it was, and so does a step cancelled by
   /// `interrupt` (its check's exception is rethrown).
   FrameResult step(const FrameView& f, const Interrupt& interrupt = Interrupt{}) {
+    FrameResult result;
+    step(f, interrupt, result);
+    return result;
+  }
+
+  /// step() into `out`, whose storage is reused (a caller stepping many frames keeps one
+  /// FrameResult, or a pool of them, and allocates nothing once their arrays are large enough).
+  /// Every field of `out` is overwritten; when step throws, `out` is unspecified (the tracker is
+  /// as it was).
+  void step(const FrameView& f, const Interrupt& interrupt, FrameResult& out) {
     validate_frame(f, embedding_dim_, last_timestamp_);
     check_detection_count(f, config_.detection);
     const double t = f.timestamp ? *f.timestamp
                                  : (last_timestamp_ ? *last_timestamp_ + config_.default_dt : 0.0);
     const double dt = last_timestamp_ ? t - *last_timestamp_ : 0.0;
     check_frame_time(t, dt);
-    if (!interrupt.active()) return advance(f, t, dt, nullptr);
+    out.births.clear();
+    out.deaths.clear();
+    if (!interrupt.active()) return advance(f, t, dt, nullptr, out);
     // What the steps before the last poll change (the tracks, by prediction), restored when a
     // poll cancels; copied into storage kept between frames. The detector model and the
     // detection map change only after the last poll.
     saved_tracks_ = tracks_;
     const Eigen::Index embedding_dim = embedding_dim_;
     try {
-      return advance(f, t, dt, &interrupt);
+      return advance(f, t, dt, &interrupt, out);
     } catch (...) {
       tracks_.swap(saved_tracks_);
       embedding_dim_ = embedding_dim;
@@ -199,13 +211,14 @@ class Tracker {
  private:
   friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: save_state, load_state
 
-  /// The step of a validated frame at time t, dt after the previous one.
-  FrameResult advance(const FrameView& f, double t, double dt, const Interrupt* interrupt) {
+  /// The step of a validated frame at time t, dt after the previous one, into `result` (births
+  /// and deaths empty).
+  void advance(const FrameView& f, double t, double dt, const Interrupt* interrupt,
+               FrameResult& result) {
     if (f.embeddings.cols() > 0) embedding_dim_ = f.embeddings.cols();
     measurements_.assign(f, config_.detection.score_threshold, config_.measurement.anchor);
     if (learning_) detector_.frame_ranks(measurements_.scores, ranks_);
 
-    FrameResult result;
     predict(dt, result.deaths);
     gate(interrupt);
     const VectorXd* detect_factors = occlusion(f.positions.cols() > 0);
@@ -229,7 +242,6 @@ class Tracker {
     report(association, t, f.positions.cols() > 0, result);
     last_timestamp_ = t;
     ++frame_;
-    return result;
   }
 
   static const TrackerConfig& validated(const TrackerConfig& config) {

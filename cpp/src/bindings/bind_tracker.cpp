@@ -3,7 +3,8 @@
 // step() takes NumPy arrays: boxes (N, 4) float64 (x1, y1, x2, y2) pixels, scores (N,),
 // optional embeddings (N, D), optional positions (N, 2), optional timestamp [s]. float64
 // C-contiguous arrays are viewed without a copy; anything else is converted once.
-// FrameResult's arrays are new NumPy arrays (one copy of K rows each).
+// FrameResult's ids, hits and the other integer arrays are new NumPy arrays (one copy of K rows
+// each); its float arrays are read-only views that keep the FrameResult alive.
 // Tracker and MultiTracker are bound as Locked<T> (locked.hpp): Python threads may share one,
 // and their calls are serialised by its mutex, taken after the GIL is released.
 #include <pybind11/stl.h>
@@ -12,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "affine_arg.hpp"
 #include "common.hpp"
@@ -124,10 +126,170 @@ std::optional<DoubleArray> list_entry(const std::optional<py::list>& list, std::
   return array_item(item, i, name);
 }
 
+/// The holder of FrameResult's Python objects: when one is deallocated, its C++ FrameResult goes
+/// to a small pool instead of being freed, and Tracker.step fills a pooled one (Tracker::step
+/// into a FrameResult reuses its arrays), so its std::vector arrays are not allocated again once
+/// they are large enough (the Eigen ones still are when the number of tracks changes). A MOT15
+/// call: 40,045 -> 39,300 instructions (callgrind). The pool is touched with the GIL held only:
+/// the deleter runs when a Python object dies, and step takes a result before it releases the
+/// GIL. A NumPy view of a result's array keeps its FrameResult object (and so the storage) alive.
+struct FrameResultRecycler {
+  static constexpr std::size_t kKept = 8;
+  static std::vector<std::unique_ptr<FrameResult>>& pool() {
+    static std::vector<std::unique_ptr<FrameResult>> kept;
+    return kept;
+  }
+  void operator()(FrameResult* r) const noexcept {
+    std::unique_ptr<FrameResult> owned(r);
+    auto& kept = pool();
+    if (owned && kept.size() < kKept) kept.push_back(std::move(owned));
+  }
+};
+using FrameResultHolder = std::unique_ptr<FrameResult, FrameResultRecycler>;
+
+/// A FrameResult for Tracker.step: a pooled one, else a new one (call with the GIL held).
+FrameResultHolder pooled_frame_result() {
+  auto& kept = FrameResultRecycler::pool();
+  if (kept.empty()) return FrameResultHolder(new FrameResult());
+  FrameResultHolder out(kept.back().release());
+  kept.pop_back();
+  return out;
+}
+
+// Tracker.step's docstring: the signature line CPython reads for a C method (before "--"), then
+// the text (all the pybind11 binding takes: it writes its own signature).
+#define PEDTRACK_STEP_SIGNATURE                                                                 \
+  "step($self, /, boxes, scores, embeddings=None, positions=None, timestamp=None,\n"           \
+  "     position_covariances=None)\n--\n\n"
+#define PEDTRACK_STEP_TEXT                                                                      \
+  "Process one frame (call it for every frame, also with no detections).\n\n"                 \
+  "boxes: (N, 4) float64 x1, y1, x2, y2 pixels; scores: (N,); embeddings: (N, D) or None;\n"   \
+  "positions: (N, 2) measurement points replacing the box anchor (e.g. ground-plane\n"         \
+  "metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt);\n"   \
+  "position_covariances: (N, 2, 2) covariance of each position, replacing sigma_r in the\n"   \
+  "gate, the likelihood and the update, or None.\n"                                            \
+  "Returns a FrameResult. Raises ValueError naming the argument and row on bad input;\n"      \
+  "the tracker is unchanged then."
+constexpr const char* kStepDoc = PEDTRACK_STEP_SIGNATURE PEDTRACK_STEP_TEXT;
+
+/// Tracker.step once its arguments are converted (both bindings of step below).
+FrameResultHolder tracker_step(LockedTracker& t, const DoubleArray& boxes,
+                               const DoubleArray& scores, const DoubleArray* embeddings,
+                               const DoubleArray* positions, std::optional<double> timestamp,
+                               const DoubleArray* position_covariances) {
+  const FrameView view =
+      frame_view(boxes, scores, embeddings, positions, timestamp, {}, position_covariances);
+  FrameResultHolder out = pooled_frame_result();
+  with_lock(t, [&](Tracker& x) {
+    x.step(view, bindings::python_interrupt(), *out);  // Ctrl-C cancels the step
+  });
+  return out;
+}
+
+/// Tracker.step as a CPython vectorcall method (METH_FASTCALL | METH_KEYWORDS): the arguments of
+/// the pybind11 binding (kept as Tracker._pybind_step, the oracle of
+/// tests/python/test_tracker.py) matched without pybind11's dispatcher. The dispatcher interns
+/// every parameter name on each call with keywords (pybind/pybind11#2050) and packs the
+/// arguments into a tuple; with a Python function forwarding them positionally (the previous
+/// Tracker.step), a MOT15 call spent about 2,200 instructions on calling conventions. Names are
+/// matched by identity (CPython interns keyword names in calls) and then by value. Conversions
+/// and messages: boxes and scores as pybind11's DoubleArray (forcecast), the optional arrays and
+/// timestamp None or converted the same way; a TypeError names the argument.
+PyObject* tracker_step_vectorcall(PyObject* self, PyObject* const* args, Py_ssize_t nargsf,
+                                  PyObject* kwnames) {
+  static constexpr const char* kNames[] = {"boxes",     "scores",    "embeddings",
+                                           "positions", "timestamp", "position_covariances"};
+  constexpr Py_ssize_t kCount = 6;
+  static PyObject* interned[kCount] = {};
+  if (interned[0] == nullptr)
+    for (Py_ssize_t k = 0; k < kCount; ++k) interned[k] = PyUnicode_InternFromString(kNames[k]);
+  PyObject* given[kCount] = {};
+  const Py_ssize_t nargs = PyVectorcall_NARGS(static_cast<std::size_t>(nargsf));
+  if (nargs > kCount) {
+    PyErr_Format(PyExc_TypeError,
+                 "step() takes from 3 to 7 positional arguments but %zd were given", nargs + 1);
+    return nullptr;
+  }
+  for (Py_ssize_t k = 0; k < nargs; ++k) given[k] = args[k];
+  const Py_ssize_t nkw = kwnames != nullptr ? PyTuple_GET_SIZE(kwnames) : 0;
+  for (Py_ssize_t k = 0; k < nkw; ++k) {
+    PyObject* name = PyTuple_GET_ITEM(kwnames, k);
+    Py_ssize_t at = 0;
+    while (at < kCount && name != interned[at]) ++at;
+    if (at == kCount) {
+      at = 0;
+      while (at < kCount && PyUnicode_Compare(name, interned[at]) != 0) ++at;
+    }
+    if (at == kCount) {
+      PyErr_Format(PyExc_TypeError, "step() got an unexpected keyword argument '%U'", name);
+      return nullptr;
+    }
+    if (given[at] != nullptr) {
+      PyErr_Format(PyExc_TypeError, "step() got multiple values for argument '%s'", kNames[at]);
+      return nullptr;
+    }
+    given[at] = args[nargs + k];
+  }
+  if (given[0] == nullptr || given[1] == nullptr) {
+    if (given[0] == nullptr && given[1] == nullptr) {
+      PyErr_SetString(PyExc_TypeError,
+                      "step() missing 2 required positional arguments: 'boxes' and 'scores'");
+    } else {
+      PyErr_Format(PyExc_TypeError, "step() missing 1 required positional argument: '%s'",
+                   given[0] == nullptr ? kNames[0] : kNames[1]);
+    }
+    return nullptr;
+  }
+  try {
+    const auto array = [&](Py_ssize_t k, std::optional<DoubleArray>& into) {
+      if (given[k] == nullptr || given[k] == Py_None) return;
+      into = DoubleArray::ensure(given[k]);
+      if (!*into)
+        throw py::type_error(std::string("step(): ") + kNames[k] +
+                             " must be a float64 array or convertible to one, got " +
+                             Py_TYPE(given[k])->tp_name);
+    };
+    std::optional<DoubleArray> boxes, scores, embeddings, positions, covariances;
+    array(0, boxes);
+    array(1, scores);
+    if (!boxes || !scores)
+      throw py::type_error(std::string("step(): ") + (boxes ? "scores" : "boxes") +
+                           " must be a float64 array, got None");
+    array(2, embeddings);
+    array(3, positions);
+    array(5, covariances);
+    std::optional<double> timestamp;
+    if (given[4] != nullptr && given[4] != Py_None) {
+      const double v = PyFloat_AsDouble(given[4]);
+      if (v == -1.0 && PyErr_Occurred() != nullptr) {
+        PyErr_Clear();
+        throw py::type_error(std::string("step(): timestamp must be a float or None, got ") +
+                             Py_TYPE(given[4])->tp_name);
+      }
+      timestamp = v;
+    }
+    LockedTracker& t = py::handle(self).cast<LockedTracker&>();
+    FrameResultHolder out = tracker_step(t, *boxes, *scores, optional_ptr(embeddings),
+                                         optional_ptr(positions), timestamp,
+                                         optional_ptr(covariances));
+    return py::cast(std::move(out)).release().ptr();
+  } catch (py::error_already_set& e) {
+    e.restore();
+  } catch (...) {
+    py::detail::try_translate_exceptions();
+  }
+  return nullptr;
+}
+
+PyMethodDef tracker_step_def = {
+    "step", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&tracker_step_vectorcall)),
+    METH_FASTCALL | METH_KEYWORDS, kStepDoc};
+
 }  // namespace
 
 void bind_tracker(py::module_& m) {
-  py::class_<FrameResult>(m, "FrameResult", "One frame's tracks (K rows) and events.")
+  py::class_<FrameResult, FrameResultHolder>(m, "FrameResult",
+                                             "One frame's tracks (K rows) and events.")
       .def_readonly("frame", &FrameResult::frame)
       .def_readonly("timestamp", &FrameResult::timestamp)
       .def_property_readonly("ids", [](const FrameResult& r) { return to_array(r.ids); },
@@ -232,29 +394,27 @@ void bind_tracker(py::module_& m) {
           "velocities A v, covariances T P T^T, box sizes scaled by sqrt|det A|. Raises\n"
           "ValueError (tracker unchanged) unless affine is finite with an invertible A.")
       .def(
-          "step",
+          "_pybind_step",
           [](LockedTracker& t, const DoubleArray& boxes, const DoubleArray& scores,
              const std::optional<DoubleArray>& embeddings,
              const std::optional<DoubleArray>& positions, std::optional<double> timestamp,
              const std::optional<DoubleArray>& position_covariances) {
-            const FrameView view =
-                frame_view(boxes, scores, optional_ptr(embeddings), optional_ptr(positions),
-                           timestamp, {}, optional_ptr(position_covariances));
-            return with_lock(t, [&](Tracker& x) {
-              return x.step(view, bindings::python_interrupt());  // Ctrl-C cancels the step
-            });
+            return tracker_step(t, boxes, scores, optional_ptr(embeddings),
+                                optional_ptr(positions), timestamp,
+                                optional_ptr(position_covariances));
           },
           py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
           py::arg("positions") = py::none(), py::arg("timestamp") = py::none(),
           py::arg("position_covariances") = py::none(),
-          "Process one frame (call it for every frame, also with no detections).\n\n"
-          "boxes: (N, 4) float64 x1, y1, x2, y2 pixels; scores: (N,); embeddings: (N, D) or None;\n"
-          "positions: (N, 2) measurement points replacing the box anchor (e.g. ground-plane\n"
-          "metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt);\n"
-          "position_covariances: (N, 2, 2) covariance of each position, replacing sigma_r in the\n"
-          "gate, the likelihood and the update, or None.\n"
-          "Returns a FrameResult. Raises ValueError naming the argument and row on bad input;\n"
-          "the tracker is unchanged then.");
+          PEDTRACK_STEP_TEXT);
+
+  {  // Tracker.step: the vectorcall method above (Tracker._pybind_step is the pybind11 binding)
+    py::object tracker = m.attr("Tracker");
+    auto* type = reinterpret_cast<PyTypeObject*>(tracker.ptr());
+    py::object method = py::reinterpret_steal<py::object>(PyDescr_NewMethod(type, &tracker_step_def));
+    if (!method) throw py::error_already_set();
+    py::setattr(tracker, "step", method);
+  }
 
   py::class_<LockedMultiTracker>(
       m, "MultiTracker",
