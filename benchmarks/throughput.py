@@ -21,7 +21,8 @@ PNG plots beside them):
   second over all streams, 1 thread and all cores, against a Python loop over separate Trackers.
 * ``split``: ``pedtrack track`` over the MOT15 train split serially, with ``--workers 2`` and with
   ``--ray`` (local Ray, 2 CPUs; start-up excluded and shown apart), wall time.
-* ``crowds``: benchmarks/crowds.py (synthetic crowds against Stone Soup's JPDA with EHM2).
+* ``crowds``: benchmarks/crowds.py --repeat 3 (synthetic crowds against Stone Soup's JPDA with
+  EHM2; each frame's fastest of 3 runs of the tracker).
 
 Benchmarks, not tests: nothing here asserts a time.
 """
@@ -352,7 +353,9 @@ def main(argv: list[str] | None = None) -> int:
         for p in plot(peers, streams):
             print(f"wrote {p}")
     if "crowds" not in args.skip:
-        subprocess.run([sys.executable, str(HERE / "crowds.py")], check=True)
+        # Each frame's fastest of 3 runs (the tracking is deterministic): a frame's cost without
+        # the host's scheduling noise, which a single run's slowest frame mostly measures.
+        subprocess.run([sys.executable, str(HERE / "crowds.py"), "--repeat", "3"], check=True)
     return 0
 
 
