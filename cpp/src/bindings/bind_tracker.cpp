@@ -201,8 +201,12 @@ PyObject* tracker_step_vectorcall(PyObject* self, PyObject* const* args, Py_ssiz
                                            "positions", "timestamp", "position_covariances"};
   constexpr Py_ssize_t kCount = 6;
   static PyObject* interned[kCount] = {};
-  if (interned[0] == nullptr)
-    for (Py_ssize_t k = 0; k < kCount; ++k) interned[k] = PyUnicode_InternFromString(kNames[k]);
+  if (interned[kCount - 1] == nullptr) {  // once (with the GIL held); kept for the process
+    for (Py_ssize_t k = 0; k < kCount; ++k) {
+      if (interned[k] == nullptr) interned[k] = PyUnicode_InternFromString(kNames[k]);
+      if (interned[k] == nullptr) return nullptr;  // MemoryError set
+    }
+  }
   PyObject* given[kCount] = {};
   const Py_ssize_t nargs = PyVectorcall_NARGS(static_cast<std::size_t>(nargsf));
   if (nargs > kCount) {
