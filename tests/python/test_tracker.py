@@ -398,11 +398,12 @@ def test_results_keep_their_values_while_later_steps_reuse_storage():
     # Tracker.step fills a FrameResult from a pool of dead ones (bindings: FrameResultRecycler).
     # A result, or a NumPy view of one of its arrays, that is still referenced keeps its values
     # however many steps follow; a dropped result's storage is reused without changing any
-    # later result (compared with a second tracker whose results are all kept).
+    # later result. Oracle: a one-stream MultiTracker, whose results are new C++ FrameResults
+    # (they never come from the pool), fed the same frames.
     import gc
 
     rng = np.random.default_rng(8)
-    kept_tracker, pooled_tracker = pt.Tracker(world_config()), pt.Tracker(world_config())
+    oracle, pooled_tracker = pt.MultiTracker([world_config()]), pt.Tracker(world_config())
     kept, views, snapshots = [], [], []
     walkers = rng.uniform(0, 8, size=(5, 2))
     for k in range(60):
@@ -410,19 +411,21 @@ def test_results_keep_their_values_while_later_steps_reuse_storage():
         seen = walkers[rng.uniform(size=len(walkers)) < 0.8]
         b = boxes_at(seen) if len(seen) else np.zeros((0, 4))
         s = np.ones(len(b))
-        ref = kept_tracker.step(b, s, timestamp=DT * k)
-        kept.append(ref)
+        ref = oracle.step([b], [s], timestamps=[DT * k])[0]
         r = pooled_tracker.step(b, s, timestamp=DT * k)
         for name in ("ids", "boxes", "velocities", "positions", "existence", "hits", "misses",
-                     "confirmed", "detection", "births", "deaths"):
+                     "confirmed", "detection", "births", "deaths", "cluster_sizes"):
             np.testing.assert_array_equal(getattr(r, name), getattr(ref, name), err_msg=name)
         if k % 3 == 0:
             views.append(r.boxes)  # a view of the result's storage, kept; the result is dropped
             snapshots.append(np.array(r.boxes))
+        if k % 7 == 0:
+            kept.append((k, r, np.array(r.ids)))  # a result kept whole
         del r
         gc.collect()
     assert any(len(v) for v in views)
     for view, snapshot in zip(views, snapshots):
         np.testing.assert_array_equal(view, snapshot)
-    for k, ref in enumerate(kept):
-        assert ref.frame == k  # the kept results still hold their own frames
+    for k, r, ids in kept:
+        assert r.frame == k
+        np.testing.assert_array_equal(r.ids, ids)

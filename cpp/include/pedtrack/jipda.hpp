@@ -336,6 +336,25 @@ inline void jipda_marginals(const SparseRows& likelihood,
   std::vector<double>& log_weight = ws.log_weight;
   std::vector<double>& assigned = ws.assigned;  // sum_j joint
   assigned.assign(static_cast<std::size_t>(num_meas), 0.0);
+  // Track j's miss weight 1 - P_D,j P_G r_j (>= 1 - P_D,j P_G > 0), its detection factor
+  // P_D,j P_G r_j / lambda (times g_ij: the assignment weight), the largest of its weights and
+  // whether every weight lies in the range where doubles keep full precision.
+  struct LinearWeights {
+    double miss, detect, top;
+    bool linear;
+  };
+  const auto linear_weights = [&](int j) {
+    const double r = existence[j];
+    const double pdg = pdg_of(j);
+    LinearWeights lw{1.0 - pdg * r, pdg * r / options.clutter_density, 0.0, true};
+    lw.top = lw.miss;
+    for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
+      const double w = lw.detect * likelihood.value[e];
+      lw.linear = lw.linear && (r == 0.0 || (w >= kLinearMin && w <= kLinearMax));
+      lw.top = std::max(lw.top, w);
+    }
+    return lw;
+  };
   // eq:p_exist_detected_i .. eq:beta_a_posteriori of track j from its cluster's rescaled
   // weights (miss_w, assign_w per pair of row j) and factors (x_miss, x_assign).
   const auto posterior = [&](int j, double miss_w, const double* assign_w, double x_miss,
@@ -392,18 +411,9 @@ inline void jipda_marginals(const SparseRows& likelihood,
       const int j = tracks[0];
       const int g0 = row_begin[j];
       const int deg = row_begin[j + 1] - g0;
-      const double r = existence[j];
-      const double pdg = pdg_of(j);
-      const double miss = 1.0 - pdg * r;
-      const double detect = pdg * r / options.clutter_density;
-      double top = miss;
-      bool linear = true;
-      for (int e = 0; e < deg; ++e) {
-        const double w = detect * likelihood.value[g0 + e];
-        linear = linear && (r == 0.0 || (w >= kLinearMin && w <= kLinearMax));
-        top = std::max(top, w);
-      }
-      if (linear) {
+      const LinearWeights lw = linear_weights(j);
+      const double miss = lw.miss, detect = lw.detect, top = lw.top;
+      if (lw.linear) {
         single.resize(2 * static_cast<std::size_t>(deg));
         for (int e = 0; e < deg; ++e) {
           single[e] = detect * likelihood.value[g0 + e] / top;
@@ -441,17 +451,9 @@ inline void jipda_marginals(const SparseRows& likelihood,
       // Weights divided by their largest (step 2). Linear unless a weight leaves the range where
       // doubles keep full precision, then from logs.
       const double r = existence[j];
-      const double pdg = pdg_of(j);
-      const double miss = 1.0 - pdg * r;  // >= 1 - P_D,j P_G > 0
-      const double detect = pdg * r / options.clutter_density;
-      double top = miss;
-      bool linear = true;
-      for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
-        const double w = detect * likelihood.value[e];
-        linear = linear && (r == 0.0 || (w >= kLinearMin && w <= kLinearMax));
-        top = std::max(top, w);
-      }
-      if (linear) {
+      const LinearWeights lw = linear_weights(j);
+      const double miss = lw.miss, detect = lw.detect, top = lw.top;
+      if (lw.linear) {
         cluster.miss_weight.push_back(miss / top);
         for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
           cluster.assign_weight.push_back(detect * likelihood.value[e] / top);

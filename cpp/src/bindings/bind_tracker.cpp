@@ -134,6 +134,8 @@ std::optional<DoubleArray> list_entry(const std::optional<py::list>& list, std::
 /// the deleter runs when a Python object dies, and step takes a result before it releases the
 /// GIL. A NumPy view of a result's array keeps its FrameResult object (and so the storage) alive.
 struct FrameResultRecycler {
+  /// Dead results kept (not tuned: it affects speed only; a loop that drops each result before
+  /// the next step needs one, and a few more cover results held a little longer).
   static constexpr std::size_t kKept = 8;
   static std::vector<std::unique_ptr<FrameResult>>& pool() {
     static std::vector<std::unique_ptr<FrameResult>> kept;
