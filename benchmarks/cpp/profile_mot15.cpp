@@ -37,6 +37,13 @@ struct Frame {
   double t;
 };
 
+/// One step, not inlined so that callgrind can collect it alone
+/// (`--toggle-collect=timed_step*`).
+__attribute__((noinline)) void timed_step(Tracker& tracker, const FrameView& frame,
+                                          const Interrupt& interrupt, FrameResult& out) {
+  tracker.step(frame, interrupt, out);
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr, "usage: %s SPLIT [det=frcnn.txt] [repeat=5] [jipda|gnn]\n", argv[0]);
@@ -48,7 +55,8 @@ int main(int argc, char** argv) {
   const bool gnn = argc > 4 && std::string(argv[4]) == "gnn";
   // With a check that never cancels (what the Python binding passes): the restore path.
   const bool active = argc > 5 && std::string(argv[5]) == "interrupt";
-  const Interrupt check([] {});
+  const Interrupt check([] {}), never;
+  const Interrupt& interrupt = active ? check : never;
   std::vector<fs::path> seqs;
   for (const auto& e : fs::directory_iterator(split))
     if (fs::exists(e.path() / "det" / det)) seqs.push_back(e.path());
@@ -86,9 +94,10 @@ int main(int argc, char** argv) {
     const double start = cpu_seconds();
     for (const auto& [config, frames] : data) {
       Tracker tracker(config);
+      FrameResult res;  // reused, as the Python binding reuses its pooled results
       for (const auto& f : frames) {
         const RowMatrixXd none(0, 0);
-        const FrameResult res = active ? tracker.step(FrameView{f.boxes, f.scores, none, none, f.t}, check) : tracker.step(FrameView{f.boxes, f.scores, none, none, f.t});
+        timed_step(tracker, FrameView{f.boxes, f.scores, none, none, f.t}, interrupt, res);
         tracks += static_cast<double>(res.ids.size());
         dets += static_cast<double>(f.scores.size());
       }
