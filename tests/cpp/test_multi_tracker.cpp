@@ -140,3 +140,55 @@ TEST(MultiTracker, RefusesABadFrameBeforeAnyTrackerChanges) {
   EXPECT_EQ(multi.tracker(1).frame(), 1);
   EXPECT_THROW(MultiTracker(std::vector<TrackerConfig>{}), InvalidArgument);
 }
+
+TEST(MultiTracker, SteppingIntoReusedResultsEqualsSeparateTrackers) {
+  // step(frames, out) overwrites every field of each out[i]: the same results, passed to other
+  // streams each frame (their arrays then hold another stream's tracks, births and deaths), give
+  // each stream exactly what a separate Tracker's step returns.
+  const std::vector<Method> methods{Method::kJipda, Method::kGnn, Method::kJipda};
+  std::vector<TrackerConfig> configs;
+  std::vector<Tracker> separate;
+  std::vector<std::vector<Frame>> scenes;
+  for (std::size_t i = 0; i < methods.size(); ++i) {
+    configs.push_back(config_for(methods[i]));
+    separate.emplace_back(configs.back());
+    scenes.push_back(scene(static_cast<unsigned>(70 + i), 80));
+  }
+  MultiTracker multi(configs, 2);
+  std::vector<FrameResult> kept(methods.size());
+  const RowMatrixXd none(0, 0);
+  std::size_t births = 0, deaths = 0;
+  for (int k = 0; k < 80; ++k) {
+    std::vector<FrameView> views;
+    std::vector<FrameResult*> out;
+    for (std::size_t i = 0; i < methods.size(); ++i) {
+      const Frame& f = scenes[i][static_cast<std::size_t>(k)];
+      views.push_back(FrameView{f.boxes, f.scores, none, none, std::nullopt});
+      out.push_back(&kept[(i + static_cast<std::size_t>(k)) % kept.size()]);
+    }
+    multi.step(views, out);
+    for (std::size_t i = 0; i < methods.size(); ++i) {
+      SCOPED_TRACE("stream " + std::to_string(i) + " frame " + std::to_string(k));
+      const FrameResult want = separate[i].step(views[i]);
+      expect_same(*out[i], want);
+      EXPECT_EQ(out[i]->approximated_clusters, want.approximated_clusters);
+      EXPECT_EQ(out[i]->hypothesis_nodes, want.hypothesis_nodes);
+      EXPECT_EQ(out[i]->used_detections, want.used_detections);
+      births += want.births.size();
+      deaths += want.deaths.size();
+    }
+  }
+  EXPECT_GT(births, 10u);  // the results did carry other streams' events
+  EXPECT_GT(deaths, 0u);
+  std::vector<FrameResult*> short_out{&kept[0]};
+  std::vector<FrameView> views;
+  for (std::size_t i = 0; i < methods.size(); ++i)
+    views.push_back(FrameView{scenes[i][0].boxes, scenes[i][0].scores, none, none, std::nullopt});
+  try {
+    multi.step(views, short_out);
+    FAIL() << "one result for three streams was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "MultiTracker.step needs one result per stream: 3 streams, got 1 results");
+  }
+  EXPECT_EQ(multi.tracker(0).frame(), 80);  // the refused call stepped no stream
+}

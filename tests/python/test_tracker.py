@@ -398,12 +398,14 @@ def test_results_keep_their_values_while_later_steps_reuse_storage():
     # Tracker.step fills a FrameResult from a pool of dead ones (bindings: FrameResultRecycler).
     # A result, or a NumPy view of one of its arrays, that is still referenced keeps its values
     # however many steps follow; a dropped result's storage is reused without changing any
-    # later result. Oracle: a one-stream MultiTracker, whose results are new C++ FrameResults
-    # (they never come from the pool), fed the same frames.
+    # later result. Oracle: a second Tracker stepped through Tracker._pybind_step, whose results
+    # are new C++ FrameResults (they never come from the pool), fed the same frames.
     import gc
 
+    from pedtrack_cpp import _cpp_step
+
     rng = np.random.default_rng(8)
-    oracle, pooled_tracker = pt.MultiTracker([world_config()]), pt.Tracker(world_config())
+    oracle, pooled_tracker = pt.Tracker(world_config()), pt.Tracker(world_config())
     kept, views, snapshots = [], [], []
     walkers = rng.uniform(0, 8, size=(5, 2))
     for k in range(60):
@@ -411,7 +413,7 @@ def test_results_keep_their_values_while_later_steps_reuse_storage():
         seen = walkers[rng.uniform(size=len(walkers)) < 0.8]
         b = boxes_at(seen) if len(seen) else np.zeros((0, 4))
         s = np.ones(len(b))
-        ref = oracle.step([b], [s], timestamps=[DT * k])[0]
+        ref = _cpp_step(oracle, b, s, timestamp=DT * k)
         r = pooled_tracker.step(b, s, timestamp=DT * k)
         for name in ("ids", "boxes", "velocities", "positions", "existence", "hits", "misses",
                      "confirmed", "detection", "births", "deaths", "cluster_sizes"):
@@ -424,6 +426,53 @@ def test_results_keep_their_values_while_later_steps_reuse_storage():
         del r
         gc.collect()
     assert any(len(v) for v in views)
+    for view, snapshot in zip(views, snapshots):
+        np.testing.assert_array_equal(view, snapshot)
+    for k, r, ids in kept:
+        assert r.frame == k
+        np.testing.assert_array_equal(r.ids, ids)
+
+
+def test_multitracker_results_keep_their_values_while_later_steps_reuse_storage():
+    # MultiTracker.step fills one pooled FrameResult per stream (bindings: FrameResultRecycler),
+    # as Tracker.step does: kept results and views keep their values, and dropped results' storage,
+    # handed to other streams on later steps, changes no later result. Oracle: a separate Tracker
+    # per stream stepped through Tracker._pybind_step (new C++ FrameResults, never pooled).
+    import gc
+
+    from pedtrack_cpp import _cpp_step
+
+    rng = np.random.default_rng(9)
+    streams = 3
+    multi = pt.MultiTracker([world_config()] * streams, threads=2)
+    oracles = [pt.Tracker(world_config()) for _ in range(streams)]
+    walkers = [rng.uniform(0, 8, size=(n, 2)) for n in (6, 2, 4)]
+    kept, views, snapshots = [], [], []
+    births = 0
+    for k in range(60):
+        frames = []
+        for i in range(streams):
+            walkers[i] = walkers[i] + 0.02
+            seen = walkers[i][rng.uniform(size=len(walkers[i])) < 0.8]
+            b = boxes_at(seen) if len(seen) else np.zeros((0, 4))
+            frames.append((b, np.ones(len(b))))
+        results = multi.step([b for b, _ in frames], [s for _, s in frames],
+                             timestamps=[DT * k] * streams)
+        for i, r in enumerate(results):
+            ref = _cpp_step(oracles[i], *frames[i], timestamp=DT * k)
+            for name in ("ids", "boxes", "velocities", "positions", "existence", "hits",
+                         "misses", "confirmed", "detection", "births", "deaths", "cluster_sizes"):
+                np.testing.assert_array_equal(getattr(r, name), getattr(ref, name),
+                                              err_msg=f"stream {i} frame {k}: {name}")
+            births += len(ref.births)
+        if k % 3 == 0:
+            views.append(results[k % streams].boxes)
+            snapshots.append(np.array(views[-1]))
+        if k % 7 == 0:
+            kept.append((k, results[0], np.array(results[0].ids)))
+        del results, r
+        gc.collect()
+    assert births >= 10
     for view, snapshot in zip(views, snapshots):
         np.testing.assert_array_equal(view, snapshot)
     for k, r, ids in kept:

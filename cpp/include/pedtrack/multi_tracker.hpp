@@ -189,27 +189,43 @@ class MultiTracker {
   /// InvalidArgument, with no tracker changed, when the number of frames is not size() or a frame
   /// is invalid for its tracker (the message starts "stream i: ").
   std::vector<FrameResult> step(const std::vector<FrameView>& frames) {
+    std::vector<FrameResult> results(frames.size());
+    std::vector<FrameResult*> out(results.size());
+    for (std::size_t i = 0; i < results.size(); ++i) out[i] = &results[i];
+    step(frames, out);
+    return results;
+  }
+
+  /// step() into out[i] for stream i (Tracker::step into a FrameResult: every field overwritten,
+  /// its storage reused), so a caller that keeps its results allocates nothing once their arrays
+  /// are large enough. The same checks; when step throws, the results are unspecified.
+  void step(const std::vector<FrameView>& frames, const std::vector<FrameResult*>& out) {
     PEDTRACK_CHECK(frames.size() == trackers_.size(), "MultiTracker.step needs one frame per "
                    "stream: ", trackers_.size(), " streams, got ", frames.size(), " frames");
+    PEDTRACK_CHECK(out.size() == frames.size(), "MultiTracker.step needs one result per stream: ",
+                   frames.size(), " streams, got ", out.size(), " results");
     for (std::size_t i = 0; i < frames.size(); ++i) {
+      PEDTRACK_CHECK(out[i] != nullptr, "MultiTracker.step: result ", i, " is null");
       try {
         validate_frame(frames[i], trackers_[i].embedding_dim(), trackers_[i].last_timestamp());
       } catch (const InvalidArgument& e) {
         throw InvalidArgument(detail::concat("stream ", i, ": ", e.what()));
       }
     }
-    std::vector<FrameResult> results(frames.size());
-    std::vector<std::exception_ptr> errors(frames.size());
+    errors_.assign(frames.size(), nullptr);
+    const Interrupt never;
     pool_.run(frames.size(), [&](std::size_t i) {
       try {
-        results[i] = trackers_[i].step(frames[i]);
+        trackers_[i].step(frames[i], never, *out[i]);
       } catch (...) {
-        errors[i] = std::current_exception();
+        errors_[i] = std::current_exception();
       }
     });
-    for (const auto& error : errors)
-      if (error) std::rethrow_exception(error);
-    return results;
+    std::exception_ptr first;
+    for (const auto& error : errors_)
+      if (error && !first) first = error;
+    errors_.clear();  // the storage stays; no exception is kept alive
+    if (first) std::rethrow_exception(first);
   }
 
  private:
@@ -221,6 +237,7 @@ class MultiTracker {
 
   WorkerPool pool_;
   std::vector<Tracker> trackers_;
+  std::vector<std::exception_ptr> errors_;  ///< per stream, of the last step (storage kept)
 };
 
 }  // namespace pedtrack

@@ -66,19 +66,19 @@ const RowMatrixXd& no_rows(Eigen::Index cols) {
 }
 
 /// The FrameView of one frame's arrays (views, no copies), with the shape checks that exist only
-/// at the NumPy boundary; `where` prefixes the messages (e.g. "stream 2: ").
+/// at the NumPy boundary (MultiTracker.step prefixes their messages with the stream).
 FrameView frame_view(const DoubleArray& boxes, const DoubleArray& scores,
                      const DoubleArray* embeddings, const DoubleArray* positions,
-                     std::optional<double> timestamp, const std::string& where = {},
+                     std::optional<double> timestamp,
                      const DoubleArray* position_covariances = nullptr) {
   const bool flat_empty = boxes.ndim() == 1 && boxes.shape(0) == 0;
-  PEDTRACK_CHECK(boxes.ndim() == 2 || flat_empty, where,
+  PEDTRACK_CHECK(boxes.ndim() == 2 || flat_empty,
                  "boxes must have shape (N, 4), got an array with ", boxes.ndim(), " dimensions");
-  PEDTRACK_CHECK(scores.ndim() == 1, where, "scores must have shape (N,), got an array with ",
+  PEDTRACK_CHECK(scores.ndim() == 1, "scores must have shape (N,), got an array with ",
                  scores.ndim(), " dimensions");
   auto view_of = [&](const DoubleArray* a, const char* name) {
     if (a == nullptr) return Eigen::Ref<const RowMatrixXd>(no_rows(0));
-    PEDTRACK_CHECK(a->ndim() == 2, where, name, " must be a 2-D array, got an array with ",
+    PEDTRACK_CHECK(a->ndim() == 2, name, " must be a 2-D array, got an array with ",
                    a->ndim(), " dimensions");
     return Eigen::Ref<const RowMatrixXd>(as_matrix(*a));
   };
@@ -86,7 +86,7 @@ FrameView frame_view(const DoubleArray& boxes, const DoubleArray& scores,
   const auto covariances = [&]() -> Eigen::Ref<const RowMatrixXd> {
     if (position_covariances == nullptr) return no_rows(0);
     const auto& c = *position_covariances;
-    PEDTRACK_CHECK(c.ndim() == 3 && c.shape(1) == 2 && c.shape(2) == 2, where,
+    PEDTRACK_CHECK(c.ndim() == 3 && c.shape(1) == 2 && c.shape(2) == 2,
                    "position_covariances must have shape (N, 2, 2)");
     return Eigen::Map<const RowMatrixXd>(c.data(), static_cast<Eigen::Index>(c.shape(0)), 4);
   };
@@ -135,8 +135,9 @@ std::optional<DoubleArray> list_entry(const std::optional<py::list>& list, std::
 /// GIL. A NumPy view of a result's array keeps its FrameResult object (and so the storage) alive.
 struct FrameResultRecycler {
   /// Dead results kept (not tuned: it affects speed only; a loop that drops each result before
-  /// the next step needs one, and a few more cover results held a little longer).
-  static constexpr std::size_t kKept = 8;
+  /// the next step needs one, a MultiTracker one per stream, so streams past this many take new
+  /// ones; each keeps its arrays' capacity, at most a few hundred KB at 1,000 tracks).
+  static constexpr std::size_t kKept = 64;
   static std::vector<std::unique_ptr<FrameResult>>& pool() {
     static std::vector<std::unique_ptr<FrameResult>> kept;
     return kept;
@@ -174,14 +175,14 @@ FrameResultHolder pooled_frame_result() {
   "the tracker is unchanged then."
 constexpr const char* kStepDoc = PEDTRACK_STEP_SIGNATURE PEDTRACK_STEP_TEXT;
 
-/// Tracker.step once its arguments are converted (both bindings of step below).
+/// Tracker.step once its arguments are converted, into `out` (both bindings of step below: a
+/// pooled result for Tracker.step, a new one for the oracle Tracker._pybind_step).
 FrameResultHolder tracker_step(LockedTracker& t, const DoubleArray& boxes,
                                const DoubleArray& scores, const DoubleArray* embeddings,
                                const DoubleArray* positions, std::optional<double> timestamp,
-                               const DoubleArray* position_covariances) {
+                               const DoubleArray* position_covariances, FrameResultHolder out) {
   const FrameView view =
-      frame_view(boxes, scores, embeddings, positions, timestamp, {}, position_covariances);
-  FrameResultHolder out = pooled_frame_result();
+      frame_view(boxes, scores, embeddings, positions, timestamp, position_covariances);
   with_lock(t, [&](Tracker& x) {
     x.step(view, bindings::python_interrupt(), *out);  // Ctrl-C cancels the step
   });
@@ -190,7 +191,7 @@ FrameResultHolder tracker_step(LockedTracker& t, const DoubleArray& boxes,
 
 /// Tracker.step as a CPython vectorcall method (METH_FASTCALL | METH_KEYWORDS): the arguments of
 /// the pybind11 binding (kept as Tracker._pybind_step, the oracle of
-/// tests/python/test_tracker.py) matched without pybind11's dispatcher. The dispatcher interns
+/// tests/python/test_tracker.py, which fills a new FrameResult, never a pooled one) matched without pybind11's dispatcher. The dispatcher interns
 /// every parameter name on each call with keywords (pybind/pybind11#2050) and packs the
 /// arguments into a tuple; with a Python function forwarding them positionally (the previous
 /// Tracker.step), a MOT15 call spent about 2,200 instructions on calling conventions. Names are
@@ -277,7 +278,7 @@ PyObject* tracker_step_vectorcall(PyObject* self, PyObject* const* args, Py_ssiz
     LockedTracker& t = py::handle(self).cast<LockedTracker&>();
     FrameResultHolder out = tracker_step(t, *boxes, *scores, optional_ptr(embeddings),
                                          optional_ptr(positions), timestamp,
-                                         optional_ptr(covariances));
+                                         optional_ptr(covariances), pooled_frame_result());
     return py::cast(std::move(out)).release().ptr();
   } catch (py::error_already_set& e) {
     e.restore();
@@ -407,7 +408,8 @@ void bind_tracker(py::module_& m) {
              const std::optional<DoubleArray>& position_covariances) {
             return tracker_step(t, boxes, scores, optional_ptr(embeddings),
                                 optional_ptr(positions), timestamp,
-                                optional_ptr(position_covariances));
+                                optional_ptr(position_covariances),
+                                FrameResultHolder(new FrameResult()));  // never a pooled one
           },
           py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
           py::arg("positions") = py::none(), py::arg("timestamp") = py::none(),
@@ -511,7 +513,6 @@ void bind_tracker(py::module_& m) {
             std::vector<FrameView> views;
             views.reserve(n);
             for (std::size_t i = 0; i < n; ++i) {
-              const std::string where = "stream " + std::to_string(i) + ": ";
               held.push_back(array_item(boxes[i], i, "boxes"));
               held.push_back(array_item(scores[i], i, "scores"));
               extra.push_back(list_entry(embeddings, i, n, "embeddings"));
@@ -522,14 +523,34 @@ void bind_tracker(py::module_& m) {
                 try {
                   ts = py::cast<double>((*timestamps)[i]);
                 } catch (const py::cast_error&) {
-                  throw InvalidArgument(where + "timestamp must be a number or None");
+                  throw InvalidArgument(detail::concat("stream ", i, ": ",
+                                                       "timestamp must be a number or None"));
                 }
               }
-              views.push_back(frame_view(held[2 * i], held[2 * i + 1], optional_ptr(extra[3 * i]),
-                                         optional_ptr(extra[3 * i + 1]), ts, where,
-                                         optional_ptr(extra[3 * i + 2])));
+              try {  // the stream's prefix is written only for a message
+                views.push_back(frame_view(held[2 * i], held[2 * i + 1],
+                                           optional_ptr(extra[3 * i]),
+                                           optional_ptr(extra[3 * i + 1]), ts,
+                                           optional_ptr(extra[3 * i + 2])));
+              } catch (const InvalidArgument& e) {
+                throw InvalidArgument(detail::concat("stream ", i, ": ", e.what()));
+              }
             }
-            return with_lock(t, [&](MultiTracker& x) { return x.step(views); });
+            // Pooled results, filled in place (as Tracker.step's).
+            std::vector<FrameResultHolder> results;
+            std::vector<FrameResult*> into;
+            results.reserve(n);
+            into.reserve(n);
+            for (std::size_t i = 0; i < n; ++i) {
+              results.push_back(pooled_frame_result());
+              into.push_back(results.back().get());
+            }
+            with_lock(t, [&](MultiTracker& x) { x.step(views, into); });
+            py::list out(n);
+            for (std::size_t i = 0; i < n; ++i)
+              PyList_SET_ITEM(out.ptr(), static_cast<Py_ssize_t>(i),
+                              py::cast(std::move(results[i])).release().ptr());
+            return out;
           },
           py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
           py::arg("positions") = py::none(), py::arg("timestamps") = py::none(),
