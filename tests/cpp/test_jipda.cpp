@@ -369,6 +369,84 @@ TEST(Jipda, SparseMarginalsMatchBruteForceAndReuseTheirStorage) {
   }
 }
 
+TEST(Jipda, TwoTrackClustersMatchBruteForceAndTheTreesNodeCount) {
+  // A cluster of two tracks takes a closed form (jipda.hpp), not the tree: against the brute
+  // force on random pairs (degrees 1 to 5, 1 to 5 shared measurements, existence 0 to 1,
+  // per-track P_D), beside an isolated track and a three-track cluster (the tree); its node
+  // count is the tree's (tree_factors on the same cluster), and so is the bound at which it is
+  // approximated (max_exact_nodes) or cut by the frame budget (max_frame_nodes).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::uniform_real_distribution<double> g(0.05, 4.0);
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int m = 2 + trial % 6;
+    RowMatrixXd l = RowMatrixXd::Zero(6, m + 4);
+    int shared = 0;
+    while (shared == 0) {
+      l.topRows(2).setZero();
+      shared = 0;
+      for (int i = 0; i < m; ++i) {
+        const bool a = u(rng) < 0.6, b = u(rng) < 0.6;
+        if (a) l(0, i) = g(rng);
+        if (b) l(1, i) = g(rng);
+        shared += a && b ? 1 : 0;
+      }
+    }
+    l(2, m) = g(rng);  // an isolated track
+    l(3, m + 1) = g(rng), l(3, m + 2) = g(rng);  // a three-track cluster (the tree)
+    l(4, m + 2) = g(rng), l(4, m + 3) = g(rng);
+    l(5, m + 1) = g(rng), l(5, m + 3) = g(rng);
+    VectorXd r(6), pd(6);
+    for (int j = 0; j < 6; ++j) r(j) = u(rng), pd(j) = 0.5 + 0.5 * u(rng);
+    if (trial % 10 == 3) r(0) = 0.0;
+    if (trial % 10 == 7) r(1) = 1.0;
+    JipdaAssociationOptions o = options(0.9, 0.99, 0.3 + u(rng));
+    o.track_p_detect = &pd;
+    const JipdaAssociation a = jipda_association(l, r, o);
+    expect_matches(a, BruteForce(l, r, pd, 0.99, o.clutter_density).run(), 1e-12);
+    ASSERT_EQ(a.cluster_sizes, (std::vector<int>{2, 1, 3}));
+    EXPECT_EQ(a.approximated_clusters, 0);
+    // The tree's nodes for the pair: its cluster with the same pattern (any positive weights).
+    detail::AssociationCluster c;
+    c.num_tracks = 2;
+    c.num_measurements = m;
+    c.edge_begin = {0};
+    for (int j = 0; j < 2; ++j) {
+      for (int i = 0; i < m; ++i)
+        if (l(j, i) > 0.0) c.edge_measurement.push_back(i), c.assign_weight.push_back(l(j, i));
+      c.edge_begin.push_back(static_cast<int>(c.edge_measurement.size()));
+      c.miss_weight.push_back(1.0);
+    }
+    detail::ClusterFactors f;
+    std::size_t pair_nodes = 0;
+    ASSERT_TRUE(detail::tree_factors(c, 1000, f, pair_nodes));
+    EXPECT_EQ(pair_nodes, 3u + static_cast<std::size_t>(shared));
+    const JipdaAssociation three = jipda_association(l.bottomRows(3), r.tail(3), [&] {
+      JipdaAssociationOptions t = o;
+      t.track_p_detect = nullptr;
+      return t;
+    }());
+    EXPECT_EQ(a.hypothesis_nodes, pair_nodes + 2 + three.hypothesis_nodes);
+    // The bounds: a tree of pair_nodes nodes is exact at max_exact_nodes = pair_nodes only, and
+    // at a frame budget that leaves it pair_nodes (the pair is the first cluster).
+    for (const std::size_t bound : {pair_nodes - 1, pair_nodes}) {
+      JipdaAssociationOptions b = o;
+      b.max_exact_nodes = bound;
+      b.max_frame_nodes = 1u << 20;
+      const JipdaAssociation x = jipda_association(l, r, b);
+      EXPECT_EQ(x.approximated_clusters, (bound < pair_nodes ? 1 : 0) +
+                                             (bound < three.hypothesis_nodes ? 1 : 0));
+      b.max_exact_nodes = 1000;
+      b.max_frame_nodes = bound;
+      const JipdaAssociation y = jipda_association(l, r, b);
+      EXPECT_EQ(y.approximated_clusters, bound < pair_nodes ? 2 : 1);  // the tree past the budget
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 300);
+}
+
 TEST(Jipda, OneTrackClusterFactorsAreExactlyTheTreesOnes) {
   // The closed form of a one-track cluster (every factor 1, two nodes) is what the hypothesis
   // tree computes, bit for bit.

@@ -44,6 +44,9 @@
 //     with efficient exact JPDAF implementation", FUSION 2006): nodes at track level l are keyed
 //     by the measurements used before l that are still gated at or after l; a forward and a
 //     backward pass, each normalised per level, give all marginals (detail/jipda_tree.hpp).
+//     A cluster of two tracks takes the same factors in closed form (below, in jipda_marginals:
+//     sums of the other track's weights), counted as the 3 + s nodes its tree would build (s
+//     shared measurements) and held to the same bounds as that tree.
 //  4. A cluster whose tree would exceed options.max_exact_nodes nodes (in the chosen elimination
 //     order and in the greedy's own, detail/jipda_tree.hpp) is approximated by loopy
 //     belief propagation (Williams and Lau, IEEE Trans. AES 2014; detail/jipda_bp.hpp) and then
@@ -425,6 +428,65 @@ inline void jipda_marginals(const SparseRows& likelihood,
           out.measurement_unassigned[i] = std::clamp(1.0 - assigned[i], 0.0, 1.0);
         }
         if (deg > 0) out.hypothesis_nodes += 2;
+        continue;
+      }
+    }
+    if (n == 2) {
+      // Two tracks a, b (they share s >= 1 measurements): the factors in closed form. With the
+      // rescaled weights w_a0 (missed), w_ai (a takes i) and b's likewise, the events are a's
+      // choice times b's compatible choices, so
+      //     X_0a = w_b0 + sum_k w_bk,        X_ia = w_b0 + sum_{k != i} w_bk
+      // (and the same with a and b swapped), each a sum of positive terms (no cancellation).
+      // The tree gives these products up to a common factor per track, which posterior()
+      // divides out; it would build 3 + s nodes (root, 1 + s at the middle level, leaf), which
+      // is counted and held to the same bounds, so the choice of exact or approximated
+      // clusters is the tree's. A weight outside the linear range, or a bound below 3 + s,
+      // takes the general path.
+      const int a = tracks[0], b = tracks[1];
+      const int ga = row_begin[a], da = row_begin[a + 1] - ga;
+      const int gb = row_begin[b], db = row_begin[b + 1] - gb;
+      int shared = 0;
+      for (int e = 0, f = 0; e < da && f < db;) {  // the rows' columns ascend
+        const int i = row_meas[ga + e], k = row_meas[gb + f];
+        shared += i == k ? 1 : 0;
+        e += i <= k ? 1 : 0;
+        f += k <= i ? 1 : 0;
+      }
+      const std::size_t nodes = 3 + static_cast<std::size_t>(shared);
+      const std::size_t left =
+          options.max_frame_nodes - std::min(options.max_frame_nodes, tree_work);
+      const LinearWeights la = linear_weights(a), lb = linear_weights(b);
+      if (la.linear && lb.linear && nodes <= std::min(options.max_exact_nodes, left)) {
+        single.resize(2 * static_cast<std::size_t>(da + db));
+        double* const wa = single.data();
+        double* const wb = wa + da;
+        double* const xa = wb + db;
+        double* const xb = xa + da;
+        for (int e = 0; e < da; ++e) wa[e] = la.detect * likelihood.value[ga + e] / la.top;
+        for (int f = 0; f < db; ++f) wb[f] = lb.detect * likelihood.value[gb + f] / lb.top;
+        const double wa0 = la.miss / la.top, wb0 = lb.miss / lb.top;
+        // X of one track's events: the other's missed weight plus its assignments other than
+        // measurement i (i = -1: all of them).
+        const auto others = [&](double w0, const double* w, int g0, int deg, int i) {
+          double x = w0;
+          for (int f = 0; f < deg; ++f)
+            if (row_meas[g0 + f] != i) x += w[f];
+          return x;
+        };
+        for (int e = 0; e < da; ++e) xa[e] = others(wb0, wb, gb, db, row_meas[ga + e]);
+        for (int f = 0; f < db; ++f) xb[f] = others(wa0, wa, ga, da, row_meas[gb + f]);
+        posterior(a, wa0, wa, others(wb0, wb, gb, db, -1), xa);
+        posterior(b, wb0, wb, others(wa0, wa, ga, da, -1), xb);
+        for (int e = 0; e < da; ++e) {
+          const int i = row_meas[ga + e];
+          out.measurement_unassigned[i] = std::clamp(1.0 - assigned[i], 0.0, 1.0);
+        }
+        for (int f = 0; f < db; ++f) {
+          const int k = row_meas[gb + f];
+          out.measurement_unassigned[k] = std::clamp(1.0 - assigned[k], 0.0, 1.0);
+        }
+        out.hypothesis_nodes += nodes;
+        tree_work += nodes;
         continue;
       }
     }
