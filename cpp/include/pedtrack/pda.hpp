@@ -44,9 +44,10 @@ Gaussian<N> pda_update_terms(const Gaussian<N>& predicted, const Innovation<N, M
   spread.noalias() -= nu * nu.transpose();
   Gaussian<N> out;
   out.mean = predicted.mean + inn.gain * nu;
+  // P+ = P- + K [spread - (1 - beta_0j) S] K^T: the header's two terms in one product.
+  const Covariance<M> inner = spread - associated * inn.covariance;
   Covariance<N> p = predicted.covariance;
-  p.noalias() -= associated * (inn.gain * inn.covariance * inn.gain.transpose());
-  p.noalias() += inn.gain * spread * inn.gain.transpose();
+  p.noalias() += inn.gain * inner * inn.gain.transpose();
   out.covariance = 0.5 * (p + p.transpose());
   return out;
 }
