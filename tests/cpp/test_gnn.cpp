@@ -120,3 +120,83 @@ TEST(Gnn, AssociationIsTheBestMatchingAsZeroOneBetas) {
     EXPECT_NEAR(total, best_cost, 1e-12);
   }
 }
+
+TEST(Gnn, ComponentsOfTheGatedPairsGiveTheWholeMatrixAssociation) {
+  // gnn_association_sparse solves each connected component of the allowed pairs on its own:
+  // on random gated scenes (tracks in clumps, so components of 1 to 6 tracks, with and without
+  // appearance) it gives the association of gnn_association on the whole T x n cost matrix
+  // (real-valued costs: the optimum is unique), whose totals the brute force confirms on the
+  // small scenes.
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double gate = 9.21;
+  int components_checked = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    GnnConfig g;
+    const bool with_appearance = trial % 3 == 1;
+    g.appearance_weight = with_appearance ? 0.4 : 0.0;
+    g.kinematic_gate = true;
+    g.max_appearance_distance = 0.7;
+    g.max_cost = trial % 5 == 0 ? 0.6 : 1e300;
+    const int t = 1 + trial % 9, n = 1 + (trial * 7) % 11;
+    // d^2: a track gates measurements near it on a line (clumps of neighbours).
+    RowMatrixXd d2(t, n), a(t, n);
+    std::vector<double> xt(static_cast<std::size_t>(t)), xm(static_cast<std::size_t>(n));
+    for (auto& x : xt) x = 12.0 * u(rng);
+    for (auto& x : xm) x = 12.0 * u(rng);
+    SparseRows pairs;
+    pairs.reset(n);
+    for (int j = 0; j < t; ++j) {
+      for (int i = 0; i < n; ++i) {
+        const double d = xt[static_cast<std::size_t>(j)] - xm[static_cast<std::size_t>(i)];
+        d2(j, i) = 4.0 * d * d;
+        a(j, i) = 1.5 * u(rng);
+        if (d2(j, i) <= gate) pairs.push(i, d2(j, i));
+      }
+      pairs.end_row();
+    }
+    const RowMatrixXd empty(0, 0);
+    const RowMatrixXd cost = gnn_costs(d2, with_appearance ? a : empty, g, gate);
+    const Association whole = gnn_association(cost);
+    GnnWorkspace ws;
+    Association parts;
+    const GnnCostRule rule(g, gate, with_appearance);
+    gnn_association_sparse(pairs, rule, [&](Eigen::Index j, Eigen::Index i) { return a(j, i); },
+                           nullptr, ws, parts);
+    SCOPED_TRACE(trial);
+    EXPECT_EQ(parts.dense_beta(), whole.dense_beta());
+    EXPECT_EQ(parts.measurement_unassigned, whole.measurement_unassigned);
+    EXPECT_EQ(parts.update, StateUpdate::kHard);
+    EXPECT_TRUE(parts.existence.array().isNaN().all());
+    if (t <= 6 && n <= 7) {
+      const auto [count, total] = brute_force(cost);
+      int matched = 0;
+      double sum = 0.0;
+      for (Eigen::Index j = 0; j < t; ++j)
+        for (int e = parts.beta.begin[j]; e < parts.beta.begin[j + 1]; ++e)
+          ++matched, sum += cost(j, parts.beta.col[e]);
+      EXPECT_EQ(matched, count);
+      EXPECT_NEAR(sum, total, 1e-12);
+    }
+    components_checked += static_cast<int>(ws.component_begin.size()) - 1;
+    // The workspace's storage is reused: a second call into the same objects gives the same.
+    gnn_association_sparse(pairs, rule, [&](Eigen::Index j, Eigen::Index i) { return a(j, i); },
+                           nullptr, ws, parts);
+    EXPECT_EQ(parts.dense_beta(), whole.dense_beta());
+  }
+  EXPECT_GT(components_checked, 800);
+}
+
+TEST(Gnn, SparseAssociationNeedsAGatedRule) {
+  GnnConfig g;
+  g.appearance_weight = 0.5;
+  g.kinematic_gate = false;  // with embeddings, pairs outside the gate may match
+  SparseRows pairs;
+  pairs.reset(1);
+  GnnWorkspace ws;
+  Association out;
+  EXPECT_THROW(gnn_association_sparse(pairs, GnnCostRule(g, 9.21, true),
+                                      [](Eigen::Index, Eigen::Index) { return 0.0; }, nullptr, ws,
+                                      out),
+               InvalidArgument);
+}

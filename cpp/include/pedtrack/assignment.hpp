@@ -19,8 +19,8 @@
 // keeps the duals feasible and the new matched pairs tight, and the path is augmented. The duals
 // start at u_i = min_j c_ij, v_j = 0, which is feasible for the rectangular dual (v_j <= 0, and
 // v_j = 0 on unmatched columns), so no shifted copy of C is needed. Each insertion costs at most
-// n Dijkstra steps of O(m): O(n^2 m) time, O(m) workspace allocated once per call (plus a
-// transposed copy of C when R > C').
+// n Dijkstra steps of O(m): O(n^2 m) time, O(m) workspace (AssignmentWorkspace, which callers
+// solving many problems keep; plus a transposed copy of C when R > C').
 //
 // Forbidden pairs. Every row is matched internally (n <= m), but each cost is the pair
 // (k_ij, c_ij) compared lexicographically, k_ij = 1 and c_ij = 0 for a forbidden pair and
@@ -100,9 +100,22 @@ struct LexCostReader {
   }
 };
 
-/// Shortest-augmenting-path solver for rows <= cols; fills col4row (every row matched).
+/// The dual variables and distances of solve_rows_le_cols, in the reader's value type.
+template <typename Value>
+struct DualScratch {
+  std::vector<Value> u, v, dist;
+};
+
+/// Index scratch of solve_rows_le_cols.
+struct IndexScratch {
+  std::vector<int> path, row4col, remaining, tree_rows;
+};
+
+/// Shortest-augmenting-path solver for rows <= cols; fills col4row (every row matched), with
+/// scratch vectors whose storage is reused.
 template <typename Reader>
-void solve_rows_le_cols(const Eigen::Ref<const RowMatrixXd>& cost, std::vector<int>& col4row) {
+void solve_rows_le_cols(const Eigen::Ref<const RowMatrixXd>& cost, std::vector<int>& col4row,
+                        DualScratch<typename Reader::Value>& duals, IndexScratch& index) {
   using Value = typename Reader::Value;
   const int nr = static_cast<int>(cost.rows());
   const int nc = static_cast<int>(cost.cols());
@@ -111,13 +124,20 @@ void solve_rows_le_cols(const Eigen::Ref<const RowMatrixXd>& cost, std::vector<i
   const Eigen::Index stride = cost.outerStride();
   auto c = [&](int i, int j) { return Reader::read(data[i * stride + j]); };
 
-  std::vector<Value> u(static_cast<std::size_t>(nr));
-  std::vector<Value> v(static_cast<std::size_t>(nc), Value{});
-  std::vector<Value> dist(static_cast<std::size_t>(nc));
-  std::vector<int> path(static_cast<std::size_t>(nc), -1);
-  std::vector<int> row4col(static_cast<std::size_t>(nc), -1);
-  std::vector<int> remaining(static_cast<std::size_t>(nc));
-  std::vector<int> tree_rows(static_cast<std::size_t>(nr));
+  std::vector<Value>& u = duals.u;
+  std::vector<Value>& v = duals.v;
+  std::vector<Value>& dist = duals.dist;
+  u.resize(static_cast<std::size_t>(nr));
+  v.assign(static_cast<std::size_t>(nc), Value{});
+  dist.resize(static_cast<std::size_t>(nc));
+  std::vector<int>& path = index.path;
+  std::vector<int>& row4col = index.row4col;
+  std::vector<int>& remaining = index.remaining;
+  std::vector<int>& tree_rows = index.tree_rows;
+  path.assign(static_cast<std::size_t>(nc), -1);
+  row4col.assign(static_cast<std::size_t>(nc), -1);
+  remaining.resize(static_cast<std::size_t>(nc));
+  tree_rows.resize(static_cast<std::size_t>(nr));
   col4row.assign(static_cast<std::size_t>(nr), -1);
 
   // Feasible start: u_i = min_j c_ij, v_j = 0.
@@ -203,12 +223,24 @@ void solve_rows_le_cols(const Eigen::Ref<const RowMatrixXd>& cost, std::vector<i
 
 }  // namespace detail
 
-/// Solves the rectangular assignment problem on `cost` (rows x cols, +inf = forbidden): the
-/// largest matching of allowed pairs, of least total cost among those (see the header comment
-/// for the method and the tie-breaking). Empty matrices give an empty matching.
-/// Throws InvalidArgument naming the entry when a cost is NaN, -inf or a finite value of
-/// magnitude above kMaxAssignmentCost.
-inline Assignment solve_assignment(const Eigen::Ref<const RowMatrixXd>& cost) {
+/// Scratch of solve_assignment, kept between calls by a caller that solves many problems (the
+/// GNN associator solves one per connected component of every frame): a call then allocates
+/// nothing once the vectors are large enough.
+struct AssignmentWorkspace {
+  detail::DualScratch<double> plain;
+  detail::DualScratch<detail::LexCost> lex;
+  detail::IndexScratch index;
+  std::vector<int> match;
+  RowMatrixXd transposed;
+};
+
+/// Solves the rectangular assignment problem on `cost` (rows x cols, +inf = forbidden) into
+/// `out`: the largest matching of allowed pairs, of least total cost among those (see the header
+/// comment for the method and the tie-breaking). Empty matrices give an empty matching. `out`
+/// and `ws` are overwritten (their storage reused). Throws InvalidArgument naming the entry when
+/// a cost is NaN, -inf or a finite value of magnitude above kMaxAssignmentCost.
+inline void solve_assignment(const Eigen::Ref<const RowMatrixXd>& cost, Assignment& out,
+                             AssignmentWorkspace& ws) {
   const Eigen::Index rows = cost.rows();
   const Eigen::Index cols = cost.cols();
   PEDTRACK_CHECK(rows <= std::numeric_limits<int>::max() && cols <= std::numeric_limits<int>::max(),
@@ -228,22 +260,22 @@ inline Assignment solve_assignment(const Eigen::Ref<const RowMatrixXd>& cost) {
     }
   }
 
-  Assignment out;
   out.row_to_col.assign(static_cast<std::size_t>(rows), -1);
   out.col_to_row.assign(static_cast<std::size_t>(cols), -1);
-  if (rows == 0 || cols == 0) return out;
+  out.total_cost = 0.0;
+  out.assigned = 0;
+  if (rows == 0 || cols == 0) return;
 
   const bool transposed = rows > cols;
-  std::vector<int> match;  // for each row of the (possibly transposed) matrix, its column
+  std::vector<int>& match = ws.match;  // per row of the (possibly transposed) matrix, its column
   {
-    RowMatrixXd transposed_cost;
-    if (transposed) transposed_cost = cost.transpose();
+    if (transposed) ws.transposed = cost.transpose();
     const Eigen::Ref<const RowMatrixXd> work =
-        transposed ? Eigen::Ref<const RowMatrixXd>(transposed_cost) : cost;
+        transposed ? Eigen::Ref<const RowMatrixXd>(ws.transposed) : cost;
     if (has_forbidden) {
-      detail::solve_rows_le_cols<detail::LexCostReader>(work, match);
+      detail::solve_rows_le_cols<detail::LexCostReader>(work, match, ws.lex, ws.index);
     } else {
-      detail::solve_rows_le_cols<detail::PlainCostReader>(work, match);
+      detail::solve_rows_le_cols<detail::PlainCostReader>(work, match, ws.plain, ws.index);
     }
   }
   for (std::size_t k = 0; k < match.size(); ++k) {
@@ -261,6 +293,13 @@ inline Assignment solve_assignment(const Eigen::Ref<const RowMatrixXd>& cost) {
     out.total_cost += cost(r, c);
     ++out.assigned;
   }
+}
+
+/// solve_assignment into a new Assignment (scratch allocated for this call).
+inline Assignment solve_assignment(const Eigen::Ref<const RowMatrixXd>& cost) {
+  Assignment out;
+  AssignmentWorkspace ws;
+  solve_assignment(cost, out, ws);
   return out;
 }
 

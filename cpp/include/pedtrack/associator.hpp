@@ -4,8 +4,10 @@
 //
 //   JipdaAssociator  likelihood g_ij (pedtrack/likelihood.hpp, with the appearance ratio when
 //                    the frame has embeddings) -> jipda_association (pedtrack/jipda.hpp)
-//   GnnAssociator    cost matrix (pedtrack/gnn.hpp, appearance distances from each track's
-//                    memory) -> linear assignment (pedtrack/assignment.hpp)
+//   GnnAssociator    costs (pedtrack/gnn.hpp, appearance distances from each track's memory)
+//                    -> linear assignment (pedtrack/assignment.hpp): per connected component
+//                    of the allowed gated pairs when pairs outside the gate are forbidden, else
+//                    of the whole T x n cost matrix
 //
 // Both map (tracks, squared distances d2 or the gated pairs, measurements) to an Association
 // (pedtrack/association.hpp); the Tracker holds one of them in an std::variant.
@@ -139,27 +141,36 @@ class GnnAssociator {
 
   void operator()(const std::vector<Track>& tracks,
                   const std::vector<Innovation<kStateDim, kMeasurementDim>>& /*innovations*/,
-                  const Eigen::Ref<const RowMatrixXd>& d2, const SparseRows* /*d2_pairs*/,
+                  const Eigen::Ref<const RowMatrixXd>& d2, const SparseRows* d2_pairs,
                   const Measurements& m, const DetectorModel* /*detector*/,
                   const VectorXd& /*ranks*/, const RowMatrixXd* /*pair_log_det*/,
                   const Interrupt* interrupt, const VectorXd* /*detect_factors*/,
                   Association& out) const {
+    const auto distance = [&](Eigen::Index j, Eigen::Index i) {
+      return tracks[static_cast<std::size_t>(j)].appearance.distance(m.embeddings.row(i),
+                                                                     config_.memory);
+    };
+    if (d2_pairs != nullptr) {  // gated: per connected component of the allowed pairs
+      gnn_association_sparse(*d2_pairs, GnnCostRule(config_, gate_, m.has_embeddings()),
+                             distance, interrupt, workspace_, out);
+      return;
+    }
     RowMatrixXd appearance;
     if (m.has_embeddings()) {
       appearance.resize(d2.rows(), d2.cols());
       for (Eigen::Index j = 0; j < d2.rows(); ++j)
-        for (Eigen::Index i = 0; i < d2.cols(); ++i)
-          appearance(j, i) = tracks[static_cast<std::size_t>(j)].appearance.distance(
-              m.embeddings.row(i), config_.memory);
+        for (Eigen::Index i = 0; i < d2.cols(); ++i) appearance(j, i) = distance(j, i);
     }
     const RowMatrixXd cost = gnn_costs(d2, appearance, config_, gate_);
     if (interrupt != nullptr) interrupt->check_now();  // the assignment itself is not polled
-    out = gnn_association(cost);
+    solve_assignment(cost, workspace_.assignment, workspace_.solver);
+    hard_association(workspace_.assignment.row_to_col, cost.cols(), out);
   }
 
  private:
   GnnConfig config_;
   double gate_;
+  mutable GnnWorkspace workspace_;  ///< per-frame storage kept between frames
 };
 
 using Associator = std::variant<JipdaAssociator, GnnAssociator>;

@@ -288,17 +288,13 @@ class Tracker {
       } else {
         pairwise_gating(tracks_, model_.h(), measurements_, d2_, pair_log_det_);
       }
-    } else if (gate && std::holds_alternative<JipdaAssociator>(associator_)) {
-      // JIPDA reads the pairs inside the gate only: no T x n matrix.
+    } else if (gate) {
+      // JIPDA, and GNN when pairs outside the gate are forbidden, read the pairs inside the
+      // gate only: no T x n matrix.
       sparse_gate_pairs(kinematic_innovations_, measurements_.z, *gate, d2_pairs_, sweep_,
                         interrupt);
       d2_buffer_.shape(0, 0);
       use_pairs_ = true;
-    } else if (gate) {
-      sparse_squared_mahalanobis_matrix(
-          kinematic_innovations_, measurements_.z, *gate,
-          d2_buffer_.shape(static_cast<Eigen::Index>(tracks_.size()), measurements_.size()),
-          sweep_, interrupt);
     } else {
       const RowMatrixXd dense =
           squared_mahalanobis_matrix(kinematic_innovations_, measurements_.z, interrupt);
