@@ -11,8 +11,11 @@ PNG plots beside them):
   only, the way the peers are measured: the detections are prepared beforehand in each tracker's
   own input format (NumPy (N, 4) x1, y1, x2, y2 boxes and (N,) scores for pedtrack, one
   ``supervision.Detections`` per frame for SORT, ByteTrack and OC-SORT from the ``trackers``
-  package) and the clock runs around the loop of update calls alone. Best of ``--repeat`` runs,
-  every tracker timed in this process; ratios against the fastest peer.
+  package) and the clock runs around the loop of update calls alone. ``--repeat`` rounds, each
+  timing every tracker once in turn (so that a change of the host's speed during the benchmark
+  reaches every tracker alike), every tracker's best round kept; ratios against the fastest peer,
+  and their range over the rounds (each round's pedtrack time against the same round's fastest
+  peer).
 * ``overhead``: microseconds per ``Tracker.step`` call on an empty frame (no tracks: the call's
   fixed cost, engine included) and on a 20-detection frame (20 well-separated pedestrians, 20
   tracks). The ``peers`` table also times the C++ loop (``track_sequence``: the same trackers with
@@ -165,11 +168,22 @@ def bench_peers(datas: list[dict[str, Any]], repeat: int) -> list[dict[str, Any]
             "OC-SORT (trackers)": peer_loop(trackers.OCSORTTracker),
             "pedtrack JIPDA, C++ loop (file parsing included)": cpp_loop(pt.Method.jipda),
             "pedtrack GNN, C++ loop (file parsing included)": cpp_loop(pt.Method.gnn)}
-    for name, run in runs.items():
-        peer_repeat = repeat if name.startswith("pedtrack") else max(1, repeat // 3)
-        seconds = best_of(run, peer_repeat)
+    # Round-robin: every tracker once per round, so that the host's speed, which drifts by up to
+    # 1.7x within a day, moves the trackers' times together.
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeat):
+        for name, run in runs.items():
+            t0 = time.perf_counter()
+            run()
+            times[name].append(time.perf_counter() - t0)
+    peers = [name for name in runs if not name.startswith("pedtrack")]
+    round_peer = [min(times[p][k] for p in peers) for k in range(repeat)]  # fastest peer's time
+    for name in runs:
+        seconds = min(times[name])
+        ratios = [round_peer[k] / times[name][k] for k in range(repeat)]
         rows.append({"tracker": name, "frames_per_s": frames / seconds,
-                     "us_per_frame": 1e6 * seconds / frames})
+                     "us_per_frame": 1e6 * seconds / frames,
+                     "x_fastest_peer_rounds": f"{min(ratios):.1f}-{max(ratios):.1f}"})
     fastest_peer = max(r["frames_per_s"] for r in rows if not r["tracker"].startswith("pedtrack"))
     gnn = {name: r["frames_per_s"] for r in rows for name in [r["tracker"]]
            if name.startswith("pedtrack GNN")}
@@ -178,6 +192,7 @@ def bench_peers(datas: list[dict[str, Any]], repeat: int) -> list[dict[str, Any]
         # against GNN timed the same way (the Python loop, or the C++ loop)
         same = [v for k, v in gnn.items() if ("C++" in k) == ("C++" in r["tracker"])]
         r["x_gnn"] = r["frames_per_s"] / same[0]
+        r["x_fastest_peer_rounds"] = r.pop("x_fastest_peer_rounds")  # after x_gnn
     return rows
 
 
