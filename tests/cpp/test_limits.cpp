@@ -8,6 +8,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "eigen_matchers.hpp"
@@ -300,6 +301,76 @@ TEST(Interrupt, ACancelledStepLeavesTheTrackerAsItWas) {
   const FrameResult b = step(fresh, boxes_at(500, 500, 200, 0.5), 1.0 / 30.0);
   EXPECT_EQ(a.ids, b.ids);
   EXPECT_EIGEN_NEAR(a.existence, b.existence, 0.0);
+}
+
+TEST(Interrupt, ACancelledStepPutsBackEndedTracksAndEveryField) {
+  // A cancelled step restores what prediction changed (PredictUndo) instead of copying the
+  // tracks: the tracker's checkpoint (every field of every track, appearance memories included)
+  // is byte-identical before and after the cancelled step, also when the step's time gap ends
+  // some of the tracks, all of them, or none; and the step repeated without the interrupt gives
+  // what a copy that never saw the cancel gives. JIPDA and GNN, with embeddings.
+  for (const Method method : {Method::kJipda, Method::kGnn}) {
+    TrackerConfig config = TrackerConfig::image_plane();
+    config.method = method;
+    config.kinematic.max_position_sigma = 0.05;  // a few seconds' gap ends a track
+    Tracker t(config);
+    std::mt19937 rng(17);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    const RowMatrixXd none(0, 0);
+    // Six walkers with 8-d embeddings; the last three go unseen for the final 3 frames, so
+    // their covariances grow and a smaller gap ends them first.
+    const auto frame = [&](int k, int seen) {
+      RowMatrixXd boxes(seen, 4), emb(seen, 8);
+      for (int w = 0; w < seen; ++w) {
+        const double x = 100.0 + 150.0 * w + 2.0 * k + noise(rng), y = 300.0 + noise(rng);
+        boxes.row(w) << x - 20.0, y - 100.0, x + 20.0, y;
+        for (int d = 0; d < 8; ++d) emb(w, d) = (d == w ? 1.0 : 0.1) + 0.01 * noise(rng);
+      }
+      return std::make_pair(boxes, emb);
+    };
+    for (int k = 0; k < 40; ++k) {
+      const auto [boxes, emb] = frame(k, k < 37 ? 6 : 3);
+      const VectorXd s = VectorXd::Ones(boxes.rows());
+      t.step(FrameView{boxes, s, emb, none, k / 25.0});
+    }
+    ASSERT_EQ(t.tracks().size(), 6u);
+    // Gaps that end none, some and all of the tracks (found on copies of the tracker).
+    std::vector<double> gaps;
+    std::vector<std::size_t> ended;
+    for (double gap = 0.04; gap < 1e6 && ended.size() < 3; gap *= 1.02) {
+      Tracker probe = t;
+      const auto [boxes, emb] = frame(40, 3);
+      const VectorXd s = VectorXd::Ones(boxes.rows());
+      const std::size_t d = probe.step(FrameView{boxes, s, emb, none, 39 / 25.0 + gap}).deaths.size();
+      const std::size_t kind = d == 0 ? 0 : (d < 6 ? 1 : 2);
+      if (kind == ended.size()) gaps.push_back(gap), ended.push_back(d);
+    }
+    ASSERT_EQ(gaps.size(), 3u) << "no gap ends some but not all tracks";
+    EXPECT_EQ(ended[0], 0u);
+    EXPECT_GT(ended[1], 0u);
+    EXPECT_LT(ended[1], 6u);
+    EXPECT_EQ(ended[2], 6u);
+    const Interrupt cancel([] { throw std::runtime_error("cancelled"); });
+    for (std::size_t g = 0; g < gaps.size(); ++g) {
+      SCOPED_TRACE("method " + std::to_string(static_cast<int>(method)) + " gap " +
+                   std::to_string(gaps[g]));
+      const std::string before = t.save_state();
+      const Tracker fresh = t;
+      const auto [boxes, emb] = frame(40, 3);
+      const VectorXd s = VectorXd::Ones(boxes.rows());
+      const FrameView f{boxes, s, emb, none, 39 / 25.0 + gaps[g]};
+      EXPECT_THROW(t.step(f, cancel), std::runtime_error);
+      EXPECT_EQ(t.save_state(), before);
+      EXPECT_THROW(t.step(f, cancel), std::runtime_error);  // twice: the undo storage is reused
+      EXPECT_EQ(t.save_state(), before);
+      Tracker a = t, b = fresh;
+      const FrameResult ra = a.step(f), rb = b.step(f);
+      EXPECT_EQ(ra.ids, rb.ids);
+      EXPECT_EQ(ra.deaths, rb.deaths);
+      EXPECT_EQ(ra.deaths.size(), ended[g]);
+      EXPECT_EQ(a.save_state(), b.save_state());
+    }
+  }
 }
 
 TEST(Settings, AnIntegerOutOfRangeIsAnErrorNotASaturation) {

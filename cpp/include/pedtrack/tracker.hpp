@@ -194,18 +194,19 @@ class Tracker {
     out.births.clear();
     out.deaths.clear();
     if (!interrupt.active()) return advance(f, t, dt, nullptr, out);
-    // What the steps before the last poll change (the tracks, by prediction), restored when a
-    // poll cancels; copied into storage kept between frames. The detector model and the
-    // detection map change only after the last poll.
-    saved_tracks_ = tracks_;
+    // What the steps before the last poll change is the prediction (PredictUndo records it) and
+    // the embedding dimension; both are restored when a poll cancels. The detector model, the
+    // detection map and the rest of every track change only after the last poll.
+    undo_.start();
     const Eigen::Index embedding_dim = embedding_dim_;
     try {
-      return advance(f, t, dt, &interrupt, out);
+      advance(f, t, dt, &interrupt, out);
     } catch (...) {
-      tracks_.swap(saved_tracks_);
+      undo_predict();
       embedding_dim_ = embedding_dim;
       throw;
     }
+    undo_.recording = false;
   }
 
  private:
@@ -255,17 +256,50 @@ class Tracker {
     std::size_t kept = 0;
     for (std::size_t j = 0; j < tracks_.size(); ++j) {
       Track& track = tracks_[j];
+      if (undo_.recording)
+        undo_.fields.push_back({track.state, track.size, track.existence, track.detection});
       model_.predict(track, dt);
       lifecycle_.predict(track);
       track.detection = -1;
       if (!gap_rule_.carries(track)) {
         ended.push_back(track.id);
+        if (undo_.recording) {
+          undo_.ended.push_back(std::move(track));
+          undo_.ended_at.push_back(j);
+        }
         continue;
       }
       if (kept != j) tracks_[kept] = std::move(track);
       ++kept;
     }
     tracks_.resize(kept);
+    undo_.predicted = undo_.recording;
+  }
+
+  /// The tracks as they were before predict() of a cancelled step: the ended ones back at their
+  /// places, every track's predicted fields restored (the same values bit for bit).
+  void undo_predict() {
+    undo_.recording = false;
+    if (!undo_.predicted) return;  // cancelled before predict(): the tracks did not change
+    const std::size_t total = tracks_.size() + undo_.ended.size();
+    PEDTRACK_ASSERT(undo_.fields.size() == total);
+    undo_.restored.clear();
+    undo_.restored.reserve(total);
+    std::size_t kept = 0, gone = 0;
+    for (std::size_t j = 0; j < total; ++j) {
+      if (gone < undo_.ended_at.size() && undo_.ended_at[gone] == j) {
+        undo_.restored.push_back(std::move(undo_.ended[gone++]));
+      } else {
+        undo_.restored.push_back(std::move(tracks_[kept++]));
+      }
+      Track& track = undo_.restored.back();
+      const PredictUndo::Fields& before = undo_.fields[j];
+      track.state = before.state;
+      track.size = before.size;
+      track.existence = before.existence;
+      track.detection = before.detection;
+    }
+    tracks_.swap(undo_.restored);
   }
 
   /// Innovation statistics of every track and the squared distances to every measurement.
@@ -503,7 +537,31 @@ class Tracker {
   SparseRows d2_pairs_;       ///< d^2 of the pairs inside the gate (JIPDA, sparse gating)
   bool use_pairs_ = false;    ///< this frame's d^2 is d2_pairs_
   Association association_;  ///< this frame's association
-  std::vector<Track> saved_tracks_;  ///< the tracks before a cancellable step
+  /// What predict() changed in a cancellable step (recording only then): every track's predicted
+  /// fields as they were, and the tracks it ended (moved out, with their index), so that a
+  /// cancelled step puts them back instead of copying every track before each step.
+  struct PredictUndo {
+    struct Fields {
+      StateGaussian state;
+      Gaussian<2> size;
+      double existence;
+      std::int64_t detection;
+    };
+    bool recording = false;  ///< this step is cancellable: predict() records
+    bool predicted = false;  ///< predict() ran in this step (it does not throw)
+    std::vector<Fields> fields;
+    std::vector<Track> ended, restored;
+    std::vector<std::size_t> ended_at;
+    /// A cancellable step begins (storage kept between steps).
+    void start() {
+      recording = true;
+      predicted = false;
+      fields.clear();
+      ended.clear();
+      ended_at.clear();
+    }
+  };
+  PredictUndo undo_;
   std::optional<GroundPlane> image_projection_;  ///< ground -> image, for the occlusion model
   RowMatrixXd occlusion_boxes_;   ///< predicted image boxes (occlusion model)
   VectorXd occlusion_existence_;  ///< predicted existence of each track (occlusion model)
