@@ -5,10 +5,14 @@
 //
 //   g++ -O3 -g -std=c++17 -DNDEBUG -I cpp/include -I /usr/include/eigen3 \
 //     benchmarks/cpp/profile_mot15.cpp -o /tmp/profile_mot15
-//   /tmp/profile_mot15 $PEDTRACK_DATA/MOT15/train [det=frcnn.txt] [repeat=5] [method=jipda]
+//   /tmp/profile_mot15 $PEDTRACK_DATA/MOT15/train [det=frcnn.txt] [repeat=5] [jipda|gnn] [interrupt]
 //   perf record -g /tmp/profile_mot15 ... && perf report --no-children
+//   valgrind --tool=callgrind --toggle-collect='timed_step*' /tmp/profile_mot15 \
+//     $PEDTRACK_DATA/MOT15/train frcnn.txt 1 jipda interrupt    # instructions: divide by 5,500
 //
-// Prints the best-of-repeat us per frame (thread CPU time) and the mean tracks and detections per frame.
+// Steps as the Python binding does: one FrameResult reused, and with `interrupt` a check that
+// never cancels (the binding's Ctrl-C check: the cancellable path). Prints the best-of-repeat us
+// per frame (thread CPU time) and the mean tracks and detections per frame.
 #include <algorithm>
 #include <ctime>
 #include <cstdio>
