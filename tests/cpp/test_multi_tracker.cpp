@@ -71,6 +71,24 @@ TrackerConfig config_for(Method method) {
   return c;
 }
 
+/// One config per method, a separate Tracker of each (the oracle) and a scene per stream (seeds
+/// first_seed, first_seed + 1, ...).
+struct Streams {
+  std::vector<TrackerConfig> configs;
+  std::vector<Tracker> separate;
+  std::vector<std::vector<Frame>> scenes;
+};
+
+Streams streams_of(const std::vector<Method>& methods, unsigned first_seed, int frames) {
+  Streams s;
+  for (std::size_t i = 0; i < methods.size(); ++i) {
+    s.configs.push_back(config_for(methods[i]));
+    s.separate.emplace_back(s.configs.back());
+    s.scenes.push_back(scene(first_seed + static_cast<unsigned>(i), frames));
+  }
+  return s;
+}
+
 }  // namespace
 
 TEST(WorkerPool, RunsEveryIndexExactlyOncePerBatch) {
@@ -89,14 +107,7 @@ TEST(WorkerPool, RunsEveryIndexExactlyOncePerBatch) {
 
 TEST(MultiTracker, EqualsSeparateTrackers) {
   const std::vector<Method> methods{Method::kJipda, Method::kGnn, Method::kJipda, Method::kGnn};
-  std::vector<TrackerConfig> configs;
-  std::vector<Tracker> separate;
-  std::vector<std::vector<Frame>> scenes;
-  for (std::size_t i = 0; i < methods.size(); ++i) {
-    configs.push_back(config_for(methods[i]));
-    separate.emplace_back(configs.back());
-    scenes.push_back(scene(static_cast<unsigned>(40 + i), 60));
-  }
+  auto [configs, separate, scenes] = streams_of(methods, 40, 60);
   MultiTracker multi(configs, 3);
   ASSERT_EQ(multi.size(), methods.size());
   EXPECT_EQ(multi.threads(), 3u);
@@ -146,14 +157,7 @@ TEST(MultiTracker, SteppingIntoReusedResultsEqualsSeparateTrackers) {
   // streams each frame (their arrays then hold another stream's tracks, births and deaths), give
   // each stream exactly what a separate Tracker's step returns.
   const std::vector<Method> methods{Method::kJipda, Method::kGnn, Method::kJipda};
-  std::vector<TrackerConfig> configs;
-  std::vector<Tracker> separate;
-  std::vector<std::vector<Frame>> scenes;
-  for (std::size_t i = 0; i < methods.size(); ++i) {
-    configs.push_back(config_for(methods[i]));
-    separate.emplace_back(configs.back());
-    scenes.push_back(scene(static_cast<unsigned>(70 + i), 80));
-  }
+  auto [configs, separate, scenes] = streams_of(methods, 70, 80);
   MultiTracker multi(configs, 2);
   std::vector<FrameResult> kept(methods.size());
   const RowMatrixXd none(0, 0);

@@ -133,17 +133,22 @@ inline std::vector<Eigen::Index> most_likely_joint_event(
   return out;
 }
 
-/// The Association of a linear assignment of `tracks` rows to `measurements` columns.
-inline Association association_from_assignment(const Assignment& assignment, Eigen::Index tracks,
-                                               Eigen::Index measurements) {
-  Association out;
-  out.missed = VectorXd::Zero(tracks);
+/// The hard association of a matching (row_to_col[j]: track j's measurement, or -1) into `out`
+/// (its storage reused): beta 1 on the matched pairs, existence NaN (GNN does not model it).
+inline void hard_association(const std::vector<int>& row_to_col, Eigen::Index measurements,
+                             Association& out) {
+  const auto tracks = static_cast<Eigen::Index>(row_to_col.size());
+  out.missed.setZero(tracks);
   out.beta.reset(measurements);
-  out.existence = VectorXd::Constant(tracks, std::numeric_limits<double>::quiet_NaN());
-  out.measurement_unassigned = VectorXd::Ones(measurements);
+  out.existence.setConstant(tracks, std::numeric_limits<double>::quiet_NaN());
+  out.measurement_unassigned.setOnes(measurements);
   out.update = StateUpdate::kHard;
+  out.hard_measurement.clear();
+  out.cluster_sizes.clear();
+  out.approximated_clusters = 0;
+  out.hypothesis_nodes = 0;
   for (Eigen::Index j = 0; j < tracks; ++j) {
-    const int i = assignment.row_to_col[static_cast<std::size_t>(j)];
+    const int i = row_to_col[static_cast<std::size_t>(j)];
     if (i >= 0) {
       out.beta.push(i, 1.0);
       out.measurement_unassigned(i) = 0.0;
@@ -152,6 +157,15 @@ inline Association association_from_assignment(const Assignment& assignment, Eig
     }
     out.beta.end_row();
   }
+}
+
+/// The Association of a linear assignment of `tracks` rows to `measurements` columns.
+inline Association association_from_assignment(const Assignment& assignment, Eigen::Index tracks,
+                                               Eigen::Index measurements) {
+  PEDTRACK_CHECK(static_cast<Eigen::Index>(assignment.row_to_col.size()) == tracks,
+                 "the assignment has ", assignment.row_to_col.size(), " rows, not ", tracks);
+  Association out;
+  hard_association(assignment.row_to_col, measurements, out);
   return out;
 }
 

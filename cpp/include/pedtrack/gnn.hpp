@@ -90,32 +90,6 @@ inline RowMatrixXd gnn_costs(const Eigen::Ref<const RowMatrixXd>& d2,
   return cost;
 }
 
-/// The hard association of a matching (row_to_col[j]: track j's measurement, or -1) into `out`
-/// (storage reused): beta 1 on the matched pairs, existence NaN (GNN does not model it).
-inline void hard_association(const std::vector<int>& row_to_col, Eigen::Index measurements,
-                             Association& out) {
-  const auto tracks = static_cast<Eigen::Index>(row_to_col.size());
-  out.missed.setZero(tracks);
-  out.beta.reset(measurements);
-  out.existence.setConstant(tracks, std::numeric_limits<double>::quiet_NaN());
-  out.measurement_unassigned.setOnes(measurements);
-  out.update = StateUpdate::kHard;
-  out.hard_measurement.clear();
-  out.cluster_sizes.clear();
-  out.approximated_clusters = 0;
-  out.hypothesis_nodes = 0;
-  for (Eigen::Index j = 0; j < tracks; ++j) {
-    const int i = row_to_col[static_cast<std::size_t>(j)];
-    if (i >= 0) {
-      out.beta.push(i, 1.0);
-      out.measurement_unassigned(i) = 0.0;
-    } else {
-      out.missed(j) = 1.0;
-    }
-    out.beta.end_row();
-  }
-}
-
 /// GNN association of a cost matrix: the assignment as 0/1 association probabilities.
 inline Association gnn_association(const Eigen::Ref<const RowMatrixXd>& cost) {
   return association_from_assignment(solve_assignment(cost), cost.rows(), cost.cols());
