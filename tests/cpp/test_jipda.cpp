@@ -411,7 +411,7 @@ TEST(Jipda, TwoTrackClustersMatchBruteForceAndTheTreesNodeCount) {
     detail::AssociationCluster c;
     c.num_tracks = 2;
     c.num_measurements = m;
-    c.edge_begin = {0};
+    c.edge_begin.assign(1, 0);
     for (int j = 0; j < 2; ++j) {
       for (int i = 0; i < m; ++i)
         if (l(j, i) > 0.0) c.edge_measurement.push_back(i), c.assign_weight.push_back(l(j, i));
