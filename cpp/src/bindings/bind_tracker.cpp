@@ -127,10 +127,10 @@ std::optional<DoubleArray> list_entry(const std::optional<py::list>& list, std::
 }
 
 /// The holder of FrameResult's Python objects: when one is deallocated, its C++ FrameResult goes
-/// to a small pool instead of being freed, and Tracker.step fills a pooled one (Tracker::step
-/// into a FrameResult reuses its arrays), so its std::vector arrays are not allocated again once
-/// they are large enough (the Eigen ones still are when the number of tracks changes). A MOT15
-/// call: 40,045 -> 39,300 instructions (callgrind). The pool is touched with the GIL held only:
+/// to a small pool instead of being freed, and Tracker.step (MultiTracker.step: one per stream)
+/// fills a pooled one (Tracker::step into a FrameResult reuses its arrays), so its std::vector
+/// arrays are not allocated again once they are large enough (the Eigen ones still are when the
+/// number of tracks changes). A MOT15 call: 40,045 -> 39,300 instructions (callgrind). The pool is touched with the GIL held only:
 /// the deleter runs when a Python object dies, and step takes a result before it releases the
 /// GIL. A NumPy view of a result's array keeps its FrameResult object (and so the storage) alive.
 struct FrameResultRecycler {
