@@ -136,26 +136,10 @@ void gnn_association_sparse(const SparseRows& d2, const GnnCostRule& rule,
     }
     allowed.end_row();
   }
-  // Components, by union-find over the measurements each track may take.
+  // Components, by union-find over the measurements each track may take (as JIPDA's clusters).
   auto& parent = ws.parent;
-  parent.resize(static_cast<std::size_t>(num_tracks));
-  std::iota(parent.begin(), parent.end(), 0);
-  auto& owner = ws.owner;
-  owner.assign(static_cast<std::size_t>(num_meas), -1);
-  const auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (int j = 0; j < num_tracks; ++j)
-    for (int e = allowed.begin[j]; e < allowed.begin[j + 1]; ++e) {
-      const int i = allowed.col[e];
-      if (owner[i] < 0) {
-        owner[i] = j;
-      } else {
-        const int a = find(owner[i]), b = find(j);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-      }
-    }
+  detail::join_rows_sharing_columns(allowed.begin, allowed.col, num_tracks, num_meas, parent,
+                                    ws.owner);
   // Tracks of each component, ascending (a counting sort by component).
   auto& component_of_root = ws.component_of_root;
   component_of_root.assign(static_cast<std::size_t>(num_tracks), -1);
@@ -164,7 +148,7 @@ void gnn_association_sparse(const SparseRows& d2, const GnnCostRule& rule,
   std::vector<int>& of_track = ws.component_fill;  // component of each track, then fill points
   of_track.resize(static_cast<std::size_t>(num_tracks));
   for (int j = 0; j < num_tracks; ++j) {
-    const int root = find(j);
+    const int root = detail::find_root(parent, j);
     if (component_of_root[root] < 0) {
       component_of_root[root] = static_cast<int>(begin.size()) - 1;
       begin.push_back(0);

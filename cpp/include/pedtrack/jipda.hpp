@@ -196,6 +196,28 @@ inline int find_root(std::vector<int>& parent, int x) {
   return x;
 }
 
+/// Union-find of the rows of a sparse T x n matrix (given by its row starts and columns) that
+/// share a column: afterwards find_root(parent, j) is the lowest row of row j's component.
+/// `owner` is scratch (the first row seen in each column).
+inline void join_rows_sharing_columns(const std::vector<int>& row_begin,
+                                      const std::vector<int>& col, int rows, Eigen::Index cols,
+                                      std::vector<int>& parent, std::vector<int>& owner) {
+  parent.resize(static_cast<std::size_t>(rows));
+  std::iota(parent.begin(), parent.end(), 0);
+  owner.assign(static_cast<std::size_t>(cols), -1);
+  for (int j = 0; j < rows; ++j)
+    for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
+      const int i = col[e];
+      if (owner[i] < 0) {
+        owner[i] = j;
+      } else {
+        const int a = find_root(parent, owner[i]);
+        const int b = find_root(parent, j);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+    }
+}
+
 }  // namespace detail
 
 /// Marginals of one association in the sparse form a Tracker uses: the values on the gated
@@ -289,21 +311,7 @@ inline void jipda_marginals(const SparseRows& likelihood,
 
   // Clusters, by union-find over the measurements each track gates.
   auto& parent = ws.parent;
-  parent.resize(static_cast<std::size_t>(num_tracks));
-  std::iota(parent.begin(), parent.end(), 0);
-  auto& owner = ws.owner;
-  owner.assign(static_cast<std::size_t>(num_meas), -1);
-  for (int j = 0; j < num_tracks; ++j)
-    for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
-      const int i = row_meas[e];
-      if (owner[i] < 0) {
-        owner[i] = j;
-      } else {
-        const int a = detail::find_root(parent, owner[i]);
-        const int b = detail::find_root(parent, j);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-      }
-    }
+  detail::join_rows_sharing_columns(row_begin, row_meas, num_tracks, num_meas, parent, ws.owner);
   auto& cluster_of_root = ws.cluster_of_root;
   cluster_of_root.assign(static_cast<std::size_t>(num_tracks), -1);
   for (int j = 0; j < num_tracks; ++j) {

@@ -4,8 +4,8 @@
 // header and is usable alone:
 //   measurements   Measurements::assign                       pedtrack/track.hpp
 //   predict        TrackModel::predict, LifecycleRules::predict  track.hpp, lifecycle.hpp
-//   gate           TrackModel::innovate, sparse_gate_pairs (JIPDA: the pairs inside the gate,
-//                  sparse_rows.hpp) or sparse_squared_mahalanobis_matrix (GNN)  track.hpp,
+//   gate           TrackModel::innovate, sparse_gate_pairs (JIPDA and gated GNN: the pairs
+//                  inside the gate, sparse_rows.hpp)                             track.hpp,
 //                  sparse_gating.hpp (dense squared_mahalanobis_matrix, gating.hpp, where d^2
 //                  outside the gate is read: GNN with appearance and no kinematic gate)
 //   associate      JipdaAssociator | GnnAssociator -> Association   associator.hpp
@@ -534,7 +534,7 @@ class Tracker {
   MatrixBuffer d2_buffer_;    ///< d^2 otherwise (storage kept between frames)
   RowMatrixXd pair_log_det_;  ///< log|S_ij| with per-measurement noise
   GateSweep sweep_;           ///< measurements sorted for sparse gating
-  SparseRows d2_pairs_;       ///< d^2 of the pairs inside the gate (JIPDA, sparse gating)
+  SparseRows d2_pairs_;       ///< d^2 of the pairs inside the gate (JIPDA, gated GNN)
   bool use_pairs_ = false;    ///< this frame's d^2 is d2_pairs_
   Association association_;  ///< this frame's association
   /// What predict() changed in a cancellable step (recording only then): every track's predicted
