@@ -75,6 +75,50 @@ TEST(ScoreRanks, RanksAfterAddingEqualAddingThenRankingAndLeaveTheWindow) {
   }
 }
 
+TEST(ScoreRanks, AddAndRankEqualsRanksAfterAddingAndUndoRestoresTheWindow) {
+  // add_and_rank (the Tracker's path) against ranks_after_adding on a copy: the same ranks bit
+  // for bit and the same window after. undo_adds against a copy that never saw the frame: the
+  // same ranks for probes, the same size, and the same ranks over the frames that follow (so the
+  // arrival order, which decides what leaves next, is restored). Windows smaller than a frame,
+  // not yet full, filling within the frame, and full; ties included.
+  std::mt19937 rng(17);
+  std::uniform_int_distribution<int> level(0, 40);
+  std::uniform_int_distribution<int> frame_size(0, 12);
+  for (const int window : {1, 5, 50, 300}) {
+    ScoreRanks ranks(window);
+    for (int k = 0; k < 300; ++k) {
+      const int n = k % 29 == 0 ? window + 2 : frame_size(rng);
+      VectorXd s(n);
+      for (int i = 0; i < n; ++i) s(i) = level(rng) / 40.0;
+      VectorXd expected, u;
+      const ScoreRanks before = ranks;
+      before.ranks_after_adding(s, expected);
+      if (k % 3 == 0) {  // a cancelled step: added, then taken back
+        ranks.add_and_rank(s, u);
+        ASSERT_EQ(u, expected) << "window " << window << " frame " << k;
+        ranks.undo_adds();
+        ranks.undo_adds();  // a second call does nothing
+        ASSERT_EQ(ranks.size(), before.size());
+        for (int q = 0; q <= 40; ++q) ASSERT_EQ(ranks.rank(q / 40.0), before.rank(q / 40.0));
+        // the frames after: the same ranks as the copy that never saw the cancelled frame
+        ScoreRanks a = ranks, b = before;
+        for (int f = 0; f < 3; ++f) {
+          VectorXd next(frame_size(rng) + 1), ua, ub;
+          for (int i = 0; i < next.size(); ++i) next(i) = level(rng) / 40.0;
+          a.add_and_rank(next, ua);
+          b.add_and_rank(next, ub);
+          ASSERT_EQ(ua, ub) << "window " << window << " frame " << k;
+        }
+      }
+      ranks.add_and_rank(s, u);
+      ASSERT_EQ(u, expected) << "window " << window << " frame " << k;
+      ScoreRanks sequential = before;
+      for (int i = 0; i < n; ++i) sequential.add(s(i));
+      for (int q = 0; q <= 40; ++q) ASSERT_EQ(ranks.rank(q / 40.0), sequential.rank(q / 40.0));
+    }
+  }
+}
+
 TEST(ScoreRanks, LargeWindowMatchesBruteForceAcrossBlockSplits) {
   // Enough scores that the sorted window splits into many blocks (ScoreRanks::kBlock), with
   // heavy ties that straddle block boundaries.

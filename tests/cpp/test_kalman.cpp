@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include "eigen_matchers.hpp"
@@ -102,6 +103,57 @@ TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteOverManySteps) {
     }
   }
   EXPECT_GT(min_eigen, 0.0);
+}
+
+TEST(Kalman, WrittenOutFactorEqualsEigensLlt) {
+  // CovarianceFactor<2>::compute against Eigen::LLT on the same matrix: L (the whole stored
+  // matrix), info() and rcond() bit for bit, over random symmetric matrices of many scales and
+  // conditions, indefinite and singular ones, and non-finite entries. Oracle: Eigen's general
+  // factorisation.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::lognormal_distribution<double> scale(0.0, 4.0);
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  int failures = 0, cases = 0;
+  const auto check = [&](const Eigen::Matrix2d& s, int t) {
+    const Eigen::LLT<Eigen::Matrix2d> expected(s);
+    const CovarianceFactor<2> factor(s);
+    ++cases;
+    ASSERT_EQ(factor.info(), expected.info()) << "case " << t << "\n" << s;
+    for (int i = 0; i < 4; ++i) {
+      const double a = factor.matrixLLT().data()[i], b = expected.matrixLLT().data()[i];
+      ASSERT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << "case " << t << " entry " << i;
+    }
+    if (expected.info() != Eigen::Success) {
+      ++failures;
+      return;
+    }
+    const double rc = factor.rcond(), rc_expected = expected.rcond();
+    ASSERT_TRUE(rc == rc_expected || (std::isnan(rc) && std::isnan(rc_expected))) << "case " << t;
+    const Eigen::Vector2d b(u(rng), u(rng));
+    const Eigen::Vector2d x = factor.solve(b), x_expected = expected.solve(b);
+    for (int i = 0; i < 2; ++i)
+      ASSERT_TRUE(x(i) == x_expected(i) || (std::isnan(x(i)) && std::isnan(x_expected(i))))
+          << "case " << t;
+  };
+  for (int t = 0; t < 20000; ++t) {
+    Eigen::Matrix2d s;
+    const double off = u(rng) * scale(rng);
+    s << u(rng) * scale(rng), off, off, u(rng) * scale(rng);
+    if (t % 3 == 0) s = (s * s.transpose()).eval();  // positive semi-definite
+    if (t % 7 == 0) s(1, 1) = s(1, 0) * s(1, 0) / s(0, 0);  // singular to rounding
+    check(s, t);
+  }
+  for (const double bad : {inf, -inf, nan, 0.0, -1.0})
+    for (int i = 0; i < 4; ++i) {
+      Eigen::Matrix2d s;
+      s << 4.0, 1.0, 1.0, 3.0;
+      s.data()[i] = bad;
+      check(s, -1 - i);
+    }
+  ASSERT_GT(failures, 1000);  // both outcomes are exercised
+  ASSERT_GT(cases - failures, 5000);
 }
 
 TEST(Kalman, WrittenOutGainEqualsTheGeneralCholeskySolve) {
@@ -205,6 +257,39 @@ TEST(Kalman, WrittenOutModelsEqualTheGeneralProducts) {
   // And a time step that is not a time step is refused as by cv_transition.
   EXPECT_THROW_MSG(cv_predict(StateGaussian{}, -1.0, StateCovariance::Zero()), InvalidArgument,
                    "dt must be non-negative and finite, got -1");
+}
+
+TEST(Kalman, WrittenOutPositionUpdateEqualsTheGeneralJosephForm) {
+  // position_update (the hard update's path) against update() with the explicit H and the
+  // general Joseph-form products, on random predicted densities, noises (correlated R
+  // included) and measurements of many scales: equal to rounding, and counted bit for bit.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::lognormal_distribution<double> scale(0.0, 2.0);
+  const auto h = position_measurement_matrix();
+  int bitwise = 0;
+  const int cases = 5000;
+  for (int t = 0; t < cases; ++t) {
+    Eigen::Matrix4d a;
+    for (int i = 0; i < 16; ++i) a.data()[i] = u(rng) * scale(rng);
+    StateGaussian g;
+    g.covariance = a * a.transpose() + 1e-3 * StateCovariance::Identity();
+    for (int i = 0; i < 4; ++i) g.mean(i) = 100.0 * u(rng) * scale(rng);
+    MeasurementCovariance r;
+    const double rxy = t % 2 == 0 ? 0.0 : 0.3 * u(rng);
+    r << scale(rng), rxy, rxy, scale(rng);
+    r(1, 1) += r(0, 1) * r(0, 1) / r(0, 0);  // positive definite
+    const auto inn = innovate<kStateDim, kMeasurementDim>(g, h, r);
+    const Measurement z = inn.predicted_measurement + Measurement(u(rng), u(rng)) * scale(rng);
+    const StateGaussian got = position_update(g, inn, r, z);
+    const StateGaussian expected = update<kStateDim, kMeasurementDim>(g, inn, h, r, z).posterior;
+    bool same = expect_equal_to_rounding(got.mean, expected.mean, "mean", t);
+    same &= expect_equal_to_rounding(got.covariance, expected.covariance, "covariance", t);
+    bitwise += same;
+    if (HasFailure()) break;
+  }
+  std::printf("written-out position update bitwise equal to the general Joseph form in %d of %d\n",
+              bitwise, cases);
 }
 
 TEST(Kalman, NonPositiveDefiniteInnovationIsAnError) {

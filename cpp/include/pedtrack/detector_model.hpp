@@ -67,7 +67,7 @@ namespace pedtrack {
 /// kBlock values each (blocks of a fixed-size pool, in value order through `seq_`), with each
 /// block's size and largest value in contiguous arrays. count(s) finds the blocks below s by a
 /// binary search over the block maxima, adds their sizes, and searches the one or few blocks
-/// holding s; every search step is a conditional move, not a branch on the data (a score's
+/// holding s; every search step is a masked add, not a branch on the data (a score's
 /// rank is unpredictable, so a branching search mispredicts about every other step). An
 /// insertion or removal moves fewer than kBlock values. Only comparisons of scores are counted,
 /// so every rank is exact whatever the layout.
@@ -132,10 +132,50 @@ class ScoreRanks {
     }
   }
 
+  /// add(s_1) .. add(s_n), then u_i = rank(s_i): the ranks of ranks_after_adding, bit for bit
+  /// (the same counts), at about half its cost (no correction of the counts by the scores that
+  /// would leave and arrive), with the window changed. undo_adds() takes the n additions back.
+  void add_and_rank(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) {
+    added_.clear();
+    for (Eigen::Index i = 0; i < scores.size(); ++i) {
+      const double s = scores(i);
+      const bool full = order_.size() == window_;
+      added_.push_back({full, full ? order_[head_] : 0.0});
+      add(s);
+    }
+    u.resize(scores.size());
+    for (Eigen::Index i = 0; i < scores.size(); ++i) u(i) = rank(scores(i));
+  }
+
+  /// Takes back the additions of the last add_and_rank(), newest first: the window holds the
+  /// scores it held before, in the same arrival order (the block layout may differ, which no
+  /// rank and no checkpoint sees). A second call does nothing.
+  void undo_adds() {
+    for (auto it = added_.rbegin(); it != added_.rend(); ++it) {
+      if (!it->dropped) {  // the window was not full: the score was appended
+        const double s = order_.back();
+        order_.pop_back();
+        erase(s);
+        continue;
+      }
+      head_ = (head_ + window_ - 1) % window_;  // the slot the score took from the oldest
+      const double s = order_[head_];
+      order_[head_] = it->old;
+      erase(s);
+      insert(it->old);
+    }
+    added_.clear();
+  }
+
   std::size_t size() const noexcept { return size_; }
 
  private:
   friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: the window in arrival order
+  /// One addition of add_and_rank(): whether it dropped the oldest score, and that score.
+  struct Added {
+    bool dropped;
+    double old;
+  };
   using Block = std::array<double, kBlock>;
   /// Scratch lists up to this size are counted by a scan, longer ones sorted and searched.
   static constexpr std::size_t kLinear = 32;
@@ -154,19 +194,23 @@ class ScoreRanks {
     return {less, equal};
   }
 
-  /// #{v < s} (Inclusive: #{v <= s}) in n ascending values: a binary search whose steps are
-  /// conditional moves.
+  /// #{v < s} (Inclusive: #{v <= s}) in n ascending values: a binary search whose steps add
+  /// `half` under a mask, with no branch on the data. (Written with a conditional expression, GCC
+  /// 12 compiled the step into a branch, which a rank's unpredictable comparisons mispredict
+  /// about every other step: most of this class's time. The trip count depends on n only.)
   template <bool Inclusive>
   static std::size_t rank_in(const double* v, std::size_t n, double s) {
-    std::size_t lo = 0;
-    while (n > 0) {
+    if (n == 0) return 0;
+    std::size_t lo = 0;  // invariant: v[0, lo) are below s; the answer is in [lo, lo + n]
+    while (n > 1) {
       const std::size_t half = n / 2;
-      const double x = v[lo + half];
+      const double x = v[lo + half - 1];
       const bool below = Inclusive ? x <= s : x < s;
-      lo = below ? lo + half + 1 : lo;
-      n = below ? n - half - 1 : half;
+      lo += half & (std::size_t{0} - static_cast<std::size_t>(below));
+      n -= half;
     }
-    return lo;
+    const bool last_below = Inclusive ? v[lo] <= s : v[lo] < s;
+    return lo + static_cast<std::size_t>(last_below);
   }
 
   /// (#{v < s}, #{v = s}) in a scratch list: scanned when short, else sorted and searched.
@@ -313,6 +357,7 @@ class ScoreRanks {
   std::vector<double> order_;
   std::size_t head_ = 0;
   mutable std::vector<double> dropped_, kept_;  ///< scratch of ranks_after_adding
+  std::vector<Added> added_;  ///< the last add_and_rank(), for undo_adds()
 };
 
 /// One frame's evidence for the M-step: the E-step's inputs.
@@ -370,6 +415,15 @@ class DetectorModel {
   void frame_ranks(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) const {
     ranks_.ranks_after_adding(scores, u);
   }
+  /// rank_frame(scores) into `u` (the same ranks), which undo_rank_frame() takes back: a Tracker
+  /// step ranks its measurements before its last cancellation point, and a cancelled step
+  /// undoes the additions.
+  void rank_frame(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) {
+    ranks_.add_and_rank(scores, u);
+  }
+  /// Takes back the scores the last rank_frame(scores, u) added (the window as it was).
+  void undo_rank_frame() { ranks_.undo_adds(); }
+
   /// Adds the frame's scores to the rank window.
   void add_scores(const Eigen::Ref<const VectorXd>& scores) {
     for (Eigen::Index i = 0; i < scores.size(); ++i) ranks_.add(scores(i));

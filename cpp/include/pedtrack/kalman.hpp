@@ -24,12 +24,54 @@ namespace pedtrack {
 
 inline constexpr double kLog2Pi = 1.8378770664093454835606594728112;
 
+/// Eigen's LLT of an M x M covariance, with compute() written out for M = 2:
+///   l00 = sqrt(s00),  l10 = s10 / l00,  l11 = sqrt(s11 - l10^2),
+/// the operations of Eigen's unblocked factorisation in its order (a division, not a product
+/// with the reciprocal; the same tests x <= 0 for failure, so a NaN passes as it does there),
+/// and the same L1 norm for rcond(). So the factor is Eigen's to the bit (tested), without the
+/// general loop, its block expressions and the norm's reductions, which cost as much as the
+/// rest of a 2 x 2 innovation. Everything else (matrixL(), solve(), info()) is Eigen's.
+template <int M>
+class CovarianceFactor : public Eigen::LLT<Covariance<M>> {
+  using Base = Eigen::LLT<Covariance<M>>;
+
+ public:
+  CovarianceFactor() = default;
+  explicit CovarianceFactor(const Covariance<M>& s) { compute(s); }
+
+  CovarianceFactor& compute(const Covariance<M>& s) {
+    if constexpr (M == 2) {
+      using std::abs;
+      Covariance<M>& l = this->m_matrix;
+      l = s;
+      // max abs column sum of the symmetric matrix read from its lower triangle (Eigen's loop)
+      const double col0 = abs(l(0, 0)) + abs(l(1, 0)), col1 = abs(l(1, 1)) + abs(l(1, 0));
+      this->m_l1_norm = 0.0;
+      if (col0 > this->m_l1_norm) this->m_l1_norm = col0;
+      if (col1 > this->m_l1_norm) this->m_l1_norm = col1;
+      this->m_isInitialized = true;
+      this->m_info = Eigen::NumericalIssue;
+      double x = l(0, 0);
+      if (x <= 0.0) return *this;
+      l(0, 0) = x = std::sqrt(x);
+      l(1, 0) /= x;
+      x = l(1, 1) - l(1, 0) * l(1, 0);
+      if (x <= 0.0) return *this;
+      l(1, 1) = std::sqrt(x);
+      this->m_info = Eigen::Success;
+    } else {
+      Base::compute(s);
+    }
+    return *this;
+  }
+};
+
 /// Predicted measurement statistics of one track, factored once.
 template <int N, int M>
 struct Innovation {
   Vector<M> predicted_measurement;  ///< z^ = H x^-
   Covariance<M> covariance;         ///< S = H P^- H^T + R
-  Eigen::LLT<Covariance<M>> factor;  ///< S = L L^T
+  CovarianceFactor<M> factor;        ///< S = L L^T
   KalmanGain<N, M> gain;             ///< K = P^- H^T S^{-1}
   double log_det = 0.0;              ///< log |S|
 };

@@ -102,8 +102,10 @@ inline StateGaussian cv_predict(const StateGaussian& prior, double dt,
 
 /// innovate() with H = position_measurement_matrix(), written out: H x = (x, y), P H^T = the
 /// columns x and y of P, H P H^T = P's (x, y) block; the same values bit for bit (tested).
+/// With_log_det false leaves log_det NaN (see finish_innovation).
 inline Innovation<kStateDim, kMeasurementDim> position_innovate(const StateGaussian& predicted,
-                                                                const MeasurementCovariance& r) {
+                                                                const MeasurementCovariance& r,
+                                                                bool with_log_det = true) {
   using namespace state;
   Innovation<kStateDim, kMeasurementDim> inn;
   inn.predicted_measurement << predicted.mean(kX), predicted.mean(kY);
@@ -112,8 +114,59 @@ inline Innovation<kStateDim, kMeasurementDim> position_innovate(const StateGauss
   pht.col(1) = predicted.covariance.col(kY);
   inn.covariance << pht(kX, 0), pht(kX, 1), pht(kY, 0), pht(kY, 1);
   inn.covariance += r;
-  finish_innovation(inn, pht);
+  finish_innovation(inn, pht, with_log_det);
   return inn;
+}
+
+/// The posterior of update() with H = position_measurement_matrix(), written out (the Joseph
+/// form's structure used, not a cheaper formula). A = I - K H is the identity but for columns x
+/// and y, A(:, x) = e_x - K(:, 0), A(:, y) = e_y - K(:, 1), so every entry of A P and of
+/// (A P) A^T is the general product's sum over l in order, with its terms of an exact 0 in A
+/// left out and those of an exact 1 taken as the other factor:
+///   (A P)(i, c)     = A(i, x) P(x, c) [+ P(vx, c) if i = vx] + A(i, y) P(y, c) [+ P(vy, c) if i = vy]
+///   ((A P) A^T)(i, r) likewise with A(r, .), then + (K R) K^T and symmetrised,
+/// so the values equal the general update's for finite inputs (tested, bit for bit where the
+/// general products sum in order); it leaves out the general 4 x 4 products, which cost most of a
+/// hard update. The residual's distance and likelihood, which a posterior does not need, are
+/// not formed.
+inline StateGaussian position_update(const StateGaussian& predicted,
+                                     const Innovation<kStateDim, kMeasurementDim>& inn,
+                                     const MeasurementCovariance& r, const Measurement& z) {
+  using namespace state;
+  const KalmanGain<kStateDim, kMeasurementDim>& k = inn.gain;
+  StateGaussian out;
+  const Measurement residual = z - inn.predicted_measurement;
+  out.mean = predicted.mean + k * residual;
+  // A(i, x) and A(i, y): (K H)(i, x) = K(i, 0) and (K H)(i, y) = K(i, 1) exactly.
+  double ax[kStateDim], ay[kStateDim];
+  for (int i = 0; i < kStateDim; ++i) {
+    ax[i] = (i == kX ? 1.0 : 0.0) - k(i, 0);
+    ay[i] = (i == kY ? 1.0 : 0.0) - k(i, 1);
+  }
+  const StateCovariance& p = predicted.covariance;
+  StateCovariance ap;
+  for (int c = 0; c < kStateDim; ++c)
+    for (int i = 0; i < kStateDim; ++i) {
+      double v = ax[i] * p(kX, c);
+      if (i == kVx) v += p(kVx, c);
+      v += ay[i] * p(kY, c);
+      if (i == kVy) v += p(kVy, c);
+      ap(i, c) = v;
+    }
+  Matrix<kStateDim, kMeasurementDim> kr;  // K R
+  for (int i = 0; i < kStateDim; ++i)
+    for (int m = 0; m < kMeasurementDim; ++m) kr(i, m) = k(i, 0) * r(0, m) + k(i, 1) * r(1, m);
+  StateCovariance c;
+  for (int col = 0; col < kStateDim; ++col)
+    for (int i = 0; i < kStateDim; ++i) {
+      double v = ap(i, kX) * ax[col];
+      if (col == kVx) v += ap(i, kVx);
+      v += ap(i, kY) * ay[col];
+      if (col == kVy) v += ap(i, kVy);
+      c(i, col) = v + (kr(i, 0) * k(col, 0) + kr(i, 1) * k(col, 1));
+    }
+  out.covariance = (0.5 * (c + c.transpose())).eval();
+  return out;
 }
 
 inline Covariance<kMeasurementDim> position_measurement_noise(double sigma_r) {

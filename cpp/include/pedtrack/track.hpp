@@ -80,14 +80,18 @@ struct Measurements {
     for (Eigen::Index k = 0; k < n; ++k) {
       const auto i = rows[static_cast<std::size_t>(k)];
       scores(k) = f.scores(i);
-      z.row(k) = has_positions ? Eigen::RowVector2d(f.positions.row(i))
-                               : box_anchor(f.boxes.row(i), anchor).transpose();
-      sizes.row(k) = box_size(f.boxes.row(i)).transpose();
+      // Fixed-size blocks: a row of a dynamic matrix is a dynamic-size copy, which GCC turns into
+      // a call of memcpy (twice per measurement, with its size dispatch).
+      z.block<1, kMeasurementDim>(k, 0) = has_positions
+                                              ? Eigen::RowVector2d(f.positions.row(i))
+                                              : box_anchor(f.boxes.row(i), anchor).transpose();
+      sizes.block<1, 2>(k, 0) = box_size(f.boxes.row(i)).transpose();
     }
     const bool has_covariances = f.position_covariances.cols() > 0;
     covariances.resize(n, has_covariances ? 4 : 0);
     for (Eigen::Index k = 0; k < n && has_covariances; ++k)
-      covariances.row(k) = f.position_covariances.row(rows[static_cast<std::size_t>(k)]);
+      covariances.block<1, 4>(k, 0) =
+          f.position_covariances.block<1, 4>(rows[static_cast<std::size_t>(k)], 0);
     embeddings.resize(n, f.embeddings.cols());
     if (f.embeddings.cols() > 0)
       for (Eigen::Index k = 0; k < n; ++k)
@@ -125,9 +129,10 @@ class TrackModel {
 
   /// Innovation statistics of the predicted track (throws InvalidArgument when S is not
   /// positive definite). The size's log|S| is left NaN: no likelihood reads it (the size enters
-  /// only its own Kalman update).
-  TrackInnovation innovate(const Track& track) const {
-    return TrackInnovation{position_innovate(track.state, measurement_noise(track)),
+  /// only its own Kalman update). So is the position's with `position_log_det` false, for an
+  /// associator that reads no likelihood (GNN's costs are distances).
+  TrackInnovation innovate(const Track& track, bool position_log_det = true) const {
+    return TrackInnovation{position_innovate(track.state, measurement_noise(track), position_log_det),
                            innovate_identity<2>(track.size, size_noise(track),
                                                 /*with_log_det=*/false)};
   }
@@ -161,11 +166,9 @@ class TrackModel {
     if (m.has_covariances()) {  // S_k = H P H^T + R_k: the innovation of this measurement
       const auto r = m.covariance(k);
       const auto own = pedtrack::innovate<kStateDim, kMeasurementDim>(track.state, h_, r);
-      track.state = update<kStateDim, kMeasurementDim>(track.state, own, h_, r, z).posterior;
+      track.state = position_update(track.state, own, r, z);
     } else {
-      track.state = update<kStateDim, kMeasurementDim>(track.state, kinematic, h_,
-                                                       measurement_noise(track), z)
-                        .posterior;
+      track.state = position_update(track.state, kinematic, measurement_noise(track), z);
     }
     track.size = update<2, 2>(track.size, size, Matrix<2, 2>::Identity(), size_noise(track),
                               Vector<2>(m.sizes.row(k).transpose()))

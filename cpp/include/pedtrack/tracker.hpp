@@ -194,18 +194,22 @@ class Tracker {
     out.births.clear();
     out.deaths.clear();
     if (!interrupt.active()) return advance(f, t, dt, nullptr, out);
-    // What the steps before the last poll change is the prediction (PredictUndo records it) and
-    // the embedding dimension; both are restored when a poll cancels. The detector model, the
-    // detection map and the rest of every track change only after the last poll.
+    // What the steps before the last poll change is the prediction (PredictUndo records it),
+    // the detector model's score window (the frame's scores, added to rank them) and the
+    // embedding dimension; all are restored when a poll cancels. The rest of the detector model,
+    // the detection map and the rest of every track change only after the last poll.
     undo_.start();
     const Eigen::Index embedding_dim = embedding_dim_;
     try {
       advance(f, t, dt, &interrupt, out);
     } catch (...) {
       undo_predict();
+      if (undo_.ranked) detector_.undo_rank_frame();
+      undo_.ranked = false;
       embedding_dim_ = embedding_dim;
       throw;
     }
+    undo_.ranked = false;
     undo_.recording = false;
   }
 
@@ -218,7 +222,10 @@ class Tracker {
                FrameResult& result) {
     if (f.embeddings.cols() > 0) embedding_dim_ = f.embeddings.cols();
     measurements_.assign(f, config_.detection.score_threshold, config_.measurement.anchor);
-    if (learning_) detector_.frame_ranks(measurements_.scores, ranks_);
+    if (learning_) {
+      detector_.rank_frame(measurements_.scores, ranks_);  // adds the scores (undone if cancelled)
+      if (interrupt != nullptr) undo_.ranked = true;
+    }
 
     predict(dt, result.deaths);
     gate(interrupt);
@@ -233,7 +240,6 @@ class Tracker {
         associator_);
     const Association& association = association_;
     if (interrupt != nullptr) interrupt->check_now();  // the last point a step can be cancelled
-    if (learning_) detector_.add_scores(measurements_.scores);
     learn_map(association);
     update(association, f);
     const double expected_targets = learn_expected_targets(association, detect_factors);
@@ -306,8 +312,10 @@ class Tracker {
   void gate(const Interrupt* interrupt) {
     kinematic_innovations_.clear();
     size_innovations_.clear();
+    // log|S_j| enters JIPDA's likelihoods only (GNN's costs are distances and log-free).
+    const bool log_det = std::holds_alternative<JipdaAssociator>(associator_);
     for (const auto& track : tracks_) {
-      TrackInnovation inn = model_.innovate(track);
+      TrackInnovation inn = model_.innovate(track, log_det);
       kinematic_innovations_.push_back(inn.kinematic);
       size_innovations_.push_back(inn.size);
     }
@@ -498,12 +506,14 @@ class Tracker {
       const Vector<2> point(track.state.mean(state::kX), track.state.mean(state::kY));
       // With external positions (e.g. ground-plane metres) the state cannot place the image box:
       // report the last associated detection's box.
-      result.boxes.row(j) = has_positions
-                                ? track.last_box
-                                : box_from_anchor(point, track.size.mean, config_.measurement.anchor);
+      // (fixed-size blocks: a dynamic row copy is a call of memcpy, see Measurements::assign)
+      result.boxes.block<1, 4>(j, 0) =
+          has_positions ? track.last_box
+                        : box_from_anchor(point, track.size.mean, config_.measurement.anchor);
       result.velocities(j, 0) = track.state.mean(state::kVx);
       result.velocities(j, 1) = track.state.mean(state::kVy);
-      result.positions.row(j) = point.transpose();
+      result.positions(j, 0) = point(0);
+      result.positions(j, 1) = point(1);
       result.existence(j) = track.existence;
       result.hits[u] = track.hits;
       result.misses[u] = track.misses;
@@ -549,6 +559,7 @@ class Tracker {
     };
     bool recording = false;  ///< this step is cancellable: predict() records
     bool predicted = false;  ///< predict() ran in this step (it does not throw)
+    bool ranked = false;     ///< the detector model added this step's scores (rank_frame)
     std::vector<Fields> fields;
     std::vector<Track> ended, restored;
     std::vector<std::size_t> ended_at;
@@ -556,6 +567,7 @@ class Tracker {
     void start() {
       recording = true;
       predicted = false;
+      ranked = false;
       fields.clear();
       ended.clear();
       ended_at.clear();
