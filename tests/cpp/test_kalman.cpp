@@ -292,6 +292,32 @@ TEST(Kalman, WrittenOutPositionUpdateEqualsTheGeneralJosephForm) {
               bitwise, cases);
 }
 
+TEST(Kalman, LogDeterminantOfTheInnovation) {
+  // log|S| of a 2 x 2 innovation (one logarithm of l00 l11) against log s00 + log(s11 - s01^2 /
+  // s00), the determinant's factorisation in long double, over many scales and conditions, down
+  // to subnormal S.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-0.99, 0.99);
+  std::uniform_real_distribution<double> exponent(-300.0, 300.0);
+  const auto check = [](double s00, double s01, double s11) {
+    Innovation<2, 2> inn;
+    inn.covariance << s00, s01, s01, s11;
+    finish_innovation(inn, Matrix<2, 2>(inn.covariance));
+    const long double a = s00, b = s01, c = s11;
+    const long double expected = std::log(a) + std::log(c - b * b / a);
+    EXPECT_NEAR(inn.log_det, static_cast<double>(expected),
+                1e-12 * (1.0 + std::abs(static_cast<double>(expected))))
+        << s00 << " " << s01 << " " << s11;
+  };
+  for (int t = 0; t < 5000; ++t) {
+    const double s00 = std::pow(10.0, exponent(rng)), s11 = std::pow(10.0, exponent(rng));
+    check(s00, u(rng) * std::sqrt(s00) * std::sqrt(s11), s11);
+  }
+  check(1e-310, 0.0, 1e-310);  // l00 l11 = 1e-310 is subnormal
+  check(3e-308, 1e-308, 2e-308);
+  check(1e300, 1e299, 1e300);
+}
+
 TEST(Kalman, NonPositiveDefiniteInnovationIsAnError) {
   StateGaussian g;
   g.covariance = -StateCovariance::Identity();

@@ -432,9 +432,9 @@ class DetectorModel {
   /// p_T(u), p_C(u): piecewise-constant densities on (0, 1).
   double target_density(double u) const { return density(target_, target_total_, u, true); }
   double clutter_density(double u) const { return density(clutter_, clutter_total_, u, false); }
-  /// log rho(u) = log p_T(u) - log p_C(u).
+  /// log rho(u) = log (p_T(u) / p_C(u)) (both densities are in [kMinDensity, score_bins]).
   double log_score_ratio(double u) const {
-    return std::log(target_density(u)) - std::log(clutter_density(u));
+    return std::log(target_density(u) / clutter_density(u));
   }
   /// q(u): probability that an unassigned detection of rank u is a new target.
   double new_target_probability(double u) const {

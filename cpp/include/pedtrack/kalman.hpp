@@ -132,7 +132,14 @@ void finish_innovation(Innovation<N, M>& inn, const Matrix<N, M>& pht, bool with
     inn.log_det = std::numeric_limits<double>::quiet_NaN();
     return;
   }
-  const auto& l = inn.factor.matrixL();
+  const auto& l = inn.factor.matrixLLT();  // L in the lower triangle
+  if constexpr (M == 2) {
+    // log|S| = 2 log(l00 l11): one logarithm. The product of the factor's diagonal cannot
+    // overflow (it is sqrt|S|, at most sqrt(s00 s11)) nor reach 0 (each is at least the square
+    // root of the smallest subnormal, 2.2e-162), and log is exact to rounding on subnormals.
+    inn.log_det = 2.0 * std::log(l(0, 0) * l(1, 1));
+    return;
+  }
   double log_det = 0.0;
   for (int i = 0; i < M; ++i) log_det += std::log(l(i, i));
   inn.log_det = 2.0 * log_det;
