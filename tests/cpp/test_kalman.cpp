@@ -202,6 +202,18 @@ bool expect_equal_to_rounding(const A& a, const B& b, const char* what, int t) {
   return a == b;
 }
 
+/// A random predicted density of many scales: P = A A^T + 1e-3 I (A's entries drawn first, the
+/// mean's after); `a` gets A.
+StateGaussian random_density(std::mt19937& rng, Eigen::Matrix4d& a) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::lognormal_distribution<double> scale(0.0, 2.0);
+  for (int i = 0; i < 16; ++i) a.data()[i] = u(rng) * scale(rng);
+  StateGaussian g;
+  g.covariance = a * a.transpose() + 1e-3 * StateCovariance::Identity();
+  for (int i = 0; i < 4; ++i) g.mean(i) = 100.0 * u(rng) * scale(rng);
+  return g;
+}
+
 }  // namespace
 
 TEST(Kalman, WrittenOutModelsEqualTheGeneralProducts) {
@@ -216,10 +228,7 @@ TEST(Kalman, WrittenOutModelsEqualTheGeneralProducts) {
   const int cases = 5000;
   for (int t = 0; t < cases; ++t) {
     Eigen::Matrix4d a;
-    for (int i = 0; i < 16; ++i) a.data()[i] = u(rng) * scale(rng);
-    StateGaussian g;
-    g.covariance = a * a.transpose() + 1e-3 * StateCovariance::Identity();
-    for (int i = 0; i < 4; ++i) g.mean(i) = 100.0 * u(rng) * scale(rng);
+    const StateGaussian g = random_density(rng, a);
     const double dt = t % 5 == 0 ? 0.0 : 0.04 * scale(rng);
     const auto q = cv_process_noise(scale(rng), dt);
     const StateGaussian p = cv_predict(g, dt, q);
@@ -271,10 +280,7 @@ TEST(Kalman, WrittenOutPositionUpdateEqualsTheGeneralJosephForm) {
   const int cases = 5000;
   for (int t = 0; t < cases; ++t) {
     Eigen::Matrix4d a;
-    for (int i = 0; i < 16; ++i) a.data()[i] = u(rng) * scale(rng);
-    StateGaussian g;
-    g.covariance = a * a.transpose() + 1e-3 * StateCovariance::Identity();
-    for (int i = 0; i < 4; ++i) g.mean(i) = 100.0 * u(rng) * scale(rng);
+    const StateGaussian g = random_density(rng, a);
     MeasurementCovariance r;
     const double rxy = t % 2 == 0 ? 0.0 : 0.3 * u(rng);
     r << scale(rng), rxy, rxy, scale(rng);
