@@ -217,14 +217,15 @@ StateGaussian random_density(std::mt19937& rng, Eigen::Matrix4d& a) {
 }  // namespace
 
 TEST(Kalman, WrittenOutModelsEqualTheGeneralProducts) {
-  // cv_predict, position_innovate, predict_identity and innovate_identity (the Tracker's path)
-  // against predict() and innovate() with the explicit F, H and identity matrices, on random
-  // positive-definite covariances of many scales and time steps (dt = 0 included).
+  // cv_predict, position_innovate, predict_identity, innovate_identity and position_update (the
+  // Tracker's path) against predict(), innovate() and update() with the explicit F, H and
+  // identity matrices, on random positive-definite covariances of many scales and time steps
+  // (dt = 0 included).
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::lognormal_distribution<double> scale(0.0, 2.0);
   const auto h = position_measurement_matrix();
-  int bitwise = 0;
+  int bitwise = 0, bitwise_update = 0;
   const int cases = 5000;
   for (int t = 0; t < cases; ++t) {
     Eigen::Matrix4d a;
@@ -259,43 +260,28 @@ TEST(Kalman, WrittenOutModelsEqualTheGeneralProducts) {
     same &= expect_equal_to_rounding(is.gain, is_ref.gain, "size K", t);
     same &= expect_equal_to_rounding(is.covariance, is_ref.covariance, "size S", t);
     bitwise += same && inn.log_det == inn_ref.log_det && is.log_det == is_ref.log_det;
+    // position_update (the hard update) against update() with the explicit H and the general
+    // Joseph-form products, with a correlated R on every other case.
+    MeasurementCovariance rc;
+    const double rxy = t % 2 == 0 ? 0.0 : 0.3 * u(rng);
+    rc << scale(rng), rxy, rxy, scale(rng);
+    rc(1, 1) += rc(0, 1) * rc(0, 1) / rc(0, 0);  // positive definite
+    const auto inn_c = innovate<kStateDim, kMeasurementDim>(g, h, rc);
+    const Measurement z = inn_c.predicted_measurement + Measurement(u(rng), u(rng)) * scale(rng);
+    const StateGaussian got = position_update(g, inn_c, rc, z);
+    const StateGaussian expected = update<kStateDim, kMeasurementDim>(g, inn_c, h, rc, z).posterior;
+    bitwise_update += expect_equal_to_rounding(got.mean, expected.mean, "updated mean", t) &&
+                      expect_equal_to_rounding(got.covariance, expected.covariance,
+                                               "updated covariance", t);
     if (HasFailure()) break;
   }
   std::printf("written-out models bitwise equal to the general products in %d of %d cases\n",
               bitwise, cases);
+  std::printf("written-out position update bitwise equal to the general Joseph form in %d of %d\n",
+              bitwise_update, cases);
   // And a time step that is not a time step is refused as by cv_transition.
   EXPECT_THROW_MSG(cv_predict(StateGaussian{}, -1.0, StateCovariance::Zero()), InvalidArgument,
                    "dt must be non-negative and finite, got -1");
-}
-
-TEST(Kalman, WrittenOutPositionUpdateEqualsTheGeneralJosephForm) {
-  // position_update (the hard update's path) against update() with the explicit H and the
-  // general Joseph-form products, on random predicted densities, noises (correlated R
-  // included) and measurements of many scales: equal to rounding, and counted bit for bit.
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::lognormal_distribution<double> scale(0.0, 2.0);
-  const auto h = position_measurement_matrix();
-  int bitwise = 0;
-  const int cases = 5000;
-  for (int t = 0; t < cases; ++t) {
-    Eigen::Matrix4d a;
-    const StateGaussian g = random_density(rng, a);
-    MeasurementCovariance r;
-    const double rxy = t % 2 == 0 ? 0.0 : 0.3 * u(rng);
-    r << scale(rng), rxy, rxy, scale(rng);
-    r(1, 1) += r(0, 1) * r(0, 1) / r(0, 0);  // positive definite
-    const auto inn = innovate<kStateDim, kMeasurementDim>(g, h, r);
-    const Measurement z = inn.predicted_measurement + Measurement(u(rng), u(rng)) * scale(rng);
-    const StateGaussian got = position_update(g, inn, r, z);
-    const StateGaussian expected = update<kStateDim, kMeasurementDim>(g, inn, h, r, z).posterior;
-    bool same = expect_equal_to_rounding(got.mean, expected.mean, "mean", t);
-    same &= expect_equal_to_rounding(got.covariance, expected.covariance, "covariance", t);
-    bitwise += same;
-    if (HasFailure()) break;
-  }
-  std::printf("written-out position update bitwise equal to the general Joseph form in %d of %d\n",
-              bitwise, cases);
 }
 
 TEST(Kalman, LogDeterminantOfTheInnovation) {
