@@ -125,6 +125,55 @@ TEST(Assignment, OptimalAgainstBruteForceForAllSmallSizes) {
   EXPECT_EQ(checked, 490);
 }
 
+TEST(Assignment, SmallMatchingReportsTheSolversOutcome) {
+  // detail::small_matching (one or two rows, enumerated) against the solver itself
+  // (solve_rows_le_cols) on the same matrix: wherever the enumeration answers, it keeps the same
+  // allowed pairs; where it declines (ties, near ties), solve_assignment leaves it to the
+  // solver. Integer costs make ties common, uniform ones rare; forbidden entries both ways.
+  std::mt19937 rng(77);
+  const Kind kinds[] = {Kind::kUniform, Kind::kIntegerTies, Kind::kForbidden,
+                        Kind::kForbiddenTies, Kind::kMostlyForbidden};
+  int answered = 0, declined = 0;
+  for (int rows = 1; rows <= 2; ++rows)
+    for (int cols = rows; cols <= 9; ++cols)
+      for (int draw = 0; draw < 400; ++draw) {
+        const RowMatrixXd cost = random_cost(rows, cols, kinds[draw % 5], rng);
+        std::vector<int> fast, solver, fast_transposed;
+        // the same problem as the columns of its transpose: read in place, the same answer
+        const RowMatrixXd flipped = cost.transpose();
+        const bool answers = detail::small_matching(cost, false, fast);
+        ASSERT_EQ(detail::small_matching(flipped, true, fast_transposed), answers);
+        if (answers) {
+          ASSERT_EQ(fast_transposed, fast);
+        }
+        if (!answers) {
+          ++declined;
+          continue;
+        }
+        ++answered;
+        bool forbidden = false;
+        for (int i = 0; i < rows; ++i)
+          for (int j = 0; j < cols; ++j) forbidden = forbidden || std::isinf(cost(i, j));
+        detail::IndexScratch index;
+        if (forbidden) {
+          detail::DualScratch<detail::LexCost> duals;
+          detail::solve_rows_le_cols<detail::LexCostReader>(cost, solver, duals, index);
+        } else {
+          detail::DualScratch<double> duals;
+          detail::solve_rows_le_cols<detail::PlainCostReader>(cost, solver, duals, index);
+        }
+        ASSERT_EQ(fast.size(), solver.size());
+        for (int i = 0; i < rows; ++i) {
+          const auto kept = [&](const std::vector<int>& m) {
+            return std::isinf(cost(i, m[i])) ? -1 : m[i];
+          };
+          ASSERT_EQ(kept(fast), kept(solver)) << "row " << i << " of\n" << cost;
+        }
+      }
+  EXPECT_GT(answered, 2000);
+  EXPECT_GT(declined, 100);
+}
+
 TEST(Assignment, AllForbiddenAssignsNothing) {
   const RowMatrixXd cost = RowMatrixXd::Constant(3, 4, kInf);
   const Assignment a = solve_assignment(cost);

@@ -239,6 +239,87 @@ struct AssignmentWorkspace {
 /// comment for the method and the tie-breaking). Empty matrices give an empty matching. `out`
 /// and `ws` are overwritten (their storage reused). Throws InvalidArgument naming the entry when
 /// a cost is NaN, -inf or a finite value of magnitude above kMaxAssignmentCost.
+namespace detail {
+
+/// Problems of one or two rows (after the transposition) up to this many columns are first
+/// tried by enumeration (small_matching). Not tuned: the enumeration of two rows is m (m - 1)
+/// matchings, under the solver's cost for m up to a few dozen; 16 keeps it a few hundred.
+inline constexpr Eigen::Index kSmallMatchingColumns = 16;
+
+/// For n <= 2 rows and m >= n columns: the matching that solve_rows_le_cols would report, found
+/// by enumerating the n-row matchings, or false to leave the problem to the solver. Each
+/// matching's cost is the lexicographic (forbidden pairs, cost of the allowed ones) as in the
+/// solver, and its outcome the allowed pairs it keeps (what solve_assignment reports). The
+/// enumeration's best is returned only when every matching of another outcome is worse by more
+/// than a rounding margin (1e-9 of the largest finite cost's magnitude, plus 1e-9): the solver,
+/// optimal to rounding, then reports that outcome too. A tie, or a near one, goes to the solver
+/// and its documented tie-breaking.
+/// `transposed`: the rows are the columns of `cost` (solve_assignment's transposition, read in
+/// place).
+inline bool small_matching(const Eigen::Ref<const RowMatrixXd>& cost, bool transposed,
+                           std::vector<int>& match) {
+  const Eigen::Index n = transposed ? cost.cols() : cost.rows();
+  const Eigen::Index m = transposed ? cost.rows() : cost.cols();
+  if (n > 2 || m > kSmallMatchingColumns) return false;
+  const auto work = [&](Eigen::Index i, Eigen::Index j) {
+    return transposed ? cost(j, i) : cost(i, j);
+  };
+  double scale = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < m; ++j)
+      if (!std::isinf(work(i, j))) scale = std::max(scale, std::abs(work(i, j)));
+  const double margin = 1e-9 * (1.0 + scale);
+  struct Candidate {
+    int forbidden;
+    double cost;
+    int a, b;        // columns of rows 0 and 1 (b = -1 with one row)
+    int keep_a, keep_b;  // the allowed ones: the outcome (-1: forbidden or no row)
+  };
+  const auto candidate = [&](int a, int b) {
+    Candidate c{0, 0.0, a, b, -1, -1};
+    const double x = work(0, a);
+    if (std::isinf(x)) ++c.forbidden; else { c.cost += x; c.keep_a = a; }
+    if (b >= 0) {
+      const double y = work(1, b);
+      if (std::isinf(y)) ++c.forbidden; else { c.cost += y; c.keep_b = b; }
+    }
+    return c;
+  };
+  const auto better = [](const Candidate& x, const Candidate& y) {
+    return x.forbidden != y.forbidden ? x.forbidden < y.forbidden : x.cost < y.cost;
+  };
+  // Two passes over the matchings: the best, then any rival of another outcome within the margin.
+  const auto for_each = [&](auto&& visit) {
+    for (int a = 0; a < m; ++a) {
+      if (n == 1) {
+        visit(candidate(a, -1));
+        continue;
+      }
+      for (int b = 0; b < m; ++b)
+        if (b != a) visit(candidate(a, b));
+    }
+  };
+  bool any = false;
+  Candidate best{};
+  for_each([&](const Candidate& c) {
+    if (!any || better(c, best)) best = c;
+    any = true;
+  });
+  if (!any) return false;
+  bool unique = true;
+  for_each([&](const Candidate& c) {
+    if (c.keep_a == best.keep_a && c.keep_b == best.keep_b) return;
+    if (c.forbidden == best.forbidden && c.cost <= best.cost + margin) unique = false;
+  });
+  if (!unique) return false;
+  match.assign(static_cast<std::size_t>(n), -1);
+  match[0] = best.a;
+  if (n == 2) match[1] = best.b;
+  return true;
+}
+
+}  // namespace detail
+
 inline void solve_assignment(const Eigen::Ref<const RowMatrixXd>& cost, Assignment& out,
                              AssignmentWorkspace& ws) {
   const Eigen::Index rows = cost.rows();
@@ -268,7 +349,8 @@ inline void solve_assignment(const Eigen::Ref<const RowMatrixXd>& cost, Assignme
 
   const bool transposed = rows > cols;
   std::vector<int>& match = ws.match;  // per row of the (possibly transposed) matrix, its column
-  {
+  // One or two rows with a clear optimum: the solver's outcome, by enumeration.
+  if (!detail::small_matching(cost, transposed, match)) {
     if (transposed) ws.transposed = cost.transpose();
     const Eigen::Ref<const RowMatrixXd> work =
         transposed ? Eigen::Ref<const RowMatrixXd>(ws.transposed) : cost;
