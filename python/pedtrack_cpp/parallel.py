@@ -118,12 +118,13 @@ def _map_ray(fn: Callable[[T], R], items: list[T], address: str, num_cpus: int |
     with ray_session(address, num_cpus) as ray:
         remote = ray.remote(num_cpus=1)(_apply)
         refs = [remote.remote(fn, item) for item in items]
-        try:
-            for ref in refs:
-                yield ray.get(ref)
-        finally:
-            for ref in refs:
-                ray.cancel(ref, force=False)
+        # No ray.cancel() of the rest on an early exit: in Ray 2.61 a cancel that races a task's
+        # completion aborts the driver process ("Check failed: ... Tried to complete task that
+        # was not pending", seen in this project's test run, where the rest were already done),
+        # which would replace the caller's error by a crash. What is left stops with the job (the
+        # driver's exit) or with ray.shutdown() of a Ray this session started.
+        for ref in refs:
+            yield ray.get(ref)
 
 
 def config_items(config: Any) -> list[tuple[str, Any]]:
