@@ -48,7 +48,7 @@ TEST(ScoreRanks, MidRankOfTheWindowAndInvariantToIncreasingTransforms) {
 }
 
 TEST(ScoreRanks, RanksAfterAddingEqualAddingThenRankingAndLeaveTheWindow) {
-  // ranks_after_adding (what a Tracker step computes before it can no longer be cancelled)
+  // ranks_after_adding (the ranks of a frame, the window left as it was)
   // against a copy that adds the frame and ranks it: the same ranks bit for bit, the window
   // unchanged; frames larger than the window and ties included.
   std::mt19937 rng(7);

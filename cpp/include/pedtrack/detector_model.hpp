@@ -410,8 +410,8 @@ class DetectorModel {
     add_scores(scores);
     return u;
   }
-  /// The ranks u_i rank_frame(scores) would return, leaving the model unchanged (a Tracker
-  /// step computes them first and adds the scores once it can no longer be cancelled).
+  /// The ranks u_i rank_frame(scores) would return, leaving the model unchanged (a Tracker step
+  /// uses rank_frame(scores, u) and undo_rank_frame() instead, which cost about half).
   void frame_ranks(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) const {
     ranks_.ranks_after_adding(scores, u);
   }
