@@ -47,37 +47,9 @@ TEST(ScoreRanks, MidRankOfTheWindowAndInvariantToIncreasingTransforms) {
   EXPECT_EQ(a.size(), 50u);
 }
 
-TEST(ScoreRanks, RanksAfterAddingEqualAddingThenRankingAndLeaveTheWindow) {
-  // ranks_after_adding (the ranks of a frame, the window left as it was)
-  // against a copy that adds the frame and ranks it: the same ranks bit for bit, the window
-  // unchanged; frames larger than the window and ties included.
-  std::mt19937 rng(7);
-  std::uniform_int_distribution<int> level(0, 30);
-  std::uniform_int_distribution<int> frame_size(0, 12);
-  for (const int window : {1, 5, 50, 700}) {
-    ScoreRanks ranks(window);
-    for (int k = 0; k < 400; ++k) {
-      const int n = k % 37 == 0 ? window + 3 : frame_size(rng);
-      VectorXd s(n);
-      for (int i = 0; i < n; ++i) s(i) = level(rng) / 30.0;
-      ScoreRanks sequential = ranks;
-      for (int i = 0; i < n; ++i) sequential.add(s(i));
-      VectorXd u;
-      const double probe = level(rng) / 30.0;
-      const double before = ranks.rank(probe);
-      ranks.ranks_after_adding(s, u);
-      ASSERT_EQ(u.size(), n);
-      for (int i = 0; i < n; ++i) ASSERT_EQ(u(i), sequential.rank(s(i))) << "window " << window;
-      EXPECT_EQ(ranks.rank(probe), before);  // unchanged
-      for (int i = 0; i < n; ++i) ranks.add(s(i));
-      EXPECT_EQ(ranks.rank(probe), sequential.rank(probe));
-    }
-  }
-}
-
-TEST(ScoreRanks, AddAndRankEqualsRanksAfterAddingAndUndoRestoresTheWindow) {
-  // add_and_rank (the Tracker's path) against ranks_after_adding on a copy: the same ranks bit
-  // for bit and the same window after. undo_adds against a copy that never saw the frame: the
+TEST(ScoreRanks, AddAndRankEqualsAddingThenRankingAndUndoRestoresTheWindow) {
+  // add_and_rank (the Tracker's path) against a copy that adds the frame score by score and
+  // then ranks it: the same ranks bit for bit and the same window after. undo_adds against a copy that never saw the frame: the
   // same ranks for probes, the same size, and the same ranks over the frames that follow (so the
   // arrival order, which decides what leaves next, is restored). Windows smaller than a frame,
   // not yet full, filling within the frame, and full; ties included.
@@ -90,9 +62,11 @@ TEST(ScoreRanks, AddAndRankEqualsRanksAfterAddingAndUndoRestoresTheWindow) {
       const int n = k % 29 == 0 ? window + 2 : frame_size(rng);
       VectorXd s(n);
       for (int i = 0; i < n; ++i) s(i) = level(rng) / 40.0;
-      VectorXd expected, u;
+      VectorXd expected(n), u;
       const ScoreRanks before = ranks;
-      before.ranks_after_adding(s, expected);
+      ScoreRanks sequential = before;
+      for (int i = 0; i < n; ++i) sequential.add(s(i));
+      for (int i = 0; i < n; ++i) expected(i) = sequential.rank(s(i));
       if (k % 3 == 0) {  // a cancelled step: added, then taken back
         ranks.add_and_rank(s, u);
         ASSERT_EQ(u, expected) << "window " << window << " frame " << k;
@@ -112,8 +86,6 @@ TEST(ScoreRanks, AddAndRankEqualsRanksAfterAddingAndUndoRestoresTheWindow) {
       }
       ranks.add_and_rank(s, u);
       ASSERT_EQ(u, expected) << "window " << window << " frame " << k;
-      ScoreRanks sequential = before;
-      for (int i = 0; i < n; ++i) sequential.add(s(i));
       for (int q = 0; q <= 40; ++q) ASSERT_EQ(ranks.rank(q / 40.0), sequential.rank(q / 40.0));
     }
   }
@@ -154,8 +126,8 @@ TEST(ScoreRanks, LargeWindowMatchesBruteForceAcrossBlockSplits) {
 TEST(ScoreRanks, DriftingScoresSplitAndMergeBlocksAndMatchBruteForce) {
   // Scores that drift up then down (a detector whose calibration changes): the window's
   // smallest values leave while new ones arrive at the top, so blocks split at one end and
-  // empty or merge at the other. Every rank against counting the window by brute force, and
-  // ranks_after_adding against a copy that adds the frame first.
+  // empty or merge at the other. Every rank against counting the window by brute force, for
+  // add_and_rank and for a copy that adds the frame score by score.
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 0.3);
   std::uniform_int_distribution<int> frame_size(0, 40);
@@ -169,8 +141,8 @@ TEST(ScoreRanks, DriftingScoresSplitAndMergeBlocksAndMatchBruteForce) {
       for (int i = 0; i < n; ++i)
         s(i) = i % 5 == 0 ? std::round(level) : level + noise(rng);  // ties among the drift
       VectorXd u;
-      ranks.ranks_after_adding(s, u);
       ScoreRanks sequential = ranks;
+      ranks.add_and_rank(s, u);
       for (int i = 0; i < n; ++i) {
         sequential.add(s(i));
         kept.push_back(s(i));
@@ -186,7 +158,6 @@ TEST(ScoreRanks, DriftingScoresSplitAndMergeBlocksAndMatchBruteForce) {
         ASSERT_EQ(sequential.rank(s(i)), expected) << "window " << window << " frame " << frame;
         ASSERT_EQ(u(i), expected) << "window " << window << " frame " << frame;
       }
-      for (int i = 0; i < n; ++i) ranks.add(s(i));
       ASSERT_EQ(ranks.size(), kept.size());
     }
   }

@@ -260,7 +260,7 @@ inline bool small_matching(const Eigen::Ref<const RowMatrixXd>& cost, bool trans
                            std::vector<int>& match) {
   const Eigen::Index n = transposed ? cost.cols() : cost.rows();
   const Eigen::Index m = transposed ? cost.rows() : cost.cols();
-  if (n > 2 || m > kSmallMatchingColumns) return false;
+  if (n == 0 || n > 2 || m < n || m > kSmallMatchingColumns) return false;
   const auto work = [&](Eigen::Index i, Eigen::Index j) {
     return transposed ? cost(j, i) : cost(i, j);
   };
@@ -299,13 +299,10 @@ inline bool small_matching(const Eigen::Ref<const RowMatrixXd>& cost, bool trans
         if (b != a) visit(candidate(a, b));
     }
   };
-  bool any = false;
-  Candidate best{};
+  Candidate best = candidate(0, n == 2 ? 1 : -1);
   for_each([&](const Candidate& c) {
-    if (!any || better(c, best)) best = c;
-    any = true;
+    if (better(c, best)) best = c;
   });
-  if (!any) return false;
   bool unique = true;
   for_each([&](const Candidate& c) {
     if (c.keep_a == best.keep_a && c.keep_b == best.keep_b) return;

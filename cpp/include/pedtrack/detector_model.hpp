@@ -103,38 +103,8 @@ class ScoreRanks {
                     static_cast<double>(size_));
   }
 
-  /// The ranks u_i that add(s_1) .. add(s_n) followed by rank(s_i) would give, without changing
-  /// the window: each count is the window's, less the oldest scores the additions would drop,
-  /// plus the added scores that would stay. Exact (counts of comparisons), so equal to the
-  /// sequential computation bit for bit.
-  void ranks_after_adding(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) const {
-    const std::size_t n = static_cast<std::size_t>(scores.size());
-    const std::size_t total = size_ + n;
-    const std::size_t drop = total > window_ ? total - window_ : 0;
-    const std::size_t drop_old = std::min(drop, size_);
-    dropped_.clear();
-    for (std::size_t k = 0; k < drop_old; ++k) dropped_.push_back(oldest(k));
-    kept_.clear();
-    for (std::size_t k = drop - drop_old; k < n; ++k)
-      kept_.push_back(scores(static_cast<Eigen::Index>(k)));
-    if (dropped_.size() > kLinear) std::sort(dropped_.begin(), dropped_.end());
-    if (kept_.size() > kLinear) std::sort(kept_.begin(), kept_.end());
-    const double size_after = static_cast<double>(total - drop);
-    u.resize(scores.size());
-    for (Eigen::Index i = 0; i < scores.size(); ++i) {
-      const double s = scores(i);
-      auto [less, equal] = count(s);
-      const auto [dl, de] = count_in(dropped_, s);
-      const auto [kl, ke] = count_in(kept_, s);
-      less = less - dl + kl;
-      equal = equal - de + ke;
-      u(i) = mid_rank(static_cast<double>(less), static_cast<double>(equal), size_after);
-    }
-  }
-
-  /// add(s_1) .. add(s_n), then u_i = rank(s_i): the ranks of ranks_after_adding, bit for bit
-  /// (the same counts), at about half its cost (no correction of the counts by the scores that
-  /// would leave and arrive), with the window changed. undo_adds() takes the n additions back.
+  /// add(s_1) .. add(s_n), then u_i = rank(s_i): the ranks of a frame's scores among the window
+  /// they join. undo_adds() takes the n additions back (a cancelled Tracker step).
   void add_and_rank(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) {
     added_.clear();
     for (Eigen::Index i = 0; i < scores.size(); ++i) {
@@ -177,21 +147,8 @@ class ScoreRanks {
     double old;
   };
   using Block = std::array<double, kBlock>;
-  /// Scratch lists up to this size are counted by a scan, longer ones sorted and searched.
-  static constexpr std::size_t kLinear = 32;
-
   static double mid_rank(double less, double equal, double n) {
     return (less + 0.5 * (equal + 1.0)) / (n + 1.0);
-  }
-
-  /// (#{v < s}, #{v = s}) over n values, by comparisons only (no branch on the data).
-  static std::pair<std::size_t, std::size_t> scan(const double* v, std::size_t n, double s) {
-    std::size_t less = 0, equal = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      less += v[k] < s ? 1u : 0u;
-      equal += v[k] == s ? 1u : 0u;
-    }
-    return {less, equal};
   }
 
   /// #{v < s} (Inclusive: #{v <= s}) in n ascending values: a binary search whose steps add
@@ -211,14 +168,6 @@ class ScoreRanks {
     }
     const bool last_below = Inclusive ? v[lo] <= s : v[lo] < s;
     return lo + static_cast<std::size_t>(last_below);
-  }
-
-  /// (#{v < s}, #{v = s}) in a scratch list: scanned when short, else sorted and searched.
-  static std::pair<std::size_t, std::size_t> count_in(const std::vector<double>& v, double s) {
-    if (v.size() <= kLinear) return scan(v.data(), v.size(), s);
-    const auto lo = std::lower_bound(v.begin(), v.end(), s);
-    const auto hi = std::upper_bound(lo, v.end(), s);
-    return {static_cast<std::size_t>(lo - v.begin()), static_cast<std::size_t>(hi - lo)};
   }
 
   /// The first block whose largest value is >= s (Inclusive: > s), or the number of blocks.
@@ -356,7 +305,6 @@ class ScoreRanks {
   /// The window's scores in arrival order: a ring of window_ values once full, head_ the oldest.
   std::vector<double> order_;
   std::size_t head_ = 0;
-  mutable std::vector<double> dropped_, kept_;  ///< scratch of ranks_after_adding
   std::vector<Added> added_;  ///< the last add_and_rank(), for undo_adds()
 };
 
@@ -406,28 +354,17 @@ class DetectorModel {
   /// Adds the frame's scores to the rank window, then returns their ranks u_i.
   VectorXd rank_frame(const Eigen::Ref<const VectorXd>& scores) {
     VectorXd u;
-    frame_ranks(scores, u);
-    add_scores(scores);
+    rank_frame(scores, u);
     return u;
   }
-  /// The ranks u_i rank_frame(scores) would return, leaving the model unchanged (a Tracker step
-  /// uses rank_frame(scores, u) and undo_rank_frame() instead, which cost about half).
-  void frame_ranks(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) const {
-    ranks_.ranks_after_adding(scores, u);
-  }
-  /// rank_frame(scores) into `u` (the same ranks), which undo_rank_frame() takes back: a Tracker
+  /// rank_frame(scores) into `u` (storage reused), which undo_rank_frame() takes back: a Tracker
   /// step ranks its measurements before its last cancellation point, and a cancelled step
   /// undoes the additions.
   void rank_frame(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) {
     ranks_.add_and_rank(scores, u);
   }
-  /// Takes back the scores the last rank_frame(scores, u) added (the window as it was).
+  /// Takes back the scores the last rank_frame added (the window as it was).
   void undo_rank_frame() { ranks_.undo_adds(); }
-
-  /// Adds the frame's scores to the rank window.
-  void add_scores(const Eigen::Ref<const VectorXd>& scores) {
-    for (Eigen::Index i = 0; i < scores.size(); ++i) ranks_.add(scores(i));
-  }
 
   /// p_T(u), p_C(u): piecewise-constant densities on (0, 1).
   double target_density(double u) const { return density(target_, target_total_, u, true); }
