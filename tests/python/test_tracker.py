@@ -394,6 +394,49 @@ def test_step_with_keywords_equals_the_bound_cpp_method():
         "position_covariances"]
 
 
+def test_step_reads_every_array_layout_as_its_float64_copy():
+    # Tracker.step takes a C-contiguous float64 ndarray as it is and converts anything else
+    # (bindings: double_array). Oracle: a tracker given np.ascontiguousarray(x, float64) of every
+    # frame. Each layout below, fed frame by frame, gives that tracker's results exactly, and the
+    # caller's arrays are left as they were.
+    class Sub(np.ndarray):
+        pass
+
+    layouts = {
+        "fortran order": lambda x: np.asfortranarray(x),
+        "strided view": lambda x: np.repeat(x, 2, axis=0)[::2],
+        "big endian": lambda x: x.astype(">f8"),
+        "read-only": lambda x: _read_only(x),
+        "ndarray subclass": lambda x: np.array(x).view(Sub),
+        "float32": lambda x: x.astype(np.float32),
+        "list": lambda x: x.tolist(),
+    }
+    rng = np.random.default_rng(8)
+    frames = []
+    for _ in range(30):
+        n = int(rng.integers(0, 6))
+        b = boxes_at(rng.uniform(0, 8, size=(n, 2)) if n else np.zeros((0, 2)))
+        frames.append((b, rng.uniform(0.3, 1.0, size=n)))
+    for name, layout in layouts.items():
+        t, ref = pt.Tracker(world_config()), pt.Tracker(world_config())
+        for b, s in frames:
+            lb, ls = layout(b), layout(s)
+            before = (np.array(lb, dtype=np.float64), np.array(ls, dtype=np.float64))
+            want = ref.step(before[0].copy(), before[1].copy())
+            r = t.step(lb, ls)
+            np.testing.assert_array_equal(r.ids, want.ids, err_msg=name)
+            np.testing.assert_array_equal(r.boxes, want.boxes, err_msg=name)
+            np.testing.assert_array_equal(r.existence, want.existence, err_msg=name)
+            np.testing.assert_array_equal(np.array(lb, dtype=np.float64), before[0], err_msg=name)
+            np.testing.assert_array_equal(np.array(ls, dtype=np.float64), before[1], err_msg=name)
+
+
+def _read_only(x):
+    y = np.array(x)
+    y.setflags(write=False)
+    return y
+
+
 def test_results_keep_their_values_while_later_steps_reuse_storage():
     # Tracker.step fills a FrameResult from a pool of dead ones (bindings: FrameResultRecycler).
     # A result, or a NumPy view of one of its arrays, that is still referenced keeps its values

@@ -250,7 +250,7 @@ PyObject* tracker_step_vectorcall(PyObject* self, PyObject* const* args, Py_ssiz
   try {
     const auto array = [&](Py_ssize_t k, std::optional<DoubleArray>& into) {
       if (given[k] == nullptr || given[k] == Py_None) return;
-      into = DoubleArray::ensure(given[k]);
+      into = bindings::double_array(given[k]);
       if (!*into)
         throw py::type_error(std::string("step(): ") + kNames[k] +
                              " must be a float64 array or convertible to one, got " +

@@ -22,6 +22,15 @@ namespace py = pybind11;
 /// A C-contiguous float64 array, converted (copied) only when the caller's array is not one.
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+/// `src` as a DoubleArray: the array itself when it already is a C-contiguous float64 ndarray
+/// (what DoubleArray::ensure would return, without NumPy's conversion machinery, which cost about
+/// 330 instructions per array of a Tracker.step call: callgrind), else DoubleArray::ensure's
+/// conversion (a null array when it fails, with the Python error set).
+inline DoubleArray double_array(py::handle src) {
+  if (DoubleArray::check_(src)) return py::reinterpret_borrow<DoubleArray>(src);
+  return DoubleArray::ensure(src);
+}
+
 }  // namespace pedtrack::bindings
 
 namespace pybind11::detail {
@@ -39,7 +48,7 @@ struct pyobject_caster<pedtrack::bindings::DoubleArray> {
 
   bool load(handle src, bool convert) {
     if (!convert && !type::check_(src)) return false;
-    value = type::ensure(src);
+    value = pedtrack::bindings::double_array(src);
     return static_cast<bool>(value);
   }
 
