@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -121,6 +122,35 @@ TEST(ScoreRanks, LargeWindowMatchesBruteForceAcrossBlockSplits) {
   EXPECT_EQ(ranks.rank(1.0), 0.5 * (window + 1.0) / (window + 1.0));
   EXPECT_EQ(ranks.rank(0.5), 0.5 / (window + 1.0));
   EXPECT_EQ(ranks.rank(2.0), (window + 0.5) / (window + 1.0));
+}
+
+TEST(ScoreRanks, InfiniteScoresRankAsTheirOrderSaysAgainstBruteForce) {
+  // A block's unused slots hold NaN (ScoreRanks::rank_in), which no comparison counts: scores of
+  // +-inf (a detector's margin or logit that overflowed) still rank by order, as brute force
+  // counts them, across block splits, removals and merges.
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  std::uniform_int_distribution<int> kind(0, 5);
+  const double inf = std::numeric_limits<double>::infinity();
+  const int window = 400;
+  ScoreRanks ranks(window);
+  std::vector<double> kept;
+  for (int k = 0; k < 4000; ++k) {
+    const int c = kind(rng);
+    const double s = c == 0 ? inf : c == 1 ? -inf : uniform(rng);
+    ranks.add(s);
+    kept.push_back(s);
+    if (kept.size() > static_cast<std::size_t>(window)) kept.erase(kept.begin());
+    for (const double probe : {s, inf, -inf, 0.0, uniform(rng)}) {
+      double less = 0.0, equal = 0.0;
+      for (const double w : kept) {
+        less += w < probe;
+        equal += w == probe;
+      }
+      ASSERT_EQ(ranks.rank(probe), (less + 0.5 * (equal + 1.0)) / (kept.size() + 1.0))
+          << "add " << k << " probe " << probe;
+    }
+  }
 }
 
 TEST(ScoreRanks, DriftingScoresSplitAndMergeBlocksAndMatchBruteForce) {

@@ -52,6 +52,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -68,7 +69,10 @@ namespace pedtrack {
 /// block's size and largest value in contiguous arrays. count(s) finds the blocks below s by a
 /// binary search over the block maxima, adds their sizes, and searches the one or few blocks
 /// holding s; every search step is a masked add, not a branch on the data (a score's
-/// rank is unpredictable, so a branching search mispredicts about every other step). An
+/// rank is unpredictable, so a branching search mispredicts about every other step). A block's
+/// slots past its values hold NaN, which no comparison counts, so a search within a block runs
+/// the same seven steps over all kBlock - 1 slots whatever the block's size (a loop the compiler
+/// unrolls, without the general search's trip-count arithmetic). An
 /// insertion or removal moves fewer than kBlock values. Only comparisons of scores are counted,
 /// so every rank is exact whatever the layout.
 class ScoreRanks {
@@ -151,23 +155,29 @@ class ScoreRanks {
     return (less + 0.5 * (equal + 1.0)) / (n + 1.0);
   }
 
-  /// #{v < s} (Inclusive: #{v <= s}) in n ascending values: a binary search whose steps add
-  /// `half` under a mask, with no branch on the data. (Written with a conditional expression, GCC
-  /// 12 compiled the step into a branch, which a rank's unpredictable comparisons mispredict
-  /// about every other step: most of this class's time. The trip count depends on n only.)
+  /// #{v < s} (Inclusive: #{v <= s}) among the first p - 1 of p slots (p a power of two) that
+  /// hold ascending values followed by NaN, which no comparison counts: a binary search by steps
+  /// p / 2, p / 4, .., 1, each adding its step under a mask, with no branch on the data.
+  /// (Written with a conditional expression, GCC 12 compiled the step into a branch, which a
+  /// rank's unpredictable comparisons mispredict about every other step: most of this class's
+  /// time.) The trip count depends on p only, so a block's search (p = kBlock) is unrolled.
   template <bool Inclusive>
-  static std::size_t rank_in(const double* v, std::size_t n, double s) {
-    if (n == 0) return 0;
-    std::size_t lo = 0;  // invariant: v[0, lo) are below s; the answer is in [lo, lo + n]
-    while (n > 1) {
-      const std::size_t half = n / 2;
-      const double x = v[lo + half - 1];
+  static std::size_t rank_in(const double* v, std::size_t p, double s) {
+    std::size_t lo = 0;  // v[0, lo) are below s; the steps add up to p - 1
+    for (std::size_t step = p / 2; step > 0; step /= 2) {
+      const double x = v[lo + step - 1];
       const bool below = Inclusive ? x <= s : x < s;
-      lo += half & (std::size_t{0} - static_cast<std::size_t>(below));
-      n -= half;
+      lo += step & (std::size_t{0} - static_cast<std::size_t>(below));
     }
-    const bool last_below = Inclusive ? v[lo] <= s : v[lo] < s;
-    return lo + static_cast<std::size_t>(last_below);
+    return lo;
+  }
+
+  /// rank_in() over a block's values: a block holds at most kBlock - 1 values between operations
+  /// (one that fills splits at once), its other slots NaN.
+  template <bool Inclusive>
+  static std::size_t rank_in_block(const double* v, double s) {
+    static_assert((kBlock & (kBlock - 1)) == 0, "kBlock must be a power of two");
+    return rank_in<Inclusive>(v, kBlock, s);
   }
 
   /// The first block whose largest value is >= s (Inclusive: > s), or the number of blocks.
@@ -181,14 +191,14 @@ class ScoreRanks {
     std::size_t b = first_block_above<false>(s);
     std::size_t less = 0, equal = 0;
     for (std::size_t k = 0; k < b; ++k) less += sizes_[k];
-    for (; b < last_.size(); ++b) {
+    for (; b < seq_.size(); ++b) {
       const double* v = pool_[seq_[b]].data();
       if (v[0] > s) break;
       if (v[0] == s && last_[b] == s) {  // a block of ties (e.g. constant scores)
         equal += sizes_[b];
         continue;
       }
-      const std::size_t l = rank_in<false>(v, sizes_[b], s);
+      const std::size_t l = rank_in_block<false>(v, s);
       less += l;
       // The values equal to s follow v[l]: counted by a scan, not a second search (ties are
       // rare, and a block of ties is the case above).
@@ -205,15 +215,18 @@ class ScoreRanks {
     return order_.size() < window_ ? order_[k] : order_[(head_ + k) % window_];
   }
 
-  /// A free block of the pool (reused after merges and removals).
+  /// A free block of the pool (reused after merges and removals), every slot NaN.
   std::uint32_t new_block() {
+    std::uint32_t id = 0;
     if (!free_.empty()) {
-      const std::uint32_t id = free_.back();
+      id = free_.back();
       free_.pop_back();
-      return id;
+    } else {
+      pool_.emplace_back();
+      id = static_cast<std::uint32_t>(pool_.size() - 1);
     }
-    pool_.emplace_back();
-    return static_cast<std::uint32_t>(pool_.size() - 1);
+    pool_[id].fill(std::numeric_limits<double>::quiet_NaN());
+    return id;
   }
 
   /// Block b takes position b of the value order (its size and largest value with it).
@@ -222,6 +235,12 @@ class ScoreRanks {
     seq_.insert(seq_.begin() + at, id);
     sizes_.insert(sizes_.begin() + at, size);
     last_.insert(last_.begin() + at, pool_[id][size - 1]);
+    // last_ keeps a power-of-two length above the number of blocks, NaN past them (rank_in)
+    if (seq_.size() < last_.size() - 1) {
+      last_.pop_back();  // the pad that moved up
+    } else {
+      last_.resize(2 * (last_.size() - 1), std::numeric_limits<double>::quiet_NaN());
+    }
   }
 
   void remove_block(std::size_t b) {
@@ -230,6 +249,7 @@ class ScoreRanks {
     seq_.erase(seq_.begin() + at);
     sizes_.erase(sizes_.begin() + at);
     last_.erase(last_.begin() + at);
+    last_.push_back(std::numeric_limits<double>::quiet_NaN());
   }
 
   /// Into the first block whose largest value is above s (or the last block), after every
@@ -245,7 +265,7 @@ class ScoreRanks {
     const std::size_t b = std::min(first_block_above<true>(s), seq_.size() - 1);
     double* v = pool_[seq_[b]].data();
     const std::size_t n = sizes_[b];
-    const std::size_t at = rank_in<true>(v, n, s);
+    const std::size_t at = rank_in_block<true>(v, s);
     std::copy_backward(v + at, v + n, v + n + 1);
     v[at] = s;
     sizes_[b] = static_cast<std::uint32_t>(n + 1);
@@ -255,6 +275,7 @@ class ScoreRanks {
     const std::uint32_t id = new_block();
     v = pool_[seq_[b]].data();  // the pool may have grown
     std::copy(v + half, v + kBlock, pool_[id].data());
+    std::fill(v + half, v + kBlock, std::numeric_limits<double>::quiet_NaN());
     sizes_[b] = half;
     last_[b] = v[half - 1];
     place_block(b + 1, id, static_cast<std::uint32_t>(kBlock - half));
@@ -268,9 +289,10 @@ class ScoreRanks {
     PEDTRACK_ASSERT(b < seq_.size());
     double* v = pool_[seq_[b]].data();
     const std::size_t n = sizes_[b];
-    const std::size_t at = rank_in<false>(v, n, s);
+    const std::size_t at = rank_in_block<false>(v, s);
     PEDTRACK_ASSERT(at < n && v[at] == s);
     std::copy(v + at + 1, v + n, v + at);
+    v[n - 1] = std::numeric_limits<double>::quiet_NaN();
     --size_;
     if (n == 1) {
       remove_block(b);
@@ -301,7 +323,9 @@ class ScoreRanks {
   std::vector<std::uint32_t> free_;    ///< pool blocks not in use
   std::vector<std::uint32_t> seq_;     ///< pool block at each position of the value order
   std::vector<std::uint32_t> sizes_;   ///< values in each block (by position)
-  std::vector<double> last_;           ///< largest value of each block (by position)
+  /// Largest value of each block (by position), then NaN up to a power-of-two length above the
+  /// number of blocks (see rank_in).
+  std::vector<double> last_ = {std::numeric_limits<double>::quiet_NaN()};
   /// The window's scores in arrival order: a ring of window_ values once full, head_ the oldest.
   std::vector<double> order_;
   std::size_t head_ = 0;

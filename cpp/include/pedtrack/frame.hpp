@@ -83,7 +83,9 @@ inline void validate_frame(const FrameView& f, Eigen::Index embedding_dim,
   PEDTRACK_CHECK(f.scores.size() == n, "scores must have shape (N,) with N = ", n,
                  " boxes, got (", f.scores.size(), ",)");
   for (Eigen::Index i = 0; i < n; ++i) {
-    const auto b = f.boxes.row(i);
+    // A fixed-size block (boxes has 4 columns here): a dynamic row's reductions are loops of
+    // unknown length, several times the cost of the four tests.
+    const auto b = f.boxes.block<1, 4>(i, 0);
     PEDTRACK_CHECK(b.allFinite(), "boxes[", i, "] must be finite, got (", b(0), ", ", b(1), ", ",
                    b(2), ", ", b(3), ")");
     PEDTRACK_CHECK(b.cwiseAbs().maxCoeff() <= kMaxBoxCoordinate, "boxes[", i,
