@@ -137,34 +137,29 @@ inline StateGaussian position_update(const StateGaussian& predicted,
   StateGaussian out;
   const Measurement residual = z - inn.predicted_measurement;
   out.mean = predicted.mean + k * residual;
-  // A(i, x) and A(i, y): (K H)(i, x) = K(i, 0) and (K H)(i, y) = K(i, 1) exactly.
-  double ax[kStateDim], ay[kStateDim];
-  for (int i = 0; i < kStateDim; ++i) {
-    ax[i] = (i == kX ? 1.0 : 0.0) - k(i, 0);
-    ay[i] = (i == kY ? 1.0 : 0.0) - k(i, 1);
-  }
+  // A(i, x) and A(i, y): (K H)(i, x) = K(i, 0) and (K H)(i, y) = K(i, 1) exactly. Written by
+  // columns (Eigen's packets of two), each entry with the same operations in the same order as
+  // the sums above; 0 - K(i, 0) rather than -K(i, 0), which differs in the sign of a zero.
+  const State ax = State::Unit(kX) - k.col(0), ay = State::Unit(kY) - k.col(1);
   const StateCovariance& p = predicted.covariance;
   StateCovariance ap;
-  for (int c = 0; c < kStateDim; ++c)
-    for (int i = 0; i < kStateDim; ++i) {
-      double v = ax[i] * p(kX, c);
-      if (i == kVx) v += p(kVx, c);
-      v += ay[i] * p(kY, c);
-      if (i == kVy) v += p(kVy, c);
-      ap(i, c) = v;
-    }
+  for (int c = 0; c < kStateDim; ++c) {
+    State v = ax * p(kX, c);
+    v(kVx) += p(kVx, c);
+    v += ay * p(kY, c);
+    v(kVy) += p(kVy, c);
+    ap.col(c) = v;
+  }
   Matrix<kStateDim, kMeasurementDim> kr;  // K R
-  for (int i = 0; i < kStateDim; ++i)
-    for (int m = 0; m < kMeasurementDim; ++m) kr(i, m) = k(i, 0) * r(0, m) + k(i, 1) * r(1, m);
+  for (int m = 0; m < kMeasurementDim; ++m) kr.col(m) = k.col(0) * r(0, m) + k.col(1) * r(1, m);
   StateCovariance c;
-  for (int col = 0; col < kStateDim; ++col)
-    for (int i = 0; i < kStateDim; ++i) {
-      double v = ap(i, kX) * ax[col];
-      if (col == kVx) v += ap(i, kVx);
-      v += ap(i, kY) * ay[col];
-      if (col == kVy) v += ap(i, kVy);
-      c(i, col) = v + (kr(i, 0) * k(col, 0) + kr(i, 1) * k(col, 1));
-    }
+  for (int col = 0; col < kStateDim; ++col) {
+    State v = ap.col(kX) * ax(col);
+    if (col == kVx) v += ap.col(kVx);
+    v += ap.col(kY) * ay(col);
+    if (col == kVy) v += ap.col(kVy);
+    c.col(col) = v + (kr.col(0) * k(col, 0) + kr.col(1) * k(col, 1));
+  }
   out.covariance = (0.5 * (c + c.transpose())).eval();
   return out;
 }
