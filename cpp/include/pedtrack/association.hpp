@@ -77,16 +77,20 @@ struct Association {
 };
 
 /// The Association of a JIPDA step: beta on the pattern of the likelihood it was computed from
-/// (into `out`, reusing its storage).
-inline void association_from_jipda(const SparseRows& likelihood, const JipdaMarginals& m,
+/// (into `out`, reusing its storage). `m`'s missed, beta, existence and measurement_unassigned
+/// are taken (swapped with out's old arrays, which m's next jipda_marginals() overwrites).
+inline void association_from_jipda(const SparseRows& likelihood, JipdaMarginals& m,
                                    Association& out) {
-  out.missed = m.missed;
   out.beta.begin = likelihood.begin;
   out.beta.col = likelihood.col;
-  out.beta.value = m.beta;
   out.beta.cols = likelihood.cols;
-  out.existence = m.existence;
-  out.measurement_unassigned = m.measurement_unassigned;
+  // m's per-pair and per-track arrays are swapped in, not copied: m is per-frame scratch that
+  // the next jipda_marginals() overwrites (its cluster fields, which the caller may still read,
+  // are copied).
+  out.missed.swap(m.missed);
+  out.beta.value.swap(m.beta);
+  out.existence.swap(m.existence);
+  out.measurement_unassigned.swap(m.measurement_unassigned);
   out.update = StateUpdate::kPda;
   out.hard_measurement.clear();
   out.cluster_sizes = m.cluster_sizes;
