@@ -173,12 +173,19 @@ Gaussian<N> predict_identity(const Gaussian<N>& prior, const Covariance<N>& proc
 }
 
 template <int N>
-Innovation<N, N> innovate_identity(const Gaussian<N>& predicted, const Covariance<N>& r,
-                                   bool with_log_det = true) {
-  Innovation<N, N> inn;
+void innovate_identity_into(const Gaussian<N>& predicted, const Covariance<N>& r,
+                            bool with_log_det, Innovation<N, N>& inn) {
   inn.predicted_measurement = predicted.mean;
   inn.covariance = predicted.covariance + r;
   finish_innovation(inn, Matrix<N, N>(predicted.covariance), with_log_det);
+}
+
+/// innovate_identity_into() as a returned value.
+template <int N>
+Innovation<N, N> innovate_identity(const Gaussian<N>& predicted, const Covariance<N>& r,
+                                   bool with_log_det = true) {
+  Innovation<N, N> inn;
+  innovate_identity_into(predicted, r, with_log_det, inn);
   return inn;
 }
 

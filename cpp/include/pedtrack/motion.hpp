@@ -102,12 +102,12 @@ inline StateGaussian cv_predict(const StateGaussian& prior, double dt,
 
 /// innovate() with H = position_measurement_matrix(), written out: H x = (x, y), P H^T = the
 /// columns x and y of P, H P H^T = P's (x, y) block; the same values bit for bit (tested).
-/// With_log_det false leaves log_det NaN (see finish_innovation).
-inline Innovation<kStateDim, kMeasurementDim> position_innovate(const StateGaussian& predicted,
-                                                                const MeasurementCovariance& r,
-                                                                bool with_log_det = true) {
+/// With_log_det false leaves log_det NaN (see finish_innovation). Into `inn` (every field
+/// written), which saves a caller keeping an array of innovations the copy of a returned one.
+inline void position_innovate_into(const StateGaussian& predicted, const MeasurementCovariance& r,
+                                   bool with_log_det,
+                                   Innovation<kStateDim, kMeasurementDim>& inn) {
   using namespace state;
-  Innovation<kStateDim, kMeasurementDim> inn;
   inn.predicted_measurement << predicted.mean(kX), predicted.mean(kY);
   Matrix<kStateDim, kMeasurementDim> pht;
   pht.col(0) = predicted.covariance.col(kX);
@@ -115,6 +115,14 @@ inline Innovation<kStateDim, kMeasurementDim> position_innovate(const StateGauss
   inn.covariance << pht(kX, 0), pht(kX, 1), pht(kY, 0), pht(kY, 1);
   inn.covariance += r;
   finish_innovation(inn, pht, with_log_det);
+}
+
+/// position_innovate_into() as a returned value.
+inline Innovation<kStateDim, kMeasurementDim> position_innovate(const StateGaussian& predicted,
+                                                                const MeasurementCovariance& r,
+                                                                bool with_log_det = true) {
+  Innovation<kStateDim, kMeasurementDim> inn;
+  position_innovate_into(predicted, r, with_log_det, inn);
   return inn;
 }
 

@@ -132,9 +132,16 @@ class TrackModel {
   /// only its own Kalman update). So is the position's with `position_log_det` false, for an
   /// associator that reads no likelihood (GNN's costs are distances).
   TrackInnovation innovate(const Track& track, bool position_log_det = true) const {
-    return TrackInnovation{position_innovate(track.state, measurement_noise(track), position_log_det),
-                           innovate_identity<2>(track.size, size_noise(track),
-                                                /*with_log_det=*/false)};
+    TrackInnovation inn;
+    innovate_into(track, position_log_det, inn.kinematic, inn.size);
+    return inn;
+  }
+  /// innovate() into the two innovations (every field written; no copy of returned ones).
+  void innovate_into(const Track& track, bool position_log_det,
+                     Innovation<kStateDim, kMeasurementDim>& kinematic,
+                     Innovation<2, 2>& size) const {
+    position_innovate_into(track.state, measurement_noise(track), position_log_det, kinematic);
+    innovate_identity_into<2>(track.size, size_noise(track), /*with_log_det=*/false, size);
   }
 
   /// R of the tracked point.

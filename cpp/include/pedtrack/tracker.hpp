@@ -310,15 +310,12 @@ class Tracker {
 
   /// Innovation statistics of every track and the squared distances to every measurement.
   void gate(const Interrupt* interrupt) {
-    kinematic_innovations_.clear();
-    size_innovations_.clear();
     // log|S_j| enters JIPDA's likelihoods only (GNN's costs are distances and log-free).
     const bool log_det = std::holds_alternative<JipdaAssociator>(associator_);
-    for (const auto& track : tracks_) {
-      TrackInnovation inn = model_.innovate(track, log_det);
-      kinematic_innovations_.push_back(inn.kinematic);
-      size_innovations_.push_back(inn.size);
-    }
+    kinematic_innovations_.resize(tracks_.size());
+    size_innovations_.resize(tracks_.size());
+    for (std::size_t j = 0; j < tracks_.size(); ++j)
+      model_.innovate_into(tracks_[j], log_det, kinematic_innovations_[j], size_innovations_[j]);
     // Sparse gating (pedtrack/sparse_gating.hpp) wherever d^2 outside the gate is never read:
     // the same gate decisions and in-gate values, +inf for the pairs left out.
     const std::optional<double> gate = sparse_gate();
