@@ -73,14 +73,14 @@ inline MeasurementMatrix<kMeasurementDim, kStateDim> position_measurement_matrix
 ///   (F P)(x, l) = P(x, l) + dt P(vx, l),   (F P F^T)(i, x) = (F P)(i, x) + dt (F P)(i, vx).
 /// The general products add the same two terms and exact zeros, so the values are the same bit
 /// for bit (tested) for finite P; a non-finite P gives a non-finite prediction in both.
-inline StateGaussian cv_predict(const StateGaussian& prior, double dt,
-                                const StateCovariance& process_noise) {
+/// Into `out`, which may be `prior` (the Tracker predicts its tracks in place).
+inline void cv_predict_into(const StateGaussian& prior, double dt,
+                            const StateCovariance& process_noise, StateGaussian& out) {
   detail::check_time_step(dt);
   using namespace state;
   const State& m = prior.mean;
   const StateCovariance& p = prior.covariance;
-  StateGaussian out;
-  out.mean << m(kX) + dt * m(kVx), m(kVx), m(kY) + dt * m(kVy), m(kVy);
+  const State mean(m(kX) + dt * m(kVx), m(kVx), m(kY) + dt * m(kVy), m(kVy));
   StateCovariance fp;
   for (int l = 0; l < kStateDim; ++l) {
     fp(kX, l) = p(kX, l) + dt * p(kVx, l);
@@ -96,7 +96,15 @@ inline StateGaussian cv_predict(const StateGaussian& prior, double dt,
     c(i, kVy) = fp(i, kVy);
   }
   c += process_noise;
-  out.covariance = (0.5 * (c + c.transpose())).eval();
+  out.mean = mean;
+  out.covariance = 0.5 * (c + c.transpose());  // c is a local: no aliasing
+}
+
+/// cv_predict_into() as a returned value.
+inline StateGaussian cv_predict(const StateGaussian& prior, double dt,
+                                const StateCovariance& process_noise) {
+  StateGaussian out;
+  cv_predict_into(prior, dt, process_noise, out);
   return out;
 }
 
@@ -168,7 +176,7 @@ inline StateGaussian position_update(const StateGaussian& predicted,
     if (col == kVy) v += ap.col(kVy);
     c.col(col) = v + (kr.col(0) * k(col, 0) + kr.col(1) * k(col, 1));
   }
-  out.covariance = (0.5 * (c + c.transpose())).eval();
+  out.covariance = 0.5 * (c + c.transpose());  // c is a local: no aliasing
   return out;
 }
 

@@ -122,7 +122,7 @@ class TrackModel {
   /// Prediction over dt seconds of the state and the box size.
   void predict(Track& track, double dt) const {
     const double sq = kinematic_.sigma_q * noise_scale(track);
-    track.state = cv_predict(track.state, dt, cv_process_noise(sq, dt));
+    cv_predict_into(track.state, dt, cv_process_noise(sq, dt), track.state);
     const double ss = size_.sigma_q * box_height(track);
     track.size = predict_identity<2>(track.size, Covariance<2>::Identity() * (ss * ss * dt));
   }
