@@ -142,7 +142,7 @@ void gnn_association_sparse(const SparseRows& d2, const GnnCostRule& rule,
                                     ws.owner);
   // Tracks of each component, ascending (a counting sort by component).
   auto& component_of_root = ws.component_of_root;
-  component_of_root.assign(static_cast<std::size_t>(num_tracks), -1);
+  detail::fill_scratch(component_of_root, static_cast<std::size_t>(num_tracks), -1);
   auto& begin = ws.component_begin;
   begin.assign(1, 0);
   std::vector<int>& of_track = ws.component_fill;  // component of each track, then fill points
@@ -169,7 +169,7 @@ void gnn_association_sparse(const SparseRows& d2, const GnnCostRule& rule,
   auto& row_to_col = ws.row_to_col;
   row_to_col.assign(static_cast<std::size_t>(num_tracks), -1);
   auto& local_of_meas = ws.local_of_meas;
-  local_of_meas.assign(static_cast<std::size_t>(num_meas), -1);
+  detail::fill_scratch(local_of_meas, static_cast<std::size_t>(num_meas), -1);
   auto& meas_of_local = ws.meas_of_local;
   for (std::size_t c = 0; c < components; ++c) {
     const int* ct = tracks.data() + begin[c];

@@ -198,13 +198,13 @@ inline int find_root(std::vector<int>& parent, int x) {
 
 /// Union-find of the rows of a sparse T x n matrix (given by its row starts and columns) that
 /// share a column: afterwards find_root(parent, j) is the lowest row of row j's component.
-/// `owner` is scratch (the first row seen in each column).
+/// `owner` is scratch (the first row seen in each column; at least `cols` entries after).
 inline void join_rows_sharing_columns(const std::vector<int>& row_begin,
                                       const std::vector<int>& col, int rows, Eigen::Index cols,
                                       std::vector<int>& parent, std::vector<int>& owner) {
   parent.resize(static_cast<std::size_t>(rows));
   std::iota(parent.begin(), parent.end(), 0);
-  owner.assign(static_cast<std::size_t>(cols), -1);
+  fill_scratch(owner, static_cast<std::size_t>(cols), -1);
   for (int j = 0; j < rows; ++j)
     for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
       const int i = col[e];
@@ -313,7 +313,7 @@ inline void jipda_marginals(const SparseRows& likelihood,
   auto& parent = ws.parent;
   detail::join_rows_sharing_columns(row_begin, row_meas, num_tracks, num_meas, parent, ws.owner);
   auto& cluster_of_root = ws.cluster_of_root;
-  cluster_of_root.assign(static_cast<std::size_t>(num_tracks), -1);
+  detail::fill_scratch(cluster_of_root, static_cast<std::size_t>(num_tracks), -1);
   for (int j = 0; j < num_tracks; ++j) {
     const int root = detail::find_root(parent, j);
     if (cluster_of_root[root] < 0) {
@@ -340,13 +340,13 @@ inline void jipda_marginals(const SparseRows& likelihood,
   };
 
   auto& local_of_meas = ws.local_of_meas;
-  local_of_meas.assign(static_cast<std::size_t>(num_meas), -1);
+  detail::fill_scratch(local_of_meas, static_cast<std::size_t>(num_meas), -1);
   auto& meas_of_local = ws.meas_of_local;
   detail::AssociationCluster& cluster = ws.cluster;
   detail::ClusterFactors& factors = ws.factors;
   std::vector<double>& log_weight = ws.log_weight;
   std::vector<double>& assigned = ws.assigned;  // sum_j joint
-  assigned.assign(static_cast<std::size_t>(num_meas), 0.0);
+  detail::fill_scratch(assigned, static_cast<std::size_t>(num_meas), 0.0);
   // Track j's miss weight 1 - P_D,j P_G r_j (>= 1 - P_D,j P_G > 0), its detection factor
   // P_D,j P_G r_j / lambda (times g_ij: the assignment weight), the largest of its weights and
   // whether every weight lies in the range where doubles keep full precision.

@@ -7,6 +7,7 @@
 // to the allocator.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -14,6 +15,19 @@
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
+
+namespace detail {
+
+/// The first n entries of a scratch array set to `value`, for arrays read by index below n only
+/// (never by size()): the array never shrinks, so a frame smaller than an earlier one
+/// reallocates nothing, and the fill is a plain loop instead of a call of vector::assign.
+template <typename T>
+void fill_scratch(std::vector<T>& v, std::size_t n, T value) {
+  if (v.size() < n) v.resize(n);
+  std::fill(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n), value);
+}
+
+}  // namespace detail
 
 /// One row of a SparseRows: `size` entries (col[e], value[e]), columns ascending.
 struct SparseRowView {
