@@ -70,9 +70,9 @@ namespace pedtrack {
 /// binary search over the block maxima, adds their sizes, and searches the one or few blocks
 /// holding s; every search step is a masked add, not a branch on the data (a score's
 /// rank is unpredictable, so a branching search mispredicts about every other step). A block's
-/// slots past its values hold NaN, which no comparison counts, so a search within a block runs
-/// the same seven steps over all kBlock - 1 slots whatever the block's size (a loop the compiler
-/// unrolls, without the general search's trip-count arithmetic). An
+/// slots past its values hold kPad (NaN), which no comparison counts, so a search within a block
+/// runs the same log2(kBlock) steps over all kBlock - 1 slots whatever the block's size (a loop
+/// the compiler unrolls, without the general search's trip-count arithmetic). An
 /// insertion or removal moves fewer than kBlock values. Only comparisons of scores are counted,
 /// so every rank is exact whatever the layout.
 class ScoreRanks {
@@ -82,6 +82,9 @@ class ScoreRanks {
   /// data: it affects speed only (the ranks are exact counts), chosen so that a block's move
   /// stays within a few cache lines and a 2,048-score window has a few dozen blocks.
   static constexpr std::size_t kBlock = 128;
+  /// The value of a block's unused slots and of last_'s entries past the last block: NaN, below
+  /// and above nothing, so no search counts it.
+  static constexpr double kPad = std::numeric_limits<double>::quiet_NaN();
 
   explicit ScoreRanks(int window = 2048) : window_(static_cast<std::size_t>(window)) {
     PEDTRACK_CHECK(window >= 1, "score window must be >= 1, got ", window);
@@ -225,7 +228,7 @@ class ScoreRanks {
       pool_.emplace_back();
       id = static_cast<std::uint32_t>(pool_.size() - 1);
     }
-    pool_[id].fill(std::numeric_limits<double>::quiet_NaN());
+    pool_[id].fill(kPad);
     return id;
   }
 
@@ -239,7 +242,7 @@ class ScoreRanks {
     if (seq_.size() < last_.size() - 1) {
       last_.pop_back();  // the pad that moved up
     } else {
-      last_.resize(2 * (last_.size() - 1), std::numeric_limits<double>::quiet_NaN());
+      last_.resize(2 * (last_.size() - 1), kPad);
     }
   }
 
@@ -249,7 +252,7 @@ class ScoreRanks {
     seq_.erase(seq_.begin() + at);
     sizes_.erase(sizes_.begin() + at);
     last_.erase(last_.begin() + at);
-    last_.push_back(std::numeric_limits<double>::quiet_NaN());
+    last_.push_back(kPad);
   }
 
   /// Into the first block whose largest value is above s (or the last block), after every
@@ -275,7 +278,7 @@ class ScoreRanks {
     const std::uint32_t id = new_block();
     v = pool_[seq_[b]].data();  // the pool may have grown
     std::copy(v + half, v + kBlock, pool_[id].data());
-    std::fill(v + half, v + kBlock, std::numeric_limits<double>::quiet_NaN());
+    std::fill(v + half, v + kBlock, kPad);
     sizes_[b] = half;
     last_[b] = v[half - 1];
     place_block(b + 1, id, static_cast<std::uint32_t>(kBlock - half));
@@ -292,7 +295,7 @@ class ScoreRanks {
     const std::size_t at = rank_in_block<false>(v, s);
     PEDTRACK_ASSERT(at < n && v[at] == s);
     std::copy(v + at + 1, v + n, v + at);
-    v[n - 1] = std::numeric_limits<double>::quiet_NaN();
+    v[n - 1] = kPad;
     --size_;
     if (n == 1) {
       remove_block(b);
@@ -325,7 +328,7 @@ class ScoreRanks {
   std::vector<std::uint32_t> sizes_;   ///< values in each block (by position)
   /// Largest value of each block (by position), then NaN up to a power-of-two length above the
   /// number of blocks (see rank_in).
-  std::vector<double> last_ = {std::numeric_limits<double>::quiet_NaN()};
+  std::vector<double> last_ = {kPad};
   /// The window's scores in arrival order: a ring of window_ values once full, head_ the oldest.
   std::vector<double> order_;
   std::size_t head_ = 0;

@@ -47,8 +47,12 @@ struct pyobject_caster<pedtrack::bindings::DoubleArray> {
   using type = pedtrack::bindings::DoubleArray;
 
   bool load(handle src, bool convert) {
-    if (!convert && !type::check_(src)) return false;
-    value = pedtrack::bindings::double_array(src);
+    if (type::check_(src)) {  // already one: taken as it is (double_array)
+      value = reinterpret_borrow<type>(src);
+      return true;
+    }
+    if (!convert) return false;
+    value = type::ensure(src);
     return static_cast<bool>(value);
   }
 
