@@ -438,18 +438,22 @@ def _read_only(x):
 
 
 def test_results_keep_their_values_while_later_steps_reuse_storage():
-    # Tracker.step fills a FrameResult from a pool of dead ones (bindings: FrameResultRecycler).
-    # A result, or a NumPy view of one of its arrays, that is still referenced keeps its values
-    # however many steps follow; a dropped result's storage is reused without changing any
+    # Tracker.step fills again the FrameResult object it returned last when nothing else
+    # references it (bindings: reusable), else one from a pool of dead ones (FrameResultRecycler).
+    # A result, a NumPy view of one of its arrays, or a result only weakly referenced, keeps its
+    # values however many steps follow; a dropped result's storage is reused without changing any
     # later result. Oracle: a second Tracker stepped through Tracker._pybind_step, whose results
     # are new C++ FrameResults (they never come from the pool), fed the same frames.
     import gc
+    import weakref
 
     from pedtrack_cpp import _cpp_step
 
     rng = np.random.default_rng(8)
     oracle, pooled_tracker = pt.Tracker(world_config()), pt.Tracker(world_config())
-    kept, views, snapshots = [], [], []
+    kept, views, snapshots, weak = [], [], [], []
+    reused = 0
+    last_id = None
     walkers = rng.uniform(0, 8, size=(5, 2))
     for k in range(60):
         walkers = walkers + 0.02
@@ -466,9 +470,19 @@ def test_results_keep_their_values_while_later_steps_reuse_storage():
             snapshots.append(np.array(r.boxes))
         if k % 7 == 0:
             kept.append((k, r, np.array(r.ids)))  # a result kept whole
+        for j, ref, ids in weak:  # (a reused object would show this frame's values)
+            if ref() is not None:
+                assert ref().frame == j
+                np.testing.assert_array_equal(ref().ids, ids)
+        if k % 5 == 1:
+            weak.append((k, weakref.ref(r), np.array(r.ids)))  # a result only weakly referenced
+        # Dropped (the other frames): its object is the next result, refilled.
+        reused += id(r) == last_id
+        last_id = None if k % 3 == 0 or k % 7 == 0 or k % 5 == 1 else id(r)
         del r
         gc.collect()
     assert any(len(v) for v in views)
+    assert reused > 10
     for view, snapshot in zip(views, snapshots):
         np.testing.assert_array_equal(view, snapshot)
     for k, r, ids in kept:

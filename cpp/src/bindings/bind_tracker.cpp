@@ -40,7 +40,14 @@ py::array_t<bool> to_bool_array(const std::vector<std::uint8_t>& v) {
   return out;
 }
 
-using LockedTracker = Locked<Tracker>;
+/// A bound Tracker: the engine behind its lock (locked.hpp), and the FrameResult object that its
+/// last step() returned, which the next step() fills again when nothing else holds it
+/// (reusable()). Both fields are read and written with the GIL held only.
+struct LockedTracker : Locked<Tracker> {
+  using Locked<Tracker>::Locked;
+  py::object last_result;             ///< the last step()'s FrameResult object, or null
+  FrameResult* last_value = nullptr;  ///< its C++ value (owned by the object's holder)
+};
 using LockedMultiTracker = Locked<MultiTracker>;
 
 /// Tracker::load_state of a Python bytes object (parsed with the GIL released).
@@ -176,17 +183,28 @@ FrameResultHolder pooled_frame_result() {
 constexpr const char* kStepDoc = PEDTRACK_STEP_SIGNATURE PEDTRACK_STEP_TEXT;
 
 /// Tracker.step once its arguments are converted, into `out` (both bindings of step below: a
-/// pooled result for Tracker.step, a new one for the oracle Tracker._pybind_step).
-FrameResultHolder tracker_step(LockedTracker& t, const DoubleArray& boxes,
-                               const DoubleArray& scores, const DoubleArray* embeddings,
-                               const DoubleArray* positions, std::optional<double> timestamp,
-                               const DoubleArray* position_covariances, FrameResultHolder out) {
+/// reused or pooled result for Tracker.step, a new one for the oracle Tracker._pybind_step).
+void tracker_step(LockedTracker& t, const DoubleArray& boxes, const DoubleArray& scores,
+                  const DoubleArray* embeddings, const DoubleArray* positions,
+                  std::optional<double> timestamp, const DoubleArray* position_covariances,
+                  FrameResult& out) {
   const FrameView view =
       frame_view(boxes, scores, embeddings, positions, timestamp, position_covariances);
   with_lock(t, [&](Tracker& x) {
-    x.step(view, bindings::python_interrupt(), *out);  // Ctrl-C cancels the step
+    x.step(view, bindings::python_interrupt(), out);  // Ctrl-C cancels the step
   });
-  return out;
+}
+
+/// Whether the FrameResult object `result` (a tracker's last_result) may be filled with the next
+/// frame in place: the tracker's reference is its only one, so no variable, container or NumPy
+/// view of its arrays (a view keeps its FrameResult alive) can see it change, and no weak
+/// reference can find it. Refilling saves making one Python object per step and freeing the
+/// last (pybind11 registers every instance in a map and unregisters it when it dies): a MOT15
+/// call, 27,773 -> 26,2xx instructions (callgrind; benchmarks/step_instructions.py). CPython's
+/// zip() and dict.items() iterators reuse their result tuples under the same condition.
+bool reusable(const py::object& result) {
+  return Py_REFCNT(result.ptr()) == 1 &&
+         reinterpret_cast<py::detail::instance*>(result.ptr())->weakrefs == nullptr;
 }
 
 /// Tracker.step as a CPython vectorcall method (METH_FASTCALL | METH_KEYWORDS): the arguments of
@@ -276,10 +294,23 @@ PyObject* tracker_step_vectorcall(PyObject* self, PyObject* const* args, Py_ssiz
       timestamp = v;
     }
     LockedTracker& t = py::handle(self).cast<LockedTracker&>();
-    FrameResultHolder out = tracker_step(t, *boxes, *scores, optional_ptr(embeddings),
-                                         optional_ptr(positions), timestamp,
-                                         optional_ptr(covariances), pooled_frame_result());
-    return py::cast(std::move(out)).release().ptr();
+    py::object result;
+    FrameResult* out = nullptr;
+    if (t.last_result && reusable(t.last_result)) {
+      // Taken out of the tracker while it is filled: a concurrent step() of the same tracker
+      // (from another Python thread) finds none to reuse and makes its own.
+      result = std::move(t.last_result);
+      out = t.last_value;
+    } else {
+      FrameResultHolder fresh = pooled_frame_result();
+      out = fresh.get();
+      result = py::cast(std::move(fresh));
+    }
+    tracker_step(t, *boxes, *scores, optional_ptr(embeddings), optional_ptr(positions),
+                 timestamp, optional_ptr(covariances), *out);
+    t.last_result = result;  // (a failed step drops `result`: its storage goes to the pool)
+    t.last_value = out;
+    return result.release().ptr();
   } catch (py::error_already_set& e) {
     e.restore();
   } catch (...) {
@@ -406,10 +437,10 @@ void bind_tracker(py::module_& m) {
              const std::optional<DoubleArray>& embeddings,
              const std::optional<DoubleArray>& positions, std::optional<double> timestamp,
              const std::optional<DoubleArray>& position_covariances) {
-            return tracker_step(t, boxes, scores, optional_ptr(embeddings),
-                                optional_ptr(positions), timestamp,
-                                optional_ptr(position_covariances),
-                                FrameResultHolder(new FrameResult()));  // never a pooled one
+            FrameResultHolder out(new FrameResult());  // never a pooled or reused one
+            tracker_step(t, boxes, scores, optional_ptr(embeddings), optional_ptr(positions),
+                         timestamp, optional_ptr(position_covariances), *out);
+            return out;
           },
           py::arg("boxes"), py::arg("scores"), py::arg("embeddings") = py::none(),
           py::arg("positions") = py::none(), py::arg("timestamp") = py::none(),
