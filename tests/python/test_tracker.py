@@ -535,3 +535,25 @@ def test_multitracker_results_keep_their_values_while_later_steps_reuse_storage(
     for k, r, ids in kept:
         assert r.frame == k
         np.testing.assert_array_equal(r.ids, ids)
+
+
+def test_step_of_a_python_subclass_equals_the_tracker():
+    # Tracker.step reads the C++ tracker out of `self` directly (bindings: tracker_of), which a
+    # Python subclass shares; its steps equal a Tracker's, frame by frame. A self of another type
+    # is CPython's TypeError.
+    class Sub(pt.Tracker):
+        pass
+
+    rng = np.random.default_rng(11)
+    sub, ref = Sub(world_config()), pt.Tracker(world_config())
+    for k in range(30):
+        n = int(rng.integers(0, 5))
+        b = boxes_at(rng.uniform(0, 8, size=(n, 2)) if n else np.zeros((0, 2)))
+        s = rng.uniform(0.3, 1.0, size=n)
+        r, want = sub.step(b, s, timestamp=DT * k), ref.step(b, s, timestamp=DT * k)
+        np.testing.assert_array_equal(r.ids, want.ids)
+        np.testing.assert_array_equal(r.boxes, want.boxes)
+        np.testing.assert_array_equal(r.existence, want.existence)
+    assert sub.frame == 30
+    with pytest.raises(TypeError, match="doesn't apply to a 'object' object"):
+        pt.Tracker.step(object(), np.zeros((0, 4)), np.zeros(0))

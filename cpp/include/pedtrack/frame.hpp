@@ -83,6 +83,15 @@ inline void validate_frame(const FrameView& f, Eigen::Index embedding_dim,
   PEDTRACK_CHECK(f.scores.size() == n, "scores must have shape (N,) with N = ", n,
                  " boxes, got (", f.scores.size(), ",)");
   for (Eigen::Index i = 0; i < n; ++i) {
+    // Every test of the row at once, without a branch per test: |v| <= kMaxBoxCoordinate is
+    // false for NaN and +-inf, so it holds for finite, bounded coordinates only. A row that
+    // fails is checked again test by test below, for the message.
+    const double x1 = f.boxes(i, box::kX1), y1 = f.boxes(i, box::kY1);
+    const double x2 = f.boxes(i, box::kX2), y2 = f.boxes(i, box::kY2);
+    const bool row_ok = (std::abs(x1) <= kMaxBoxCoordinate) & (std::abs(y1) <= kMaxBoxCoordinate) &
+                        (std::abs(x2) <= kMaxBoxCoordinate) & (std::abs(y2) <= kMaxBoxCoordinate) &
+                        (x2 > x1) & (y2 > y1) & std::isfinite(f.scores(i));
+    if (row_ok) continue;
     // A fixed-size block (boxes has 4 columns here): a dynamic row's reductions are loops of
     // unknown length, several times the cost of the four tests.
     const auto b = f.boxes.block<1, 4>(i, 0);

@@ -195,6 +195,18 @@ void tracker_step(LockedTracker& t, const DoubleArray& boxes, const DoubleArray&
   });
 }
 
+/// The LockedTracker of `self`, a Tracker object (CPython's method descriptor has checked its
+/// type). A pybind11 instance of one registered class (a Tracker, or a Python subclass of it)
+/// has the simple layout, whose first slot points at the value: read there, without
+/// py::cast's type lookup by std::type_info (about 200 instructions a call). Any other layout,
+/// or an instance whose __init__ did not run (no value), takes py::cast and its error.
+LockedTracker& tracker_of(PyObject* self) {
+  auto* inst = reinterpret_cast<py::detail::instance*>(self);
+  if (inst->simple_layout && inst->simple_value_holder[0] != nullptr)
+    return *static_cast<LockedTracker*>(inst->simple_value_holder[0]);
+  return py::handle(self).cast<LockedTracker&>();
+}
+
 /// Whether the FrameResult object `result` (a tracker's last_result) may be filled with the next
 /// frame in place: the tracker's reference is its only one, so no variable, container or NumPy
 /// view of its arrays (a view keeps its FrameResult alive) can see it change, and no weak
@@ -293,7 +305,7 @@ PyObject* tracker_step_vectorcall(PyObject* self, PyObject* const* args, Py_ssiz
       }
       timestamp = v;
     }
-    LockedTracker& t = py::handle(self).cast<LockedTracker&>();
+    LockedTracker& t = tracker_of(self);
     py::object result;
     FrameResult* out = nullptr;
     if (t.last_result && reusable(t.last_result)) {
