@@ -287,7 +287,7 @@ TEST(Kalman, WrittenOutModelsEqualTheGeneralProducts) {
 TEST(Kalman, LogDeterminantOfTheInnovation) {
   // log|S| of a 2 x 2 innovation (one logarithm of l00 l11) against log s00 + log(s11 - s01^2 /
   // s00), the determinant's factorisation in long double, over many scales and conditions, down
-  // to subnormal S.
+  // to subnormal S; |S|^{1/2} = l00 l11 against sqrt(s00 (s11 - s01^2 / s00)).
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> u(-0.99, 0.99);
   std::uniform_real_distribution<double> exponent(-300.0, 300.0);
@@ -300,6 +300,15 @@ TEST(Kalman, LogDeterminantOfTheInnovation) {
     EXPECT_NEAR(inn.log_det, static_cast<double>(expected),
                 1e-12 * (1.0 + std::abs(static_cast<double>(expected))))
         << s00 << " " << s01 << " " << s11;
+    // |S|^{1/2} (the likelihoods' normaliser), in long double's wider range, and the same value
+    // without the logarithm.
+    const double root = static_cast<double>(std::sqrt(a * (c - b * b / a)));
+    EXPECT_NEAR(inn.sqrt_det, root, 1e-13 * root) << s00 << " " << s01 << " " << s11;
+    Innovation<2, 2> no_log;
+    no_log.covariance = inn.covariance;
+    finish_innovation(no_log, Matrix<2, 2>(inn.covariance), /*with_log_det=*/false);
+    EXPECT_EQ(no_log.sqrt_det, inn.sqrt_det);
+    EXPECT_TRUE(std::isnan(no_log.log_det));
   };
   for (int t = 0; t < 5000; ++t) {
     const double s00 = std::pow(10.0, exponent(rng)), s11 = std::pow(10.0, exponent(rng));

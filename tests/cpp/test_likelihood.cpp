@@ -92,10 +92,10 @@ TEST(Likelihood, RejectsMismatchedShapes) {
                    "d2 must have one row per innovation (1), got 2");
 }
 
-TEST(Likelihood, ColumnLogRatioEqualsAMatrixOfEqualColumnsBitForBit) {
-  // The Tracker's score evidence without appearance is a per-measurement term c_i; passing it
-  // as a vector must give the same bits as the T x n matrix whose column i is 0 + c_i, and
-  // every entry of a reused (garbage-filled) output is written.
+TEST(Likelihood, ColumnRatioMultipliesTheLikelihoodBitForBit) {
+  // The Tracker's score evidence is a per-measurement factor rho_i > 0; passing it as a vector
+  // must give the bits of the plain likelihood times rho_i (one product, done last), and every
+  // entry of a reused (garbage-filled) output is written.
   std::mt19937 rng(9);
   std::normal_distribution<double> n(0.0, 1.0);
   const auto h = position_measurement_matrix();
@@ -109,23 +109,21 @@ TEST(Likelihood, ColumnLogRatioEqualsAMatrixOfEqualColumnsBitForBit) {
   RowMatrixXd z(8, 2);
   for (int i = 0; i < 8; ++i) z.row(i) << 2.0 * n(rng), 2.0 * n(rng);
   VectorXd c(8);
-  for (int i = 0; i < 8; ++i) c(i) = 3.0 * n(rng);
+  for (int i = 0; i < 8; ++i) c(i) = std::exp(3.0 * n(rng));
   const double p_gate = 0.99;
   const double gate = gate_threshold(p_gate, 2);
   const RowMatrixXd d2 = squared_mahalanobis_matrix(inns, z);
-  RowMatrixXd columns = RowMatrixXd::Zero(5, 8);
-  for (int i = 0; i < 8; ++i) columns.col(i).array() += c(i);
-  const RowMatrixXd expected = gated_likelihoods(inns, d2, gate, p_gate, columns);
+  const RowMatrixXd plain = gated_likelihoods(inns, d2, gate, p_gate, RowMatrixXd(0, 0));
   RowMatrixXd got = RowMatrixXd::Constant(5, 8, std::nan(""));
   gated_likelihoods_into(inns, d2, gate, p_gate, RowMatrixXd(0, 0), nullptr, got, &c);
   int inside = 0;
   for (int j = 0; j < 5; ++j)
     for (int i = 0; i < 8; ++i) {
-      EXPECT_EQ(got(j, i), expected(j, i)) << j << ", " << i;
-      inside += expected(j, i) > 0.0;
+      EXPECT_EQ(got(j, i), plain(j, i) * c(i)) << j << ", " << i;
+      inside += plain(j, i) > 0.0;
     }
   EXPECT_GT(inside, 5);
-  const VectorXd short_c = VectorXd::Zero(3);
+  const VectorXd short_c = VectorXd::Ones(3);
   EXPECT_THROW(gated_likelihoods_into(inns, d2, gate, p_gate, RowMatrixXd(0, 0), nullptr, got,
                                       &short_c),
                InvalidArgument);

@@ -67,20 +67,11 @@ class JipdaAssociator {
     }
     JipdaAssociationOptions options = options_;
     options.interrupt = interrupt;
-    const VectorXd* column_log_ratio = nullptr;  // score evidence without appearance
+    const VectorXd* column_ratio = nullptr;  // the score evidence rho(u_i), a factor of g_ij
     if (learning_ && detector != nullptr) {
-      score_log_ratio_.resize(m.size());
-      for (Eigen::Index i = 0; i < m.size(); ++i)
-        score_log_ratio_(i) = detector->log_score_ratio(ranks(i));
-      if (log_ratio.size() == 0) {
-        // 0 + c_i = c_i exactly: the same log g_ij as a T x n matrix of columns c_i.
-        column_log_ratio = &score_log_ratio_;
-      } else {
-        // No column of a 0 x n matrix is taken: with no tracks its data pointer is null, and
-        // col(i) would offset it (undefined behaviour; found by tests/fuzz/fuzz_tracker_step).
-        for (Eigen::Index i = 0; t > 0 && i < m.size(); ++i)
-          log_ratio.col(i).array() += score_log_ratio_(i);
-      }
+      score_ratio_.resize(m.size());
+      for (Eigen::Index i = 0; i < m.size(); ++i) score_ratio_(i) = detector->score_ratio(ranks(i));
+      column_ratio = &score_ratio_;
       options.p_detect = detector->p_detect();
       options.clutter_density = detector->clutter_count() / surveillance_area_;
     }
@@ -91,7 +82,7 @@ class JipdaAssociator {
       d2_pairs = &d2_pairs_;
     }
     gated_likelihood_pairs(innovations, *d2_pairs, options.p_gate, log_ratio, pair_log_det,
-                           likelihood_, column_log_ratio);
+                           likelihood_, column_ratio);
     existence_.resize(t);
     for (Eigen::Index j = 0; j < t; ++j)
       existence_(j) = tracks[static_cast<std::size_t>(j)].existence;
@@ -128,7 +119,7 @@ class JipdaAssociator {
   mutable VectorXd track_p_detect_;      ///< P_D,j (occlusion model)
   mutable JipdaMarginals marginals_;
   mutable JipdaWorkspace workspace_;
-  mutable VectorXd score_log_ratio_;     ///< log score ratio of each measurement (learning)
+  mutable VectorXd score_ratio_;         ///< score ratio rho(u_i) of each measurement (learning)
 };
 
 /// Global nearest neighbour association (the paper's appearance tracker, or kinematic).

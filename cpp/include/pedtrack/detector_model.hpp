@@ -396,10 +396,11 @@ class DetectorModel {
   /// p_T(u), p_C(u): piecewise-constant densities on (0, 1).
   double target_density(double u) const { return density(target_, target_total_, u, true); }
   double clutter_density(double u) const { return density(clutter_, clutter_total_, u, false); }
-  /// log rho(u) = log (p_T(u) / p_C(u)) (both densities are in [kMinDensity, score_bins]).
-  double log_score_ratio(double u) const {
-    return std::log(target_density(u) / clutter_density(u));
-  }
+  /// rho(u) = p_T(u) / p_C(u) (both densities are in [kMinDensity, score_bins]): the factor of
+  /// g_ij (step 3).
+  double score_ratio(double u) const { return target_density(u) / clutter_density(u); }
+  /// log rho(u).
+  double log_score_ratio(double u) const { return std::log(score_ratio(u)); }
   /// q(u): probability that an unassigned detection of rank u is a new target.
   double new_target_probability(double u) const {
     return new_target_probability(u, birth_count(), clutter_count());

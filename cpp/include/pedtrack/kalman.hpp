@@ -74,6 +74,11 @@ struct Innovation {
   CovarianceFactor<M> factor;        ///< S = L L^T
   KalmanGain<N, M> gain;             ///< K = P^- H^T S^{-1}
   double log_det = 0.0;              ///< log |S|
+  /// |S|^{1/2} = prod_i L_ii: the Gaussian's normaliser without a logarithm (the gated
+  /// likelihoods of pedtrack/likelihood.hpp). The product of the factor's diagonal cannot
+  /// overflow (it is at most sqrt(prod_i S_ii)) nor, for M = 2, reach 0 (each L_ii is at least
+  /// the square root of the smallest subnormal, 2.2e-162).
+  double sqrt_det = 0.0;
 };
 
 /// Prior to predicted density: x^- = F x, P^- = F P F^T + Q (symmetrised).
@@ -118,9 +123,10 @@ KalmanGain<N, M> gain_from_factor(const Eigen::LLT<Covariance<M>>& factor, const
 
 }  // namespace detail
 
-/// S, its factor, K = P H^T S^{-1} and log|S| of an Innovation from P H^T (`pht`) and
-/// S = H P H^T + R before symmetrisation (the second half of innovate()). With_log_det false
-/// leaves log_det NaN (M logarithms saved where no likelihood reads it, e.g. the box size).
+/// S, its factor, K = P H^T S^{-1}, |S|^{1/2} and log|S| of an Innovation from P H^T (`pht`)
+/// and S = H P H^T + R before symmetrisation (the second half of innovate()). With_log_det
+/// false leaves log_det NaN (M logarithms saved where nothing reads it: the box size, and the
+/// Tracker's positions, whose likelihoods take sqrt_det).
 template <int N, int M>
 void finish_innovation(Innovation<N, M>& inn, const Matrix<N, M>& pht, bool with_log_det = true) {
   inn.covariance = (0.5 * (inn.covariance + inn.covariance.transpose())).eval();
@@ -128,21 +134,22 @@ void finish_innovation(Innovation<N, M>& inn, const Matrix<N, M>& pht, bool with
   PEDTRACK_CHECK(inn.factor.info() == Eigen::Success,
                  "innovation covariance S is not positive definite");
   inn.gain = detail::gain_from_factor(inn.factor, pht);
-  if (!with_log_det) {
-    inn.log_det = std::numeric_limits<double>::quiet_NaN();
-    return;
-  }
   const auto& l = inn.factor.matrixLLT();  // L in the lower triangle
   if constexpr (M == 2) {
-    // log|S| = 2 log(l00 l11): one logarithm. The product of the factor's diagonal cannot
-    // overflow (it is sqrt|S|, at most sqrt(s00 s11)) nor reach 0 (each is at least the square
-    // root of the smallest subnormal, 2.2e-162), and log is exact to rounding on subnormals.
-    inn.log_det = 2.0 * std::log(l(0, 0) * l(1, 1));
+    // log|S| = 2 log(l00 l11): one logarithm (of sqrt_det, which is in range; log is exact to
+    // rounding on subnormals).
+    inn.sqrt_det = l(0, 0) * l(1, 1);
+    inn.log_det = with_log_det ? 2.0 * std::log(inn.sqrt_det)
+                               : std::numeric_limits<double>::quiet_NaN();
     return;
   }
-  double log_det = 0.0;
-  for (int i = 0; i < M; ++i) log_det += std::log(l(i, i));
-  inn.log_det = 2.0 * log_det;
+  double sqrt_det = 1.0, log_det = 0.0;
+  for (int i = 0; i < M; ++i) {
+    sqrt_det *= l(i, i);
+    if (with_log_det) log_det += std::log(l(i, i));
+  }
+  inn.sqrt_det = sqrt_det;
+  inn.log_det = with_log_det ? 2.0 * log_det : std::numeric_limits<double>::quiet_NaN();
 }
 
 /// Innovation statistics of a predicted density under measurement model (H, R).

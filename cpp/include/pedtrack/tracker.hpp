@@ -310,12 +310,13 @@ class Tracker {
 
   /// Innovation statistics of every track and the squared distances to every measurement.
   void gate(const Interrupt* interrupt) {
-    // log|S_j| enters JIPDA's likelihoods only (GNN's costs are distances and log-free).
-    const bool log_det = std::holds_alternative<JipdaAssociator>(associator_);
+    // No log|S_j|: JIPDA's likelihoods take |S_j|^{1/2} (pedtrack/likelihood.hpp), GNN's costs
+    // are distances.
     kinematic_innovations_.resize(tracks_.size());
     size_innovations_.resize(tracks_.size());
     for (std::size_t j = 0; j < tracks_.size(); ++j)
-      model_.innovate_into(tracks_[j], log_det, kinematic_innovations_[j], size_innovations_[j]);
+      model_.innovate_into(tracks_[j], /*position_log_det=*/false, kinematic_innovations_[j],
+                           size_innovations_[j]);
     // Sparse gating (pedtrack/sparse_gating.hpp) wherever d^2 outside the gate is never read:
     // the same gate decisions and in-gate values, +inf for the pairs left out.
     const std::optional<double> gate = sparse_gate();
