@@ -14,6 +14,15 @@
 #include "pedtrack/errors.hpp"
 #include "pedtrack/types.hpp"
 
+/// Inlines every call in the function it marks (GCC and Clang). SparseRows::push and end_row
+/// use it for std::vector::push_back, which GCC 12 otherwise calls out of line (a clone of
+/// emplace_back per element type): about 300 of a MOT15 JIPDA frame's 24,000 instructions.
+#if defined(__GNUC__)
+#define PEDTRACK_FLATTEN __attribute__((flatten))
+#else
+#define PEDTRACK_FLATTEN
+#endif
+
 namespace pedtrack {
 
 namespace detail {
@@ -63,12 +72,12 @@ struct SparseRows {
     cols = columns;
   }
   /// Appends entry (current row, c) = v; columns must be appended in ascending order.
-  void push(int c, double v) {
+  PEDTRACK_FLATTEN void push(int c, double v) {
     col.push_back(c);
     value.push_back(v);
   }
   /// Closes the current row.
-  void end_row() { begin.push_back(static_cast<int>(col.size())); }
+  PEDTRACK_FLATTEN void end_row() { begin.push_back(static_cast<int>(col.size())); }
 
   /// The entries of a dense matrix that are > 0 (the gated pairs of a likelihood matrix).
   void assign_positive(const Eigen::Ref<const RowMatrixXd>& dense) {
