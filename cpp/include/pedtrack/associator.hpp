@@ -90,7 +90,9 @@ class JipdaAssociator {
       track_p_detect_ = options.p_detect * *detect_factors;
       options.track_p_detect = &track_p_detect_;
     }
-    jipda_marginals(likelihood_, existence_, options, marginals_, workspace_);
+    // Arguments formed above from gating, the checked likelihoods and the engine's own
+    // existences: no second check (detail::jipda_marginals_unchecked).
+    detail::jipda_marginals_unchecked(likelihood_, existence_, options, marginals_, workspace_);
     association_from_jipda(likelihood_, marginals_, out);
     if (hard_in_clusters_ && t > 0) {
       const auto event =

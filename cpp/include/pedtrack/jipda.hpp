@@ -274,15 +274,21 @@ inline void check_jipda_sparse_inputs(const SparseRows& likelihood,
 
 }  // namespace detail
 
-/// One JIPDA association step on the gated pairs: the sparse form of jipda_association (the
-/// same equations and arithmetic, so the same values bit for bit). `likelihood` holds g_ij > 0 on
-/// the gated pairs only; `out` and `ws` are overwritten (their storage reused). Throws
-/// InvalidArgument on bad input.
-inline void jipda_marginals(const SparseRows& likelihood,
-                            const Eigen::Ref<const VectorXd>& existence,
-                            const JipdaAssociationOptions& options, JipdaMarginals& out,
-                            JipdaWorkspace& ws) {
-  detail::check_jipda_sparse_inputs(likelihood, existence, options);
+namespace detail {
+
+/// jipda_marginals without its checks of the arguments, for a caller whose arguments hold them
+/// by construction: the JipdaAssociator of a Tracker, whose pairs come from gating (columns
+/// ascending, in range), whose likelihoods are checked finite and > 0 where they are formed
+/// (gated_likelihood_pairs), whose existences are the engine's own probabilities and whose
+/// options are the validated config's or the detector model's clamped estimates. (The checks
+/// cost about 300 of a MOT15 frame's 24,000 instructions; debug builds still run them.)
+inline void jipda_marginals_unchecked(const SparseRows& likelihood,
+                                      const Eigen::Ref<const VectorXd>& existence,
+                                      const JipdaAssociationOptions& options, JipdaMarginals& out,
+                                      JipdaWorkspace& ws) {
+#ifndef NDEBUG
+  check_jipda_sparse_inputs(likelihood, existence, options);
+#endif
   const int num_tracks = static_cast<int>(likelihood.rows());
   const int num_meas = static_cast<int>(likelihood.cols);
   // P_D,j P_G of track j (P_D P_G without per-track values).
@@ -578,6 +584,20 @@ inline void jipda_marginals(const SparseRows& likelihood,
       local_of_meas[i] = -1;
     }
   }
+}
+
+}  // namespace detail
+
+/// One JIPDA association step on the gated pairs: the sparse form of jipda_association (the
+/// same equations and arithmetic, so the same values bit for bit). `likelihood` holds g_ij > 0 on
+/// the gated pairs only; `out` and `ws` are overwritten (their storage reused). Throws
+/// InvalidArgument on bad input.
+inline void jipda_marginals(const SparseRows& likelihood,
+                            const Eigen::Ref<const VectorXd>& existence,
+                            const JipdaAssociationOptions& options, JipdaMarginals& out,
+                            JipdaWorkspace& ws) {
+  detail::check_jipda_sparse_inputs(likelihood, existence, options);
+  detail::jipda_marginals_unchecked(likelihood, existence, options, out, ws);
 }
 
 /// One JIPDA association step: beta, posterior existence and the birth marginal of every track

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "pedtrack/appearance.hpp"
@@ -144,6 +145,10 @@ void gated_likelihood_pairs(const std::vector<Innovation<N, M>>& innovations,
           c, row.value[e], appearance ? log_ratio(j, i) : 0.0,
           per_pair ? (*pair_log_det)(j, i) : 0.0, per_pair, log_p_gate,
           column_ratio != nullptr ? (*column_ratio)(i) : 1.0);
+      // (inf when |S_j| is near the smallest double: c_j overflows; JIPDA needs finite g)
+      PEDTRACK_CHECK(value <= std::numeric_limits<double>::max(), "likelihood of track ", j,
+                     " and measurement ", i, " must be finite, got ", value,
+                     " (|S_j|^1/2 = ", inn.sqrt_det, ")");
       if (value > 0.0) g.push(i, value);
     }
     g.end_row();
