@@ -115,7 +115,8 @@ TEST(Likelihood, ColumnRatioMultipliesTheLikelihoodBitForBit) {
   const RowMatrixXd d2 = squared_mahalanobis_matrix(inns, z);
   const RowMatrixXd plain = gated_likelihoods(inns, d2, gate, p_gate, RowMatrixXd(0, 0));
   RowMatrixXd got = RowMatrixXd::Constant(5, 8, std::nan(""));
-  gated_likelihoods_into(inns, d2, gate, p_gate, RowMatrixXd(0, 0), nullptr, got, &c);
+  const Eigen::Ref<const VectorXd> ratio(c);
+  gated_likelihoods_into(inns, d2, gate, p_gate, RowMatrixXd(0, 0), nullptr, got, &ratio);
   int inside = 0;
   for (int j = 0; j < 5; ++j)
     for (int i = 0; i < 8; ++i) {
@@ -124,7 +125,8 @@ TEST(Likelihood, ColumnRatioMultipliesTheLikelihoodBitForBit) {
     }
   EXPECT_GT(inside, 5);
   const VectorXd short_c = VectorXd::Ones(3);
+  const Eigen::Ref<const VectorXd> short_ratio(short_c);
   EXPECT_THROW(gated_likelihoods_into(inns, d2, gate, p_gate, RowMatrixXd(0, 0), nullptr, got,
-                                      &short_c),
+                                      &short_ratio),
                InvalidArgument);
 }

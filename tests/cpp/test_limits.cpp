@@ -59,6 +59,40 @@ bool every_covariance_finite(const Tracker& t) {
 
 // The hostile probe's repro: a first frame without time stamp, then UNIX times. The jump ends
 // the old tracks (reported as deaths) and the tracker goes on with new ones.
+TEST(TimeGap, AllFiniteAgreesWithIsfiniteCoefficientByCoefficient) {
+  // The oracle: std::isfinite on every coefficient. Matrices of the shapes the rule tests, with
+  // each special value (and extreme finite ones) at every position in turn.
+  const double specials[] = {HUGE_VAL, -HUGE_VAL, std::nan(""), -std::nan("")};
+  const double extremes[] = {0.0, -0.0, 1e308, -1e308, 4.9e-324, -2.2e-308, 1.0};
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> pick(0, 6);
+  auto check = [&](auto m) {
+    for (Eigen::Index k = 0; k < m.size(); ++k) m(k) = extremes[pick(rng)];
+    auto oracle = [](const auto& x) {
+      for (Eigen::Index k = 0; k < x.size(); ++k)
+        if (!std::isfinite(x(k))) return false;
+      return true;
+    };
+    EXPECT_TRUE(all_finite(m));
+    EXPECT_EQ(all_finite(m), oracle(m));
+    for (Eigen::Index k = 0; k < m.size(); ++k) {
+      for (const double v : specials) {
+        auto bad = m;
+        bad(k) = v;
+        EXPECT_FALSE(all_finite(bad)) << "coefficient " << k << " = " << v;
+        EXPECT_EQ(all_finite(bad), oracle(bad));
+      }
+    }
+  };
+  for (int round = 0; round < 20; ++round) {
+    check(Eigen::Vector4d());
+    check(Eigen::Matrix4d());
+    check(Eigen::Vector2d());
+    check(Eigen::Matrix2d());
+    check(Eigen::MatrixXd(3, 5));
+  }
+}
+
 TEST(TimeGap, AJumpEndsTracksAndTheTrackerGoesOn) {
   for (const Method method : {Method::kGnn, Method::kJipda}) {
     SCOPED_TRACE(method == Method::kGnn ? "gnn" : "jipda");

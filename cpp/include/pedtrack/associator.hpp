@@ -13,6 +13,7 @@
 // (pedtrack/association.hpp); the Tracker holds one of them in an std::variant.
 
 #include <Eigen/Core>
+#include <optional>
 #include <variant>
 #include <vector>
 
@@ -54,7 +55,8 @@ class JipdaAssociator {
   void operator()(const std::vector<Track>& tracks,
                   const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
                   const Eigen::Ref<const RowMatrixXd>& d2, const SparseRows* d2_pairs,
-                  const Measurements& m, const DetectorModel* detector, const VectorXd& ranks,
+                  const Measurements& m, const DetectorModel* detector,
+                  const Eigen::Ref<const VectorXd>& ranks,
                   const RowMatrixXd* pair_log_det, const Interrupt* interrupt,
                   const VectorXd* detect_factors, Association& out) const {
     const auto t = static_cast<Eigen::Index>(tracks.size());
@@ -67,11 +69,12 @@ class JipdaAssociator {
     }
     JipdaAssociationOptions options = options_;
     options.interrupt = interrupt;
-    const VectorXd* column_ratio = nullptr;  // the score evidence rho(u_i), a factor of g_ij
+    // the score evidence rho(u_i), a factor of g_ij
+    std::optional<Eigen::Ref<const VectorXd>> column_ratio;
     if (learning_ && detector != nullptr) {
       score_ratio_.resize(m.size());
       for (Eigen::Index i = 0; i < m.size(); ++i) score_ratio_(i) = detector->score_ratio(ranks(i));
-      column_ratio = &score_ratio_;
+      column_ratio.emplace(score_ratio_.view());
       options.p_detect = detector->p_detect();
       options.clutter_density = detector->clutter_count() / surveillance_area_;
     }
@@ -82,7 +85,7 @@ class JipdaAssociator {
       d2_pairs = &d2_pairs_;
     }
     gated_likelihood_pairs(innovations, *d2_pairs, options.p_gate, log_ratio, pair_log_det,
-                           likelihood_, column_ratio);
+                           likelihood_, column_ratio ? &*column_ratio : nullptr);
     existence_.resize(t);
     for (Eigen::Index j = 0; j < t; ++j)
       existence_(j) = tracks[static_cast<std::size_t>(j)].existence;
@@ -92,11 +95,12 @@ class JipdaAssociator {
     }
     // Arguments formed above from gating, the checked likelihoods and the engine's own
     // existences: no second check (detail::jipda_marginals_unchecked).
-    detail::jipda_marginals_unchecked(likelihood_, existence_, options, marginals_, workspace_);
+    detail::jipda_marginals_unchecked(likelihood_, existence_.view(), options, marginals_,
+                                      workspace_);
     association_from_jipda(likelihood_, marginals_, out);
     if (hard_in_clusters_ && t > 0) {
       const auto event =
-          most_likely_joint_event(likelihood_.dense(), existence_, options.p_detect,
+          most_likely_joint_event(likelihood_.dense(), existence_.view(), options.p_detect,
                                   options.p_gate, options.clutter_density, options.track_p_detect);
       out.hard_measurement.assign(static_cast<std::size_t>(t), Association::kPdaUpdate);
       for (std::size_t j = 0; j < out.hard_measurement.size(); ++j) {
@@ -117,11 +121,11 @@ class JipdaAssociator {
   // Per-frame storage kept between frames.
   mutable SparseRows d2_pairs_;          ///< gated pairs of a dense d2
   mutable SparseRows likelihood_;        ///< g_ij on the gated pairs
-  mutable VectorXd existence_;           ///< r_j
+  mutable VectorBuffer existence_;       ///< r_j
   mutable VectorXd track_p_detect_;      ///< P_D,j (occlusion model)
   mutable JipdaMarginals marginals_;
   mutable JipdaWorkspace workspace_;
-  mutable VectorXd score_ratio_;         ///< score ratio rho(u_i) of each measurement (learning)
+  mutable VectorBuffer score_ratio_;     ///< score ratio rho(u_i) of each measurement (learning)
 };
 
 /// Global nearest neighbour association (the paper's appearance tracker, or kinematic).
@@ -136,7 +140,8 @@ class GnnAssociator {
                   const std::vector<Innovation<kStateDim, kMeasurementDim>>& /*innovations*/,
                   const Eigen::Ref<const RowMatrixXd>& d2, const SparseRows* d2_pairs,
                   const Measurements& m, const DetectorModel* /*detector*/,
-                  const VectorXd& /*ranks*/, const RowMatrixXd* /*pair_log_det*/,
+                  const Eigen::Ref<const VectorXd>& /*ranks*/,
+                  const RowMatrixXd* /*pair_log_det*/,
                   const Interrupt* interrupt, const VectorXd* /*detect_factors*/,
                   Association& out) const {
     const auto distance = [&](Eigen::Index j, Eigen::Index i) {

@@ -111,8 +111,10 @@ class ScoreRanks {
   }
 
   /// add(s_1) .. add(s_n), then u_i = rank(s_i): the ranks of a frame's scores among the window
-  /// they join. undo_adds() takes the n additions back (a cancelled Tracker step).
-  void add_and_rank(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) {
+  /// they join. undo_adds() takes the n additions back (a cancelled Tracker step). `u`: a
+  /// VectorXd or a VectorBuffer (resized to n).
+  template <typename Ranks>
+  void add_and_rank(const Eigen::Ref<const VectorXd>& scores, Ranks& u) {
     added_.clear();
     for (Eigen::Index i = 0; i < scores.size(); ++i) {
       const double s = scores(i);
@@ -387,7 +389,8 @@ class DetectorModel {
   /// rank_frame(scores) into `u` (storage reused), which undo_rank_frame() takes back: a Tracker
   /// step ranks its measurements before its last cancellation point, and a cancelled step
   /// undoes the additions.
-  void rank_frame(const Eigen::Ref<const VectorXd>& scores, VectorXd& u) {
+  template <typename Ranks>
+  void rank_frame(const Eigen::Ref<const VectorXd>& scores, Ranks& u) {
     ranks_.add_and_rank(scores, u);
   }
   /// Takes back the scores the last rank_frame added (the window as it was).

@@ -306,11 +306,13 @@ inline void jipda_marginals_unchecked(const SparseRows& likelihood,
 
   out.missed.setZero(num_tracks);
   out.existence.setZero(num_tracks);
-  out.beta.assign(pairs, 0.0);
-  out.joint.assign(pairs, 0.0);
+  detail::resize_fill(out.beta, pairs, 0.0);
+  detail::resize_fill(out.joint, pairs, 0.0);
   out.measurement_unassigned.setOnes(num_meas);
-  out.cluster_of_track.assign(static_cast<std::size_t>(num_tracks), -1);
-  out.cluster_sizes.clear();
+  detail::resize_fill(out.cluster_of_track, static_cast<std::size_t>(num_tracks), -1);
+  // At most one cluster a track: sized once, cut to the clusters found below (a push_back per
+  // cluster is a call of vector::emplace_back).
+  out.cluster_sizes.resize(static_cast<std::size_t>(num_tracks));
   out.largest_cluster = 0;
   out.approximated_clusters = 0;
   out.hypothesis_nodes = 0;
@@ -320,23 +322,27 @@ inline void jipda_marginals_unchecked(const SparseRows& likelihood,
   detail::join_rows_sharing_columns(row_begin, row_meas, num_tracks, num_meas, parent, ws.owner);
   auto& cluster_of_root = ws.cluster_of_root;
   detail::fill_scratch(cluster_of_root, static_cast<std::size_t>(num_tracks), -1);
+  int clusters_found = 0;
   for (int j = 0; j < num_tracks; ++j) {
     const int root = detail::find_root(parent, j);
     if (cluster_of_root[root] < 0) {
-      cluster_of_root[root] = static_cast<int>(out.cluster_sizes.size());
-      out.cluster_sizes.push_back(0);
+      cluster_of_root[root] = clusters_found;
+      out.cluster_sizes[static_cast<std::size_t>(clusters_found++)] = 0;
     }
     out.cluster_of_track[j] = cluster_of_root[root];
     ++out.cluster_sizes[cluster_of_root[root]];
   }
+  out.cluster_sizes.resize(static_cast<std::size_t>(clusters_found));
   for (const int size : out.cluster_sizes) out.largest_cluster = std::max(out.largest_cluster, size);
   // Tracks of each cluster, ascending (a counting sort by cluster).
   const std::size_t num_clusters = out.cluster_sizes.size();
-  ws.cluster_begin.assign(num_clusters + 1, 0);
+  // (workspace arrays: read by index below, never by size, so they only grow)
+  detail::fill_scratch(ws.cluster_begin, num_clusters + 1, 0);
   for (std::size_t c = 0; c < num_clusters; ++c)
     ws.cluster_begin[c + 1] = ws.cluster_begin[c] + out.cluster_sizes[c];
-  ws.cluster_fill.assign(ws.cluster_begin.begin(), ws.cluster_begin.end() - 1);
-  ws.cluster_tracks.resize(static_cast<std::size_t>(num_tracks));
+  detail::fill_scratch(ws.cluster_fill, num_clusters, 0);
+  std::copy_n(ws.cluster_begin.begin(), num_clusters, ws.cluster_fill.begin());
+  detail::fill_scratch(ws.cluster_tracks, static_cast<std::size_t>(num_tracks), 0);
   for (int j = 0; j < num_tracks; ++j) ws.cluster_tracks[ws.cluster_fill[out.cluster_of_track[j]]++] = j;
 
   // log(P_D,j P_G g_ij / lambda) of track j's pair e, the assignment weight without r_j: only on

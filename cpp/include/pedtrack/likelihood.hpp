@@ -76,7 +76,7 @@ void gated_likelihoods_into(const std::vector<Innovation<N, M>>& innovations,
                             const Eigen::Ref<const RowMatrixXd>& d2, double gate, double p_gate,
                             const Eigen::Ref<const RowMatrixXd>& log_ratio,
                             const RowMatrixXd* pair_log_det, Eigen::Ref<RowMatrixXd> g,
-                            const VectorXd* column_ratio = nullptr) {
+                            const Eigen::Ref<const VectorXd>* column_ratio = nullptr) {
   const auto t = static_cast<Eigen::Index>(innovations.size());
   PEDTRACK_CHECK(d2.rows() == t, "d2 must have one row per innovation (", t, "), got ",
                  d2.rows());
@@ -118,7 +118,7 @@ void gated_likelihood_pairs(const std::vector<Innovation<N, M>>& innovations,
                             const SparseRows& d2_pairs, double p_gate,
                             const Eigen::Ref<const RowMatrixXd>& log_ratio,
                             const RowMatrixXd* pair_log_det, SparseRows& g,
-                            const VectorXd* column_ratio = nullptr) {
+                            const Eigen::Ref<const VectorXd>* column_ratio = nullptr) {
   const auto t = static_cast<Eigen::Index>(innovations.size());
   const Eigen::Index n = d2_pairs.cols;
   PEDTRACK_CHECK(d2_pairs.rows() == t, "d2 must have one row per innovation (", t, "), got ",

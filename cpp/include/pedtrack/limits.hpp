@@ -31,6 +31,8 @@
 // The association itself is bounded too (pedtrack/jipda.hpp: exactness decided up front, belief
 // propagation within a work budget).
 
+#include <Eigen/Core>
+
 #include <cmath>
 #include <cstddef>
 
@@ -41,6 +43,17 @@
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
+
+/// Whether every coefficient of m is finite, without a branch: x * 0 is (+-)0 for finite x and
+/// NaN for +-inf and NaN, and a sum with a NaN term is NaN, so the sum is 0 exactly when every
+/// coefficient is finite (no term is nonzero, so nothing overflows). Eigen's allFinite() tests
+/// x - x == x - x coefficient by coefficient with an exit after each: about 100 of a MOT15
+/// frame's instructions a track in TimeGapRule::carries. (Needs IEEE arithmetic, which
+/// -ffast-math would give up; the project never builds with it.)
+template <typename Derived>
+bool all_finite(const Eigen::MatrixBase<Derived>& m) {
+  return (m.array() * 0.0).sum() == 0.0;
+}
 
 /// The time-gap rule (see the header comment).
 struct TimeGapRule {
@@ -54,8 +67,8 @@ struct TimeGapRule {
 
   /// Whether the motion model carried `track` through its last prediction.
   bool carries(const Track& track) const {
-    if (!track.state.mean.allFinite() || !track.state.covariance.allFinite() ||
-        !track.size.mean.allFinite() || !track.size.covariance.allFinite())
+    if (!(all_finite(track.state.mean) & all_finite(track.state.covariance) &
+          all_finite(track.size.mean) & all_finite(track.size.covariance)))
       return false;
     return track.state.covariance(state::kX, state::kX) <= max_position_variance &&
            track.state.covariance(state::kY, state::kY) <= max_position_variance;

@@ -36,6 +36,15 @@ void fill_scratch(std::vector<T>& v, std::size_t n, T value) {
   std::fill(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n), value);
 }
 
+/// v = n copies of `value` (its size n): vector::assign without its call (GCC 12 keeps
+/// _M_fill_assign out of line; about 60 instructions a call on a MOT15 frame's small vectors).
+/// The storage is reused; only growing past the size calls resize's out-of-line append.
+template <typename T>
+void resize_fill(std::vector<T>& v, std::size_t n, T value) {
+  v.resize(n);
+  std::fill(v.begin(), v.end(), value);
+}
+
 }  // namespace detail
 
 /// One row of a SparseRows: `size` entries (col[e], value[e]), columns ascending.

@@ -233,7 +233,7 @@ class Tracker {
     std::visit(
         [&](const auto& associate) {
           associate(tracks_, kinematic_innovations_, d2(), use_pairs_ ? &d2_pairs_ : nullptr,
-                    measurements_, learning_ ? &detector_ : nullptr, ranks_,
+                    measurements_, learning_ ? &detector_ : nullptr, ranks_.view(),
                     measurements_.has_covariances() ? &pair_log_det_ : nullptr, interrupt,
                     detect_factors, association_);
         },
@@ -245,7 +245,7 @@ class Tracker {
     const double expected_targets = learn_expected_targets(association, detect_factors);
     lifecycle(association, f, result);
     if (learning_)
-      detector_.learn({ranks_, association.measurement_unassigned, expected_targets});
+      detector_.learn({ranks_.view(), association.measurement_unassigned, expected_targets});
     report(association, t, f.positions.cols() > 0, result);
     last_timestamp_ = t;
     ++frame_;
@@ -528,7 +528,7 @@ class Tracker {
   MemoryRules memory_;
   bool learning_;
   DetectorModel detector_;
-  VectorXd ranks_;  ///< score ranks u_i of this frame's measurements (learning only)
+  VectorBuffer ranks_;  ///< score ranks u_i of this frame's measurements (learning only)
   std::vector<Track> tracks_;
   std::int64_t next_id_ = 1;
   std::int64_t frame_ = 0;

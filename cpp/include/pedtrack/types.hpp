@@ -7,6 +7,8 @@
 // plane, pixels in the image plane) and seconds (or frames) for time.
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <vector>
 
 namespace pedtrack {
 
@@ -32,6 +34,26 @@ using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen:
 using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using RowMatrixXb = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using VectorXd = Eigen::VectorXd;
+
+/// A vector of doubles whose storage only grows (a VectorXd frees and allocates on every change
+/// of size, and a std::vector's resize calls out of line to grow: a frame's per-measurement and
+/// per-track vectors change size most frames). resize(n) leaves the values unspecified; view()
+/// is the Eigen vector of the first size() values.
+class VectorBuffer {
+ public:
+  void resize(Eigen::Index n) {
+    if (static_cast<Eigen::Index>(data_.size()) < n) data_.resize(static_cast<std::size_t>(n));
+    size_ = n;
+  }
+  Eigen::Index size() const noexcept { return size_; }
+  double& operator()(Eigen::Index i) { return data_[static_cast<std::size_t>(i)]; }
+  double operator()(Eigen::Index i) const { return data_[static_cast<std::size_t>(i)]; }
+  Eigen::Map<const VectorXd> view() const { return {data_.data(), size_}; }
+
+ private:
+  std::vector<double> data_;
+  Eigen::Index size_ = 0;
+};
 
 /// Dimensions of the constant-velocity model.
 inline constexpr int kStateDim = 4;

@@ -137,9 +137,11 @@ std::optional<DoubleArray> list_entry(const std::optional<py::list>& list, std::
 /// to a small pool instead of being freed, and Tracker.step (MultiTracker.step: one per stream)
 /// fills a pooled one (Tracker::step into a FrameResult reuses its arrays), so its std::vector
 /// arrays are not allocated again once they are large enough (the Eigen ones still are when the
-/// number of tracks changes). A MOT15 call: 40,045 -> 39,300 instructions (callgrind). The pool is touched with the GIL held only:
-/// the deleter runs when a Python object dies, and step takes a result before it releases the
-/// GIL. A NumPy view of a result's array keeps its FrameResult object (and so the storage) alive.
+/// number of tracks changes). A MOT15 call: 40,045 -> 39,300 instructions (callgrind). A result
+/// only the tracker still holds is not pooled but filled again in place (reusable() below). The
+/// pool is touched with the GIL held only: the deleter runs when a Python object dies, and step
+/// takes a result before it releases the GIL. A NumPy view of a result's array keeps its
+/// FrameResult object (and so the storage) alive.
 struct FrameResultRecycler {
   /// Dead results kept (not tuned: it affects speed only; a loop that drops each result before
   /// the next step needs one, a MultiTracker one per stream, so streams past this many take new
@@ -212,7 +214,7 @@ LockedTracker& tracker_of(PyObject* self) {
 /// view of its arrays (a view keeps its FrameResult alive) can see it change, and no weak
 /// reference can find it. Refilling saves making one Python object per step and freeing the
 /// last (pybind11 registers every instance in a map and unregisters it when it dies): a MOT15
-/// call, 27,773 -> 26,2xx instructions (callgrind; benchmarks/step_instructions.py). CPython's
+/// call, 27,773 -> 26,306 instructions (callgrind; benchmarks/step_instructions.py). CPython's
 /// zip() and dict.items() iterators reuse their result tuples under the same condition.
 bool reusable(const py::object& result) {
   return Py_REFCNT(result.ptr()) == 1 &&
