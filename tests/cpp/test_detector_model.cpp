@@ -92,6 +92,44 @@ TEST(ScoreRanks, AddAndRankEqualsAddingThenRankingAndUndoRestoresTheWindow) {
   }
 }
 
+TEST(ScoreRanks, FramesRankedFromTheirInsertionsEqualRankingAfterwards) {
+  // add_and_rank ranks a frame of up to kFusedFrame scores from its insertions (corrected for
+  // the frame's later additions and removals): against a copy that adds score by score and
+  // then ranks, with continuous scores (the path taken), repeats within the frame and of the
+  // window, +-inf, windows smaller than a frame, and frames on both sides of kFusedFrame.
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::uniform_int_distribution<int> kind(0, 39);
+  std::uniform_int_distribution<int> frame_size(0, static_cast<int>(ScoreRanks::kFusedFrame) + 4);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const int window : {1, 3, 17, 200, 2048}) {
+    ScoreRanks ranks(window);
+    std::vector<double> recent;
+    for (int frame = 0; frame < 400; ++frame) {
+      const int n = frame_size(rng);
+      VectorXd s(n);
+      for (int i = 0; i < n; ++i) {
+        const int k = kind(rng);
+        s(i) = k == 0   ? inf
+               : k == 1 ? -inf
+               : k < 6 && !recent.empty() ? recent[static_cast<std::size_t>(k) % recent.size()]
+               : k < 8 && i > 0 ? s(i - 1)
+                                : uniform(rng);
+        recent.push_back(s(i));
+        if (recent.size() > 50) recent.erase(recent.begin());
+      }
+      ScoreRanks sequential = ranks;
+      for (int i = 0; i < n; ++i) sequential.add(s(i));
+      VectorXd u;
+      ranks.add_and_rank(s, u);
+      for (int i = 0; i < n; ++i)
+        ASSERT_EQ(u(i), sequential.rank(s(i))) << "window " << window << " frame " << frame
+                                                 << " score " << s(i);
+      ASSERT_EQ(ranks.size(), sequential.size());
+    }
+  }
+}
+
 TEST(ScoreRanks, LargeWindowMatchesBruteForceAcrossBlockSplits) {
   // Enough scores that the sorted window splits into many blocks (ScoreRanks::kBlock), with
   // heavy ties that straddle block boundaries.

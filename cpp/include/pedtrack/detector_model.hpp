@@ -90,18 +90,16 @@ class ScoreRanks {
     PEDTRACK_CHECK(window >= 1, "score window must be >= 1, got ", window);
   }
 
+  /// Frames of at most this many scores are ranked from their insertions (add_and_rank): the
+  /// corrections for the frame's own later additions and removals cost about n^2 comparisons,
+  /// against a search of the window per score saved, so larger frames search. Not tuned on any
+  /// data: it affects speed only (either way the ranks are the same exact counts), set where
+  /// the two costs meet by instruction counts (about 90 instructions a search, 6 a comparison
+  /// pair, so n^2 6 < n 90 up to n of about 15).
+  static constexpr Eigen::Index kFusedFrame = 16;
+
   /// Adds scores to the window (oldest dropped first).
-  void add(double s) {
-    insert(s);
-    if (order_.size() < window_) {
-      order_.push_back(s);
-      return;
-    }
-    const double old = order_[head_];  // the window is full: the oldest goes
-    order_[head_] = s;
-    head_ = (head_ + 1) % window_;
-    erase(old);
-  }
+  void add(double s) { add_counting<false>(s, nullptr); }
 
   /// u(s) in (0, 1): the mid-rank of s among the window's scores.
   double rank(double s) const {
@@ -113,17 +111,60 @@ class ScoreRanks {
   /// add(s_1) .. add(s_n), then u_i = rank(s_i): the ranks of a frame's scores among the window
   /// they join. undo_adds() takes the n additions back (a cancelled Tracker step). `u`: a
   /// VectorXd or a VectorBuffer (resized to n).
+  ///
+  /// A frame of up to kFusedFrame scores is ranked from its insertions: inserting s_i finds
+  /// #{w <= s_i} over the window before it (blocks below plus the place in its block), which is
+  /// #{w < s_i} when no value there equals s_i; the frame's later additions s_k (k > i) and the
+  /// removals from add i on (values that were counted, s_i itself included) then move the
+  /// counts by comparison. The same exact counts as rank() after the additions (tested against
+  /// brute force), without a search of the window per score. A score that meets an equal value
+  /// in the window is ranked by rank(). (Scores are never NaN: the window could not find one to
+  /// remove it; the Tracker's are validated finite.)
   template <typename Ranks>
   void add_and_rank(const Eigen::Ref<const VectorXd>& scores, Ranks& u) {
     added_.clear();
-    for (Eigen::Index i = 0; i < scores.size(); ++i) {
+    const Eigen::Index n = scores.size();
+    const bool fused = n <= kFusedFrame;
+    std::array<std::size_t, kFusedFrame> at_or_below{};
+    std::array<bool, kFusedFrame> tie{};
+    // The frame's scores and the value each addition removed (NaN where it removed none, which
+    // no comparison counts): plain arrays, so the comparison loops below vectorise.
+    std::array<double, kFusedFrame> frame{}, removed{};
+    bool removals = false;  // whether any addition removed a value (the window was full)
+    for (Eigen::Index i = 0; i < n; ++i) {
       const double s = scores(i);
       const bool full = order_.size() == window_;
       added_.push_back({full, full ? order_[head_] : 0.0});
-      add(s);
+      if (fused) {
+        frame[i] = s;
+        removed[i] = full ? order_[head_] : kPad;
+        removals = removals || full;
+        tie[i] = add_counting<true>(s, &at_or_below[i]);
+      } else {
+        add(s);
+      }
     }
-    u.resize(scores.size());
-    for (Eigen::Index i = 0; i < scores.size(); ++i) u(i) = rank(scores(i));
+    u.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double s = scores(i);
+      if (!fused || tie[i]) {
+        u(i) = rank(s);
+        continue;
+      }
+      int later_less = 0, later_equal = 0, removed_less = 0, removed_equal = 0;
+      for (Eigen::Index k = i + 1; k < n; ++k) {
+        later_less += frame[k] < s;
+        later_equal += frame[k] == s;
+      }
+      for (Eigen::Index k = i; k < n && removals; ++k) {
+        removed_less += removed[k] < s;
+        removed_equal += removed[k] == s;
+      }
+      const auto less = static_cast<std::ptrdiff_t>(at_or_below[i]) + later_less - removed_less;
+      const std::ptrdiff_t equal = 1 + later_equal - removed_equal;
+      u(i) = mid_rank(static_cast<double>(less), static_cast<double>(equal),
+                      static_cast<double>(size_));
+    }
   }
 
   /// Takes back the additions of the last add_and_rank(), newest first: the window holds the
@@ -257,25 +298,52 @@ class ScoreRanks {
     last_.push_back(kPad);
   }
 
+  /// add(s); with Count, *at_or_below = #{w <= s} over the window before s joined, and the
+  /// result says whether a value there equals s.
+  template <bool Count>
+  bool add_counting(double s, std::size_t* at_or_below) {
+    const bool tie = insert<Count>(s, at_or_below);
+    if (order_.size() < window_) {
+      order_.push_back(s);
+      return tie;
+    }
+    const double old = order_[head_];  // the window is full: the oldest goes
+    order_[head_] = s;
+    head_ = (head_ + 1) % window_;
+    erase(old);
+    return tie;
+  }
+
   /// Into the first block whose largest value is above s (or the last block), after every
-  /// value <= s in it; a block that fills splits in two.
-  void insert(double s) {
+  /// value <= s in it; a block that fills splits in two. With Count: the count and tie of
+  /// add_counting (the blocks before the one s joins hold values <= s only, and the largest
+  /// value <= s is the one before s's place).
+  template <bool Count = false>
+  bool insert(double s, std::size_t* at_or_below = nullptr) {
     ++size_;
     if (seq_.empty()) {
       const std::uint32_t id = new_block();
       pool_[id][0] = s;
       place_block(0, id, 1);
-      return;
+      if constexpr (Count) *at_or_below = 0;
+      return false;
     }
     const std::size_t b = std::min(first_block_above<true>(s), seq_.size() - 1);
     double* v = pool_[seq_[b]].data();
     const std::size_t n = sizes_[b];
     const std::size_t at = rank_in_block<true>(v, s);
+    bool tie = false;
+    if constexpr (Count) {
+      std::size_t below = at;
+      for (std::size_t k = 0; k < b; ++k) below += sizes_[k];
+      *at_or_below = below;
+      tie = at > 0 ? v[at - 1] == s : b > 0 && last_[b - 1] == s;
+    }
     std::copy_backward(v + at, v + n, v + n + 1);
     v[at] = s;
     sizes_[b] = static_cast<std::uint32_t>(n + 1);
     last_[b] = v[n];
-    if (n + 1 < kBlock) return;
+    if (n + 1 < kBlock) return tie;
     constexpr std::size_t half = kBlock / 2;  // full: the upper half moves to a new block
     const std::uint32_t id = new_block();
     v = pool_[seq_[b]].data();  // the pool may have grown
@@ -284,6 +352,7 @@ class ScoreRanks {
     sizes_[b] = half;
     last_[b] = v[half - 1];
     place_block(b + 1, id, static_cast<std::uint32_t>(kBlock - half));
+    return tie;
   }
 
   /// One copy of s out of the blocks (s is in the window): from the first block whose largest
@@ -415,8 +484,11 @@ class DetectorModel {
     double detected = 0.0, births = 0.0, clutter = 0.0;
     std::vector<double>& t = frame_target_;
     std::vector<double>& k = frame_clutter_;
-    t.assign(target_.size(), 0.0);
-    k.assign(clutter_.size(), 0.0);
+    // (a loop, not vector::assign: GCC keeps that out of line; the size never changes)
+    t.resize(target_.size());
+    k.resize(clutter_.size());
+    std::fill(t.begin(), t.end(), 0.0);
+    std::fill(k.begin(), k.end(), 0.0);
     const double birth = birth_count(), clutter_rate = clutter_count();  // fixed in the loop
     for (Eigen::Index i = 0; i < e.ranks.size(); ++i) {
       const double un = std::clamp(e.unassigned(i), 0.0, 1.0);
@@ -433,11 +505,19 @@ class DetectorModel {
     births_n_ = gamma_ * births_n_ + births;
     clutter_n_ = gamma_ * clutter_n_ + clutter;
     frames_ = gamma_ * frames_ + 1.0;
+    // The counts decay and take the frame's, and the normalisers (update_totals) are summed in
+    // the same pass: the same operations in the same order as total(), so the same bits.
+    double target_total = 0.0, clutter_total = 0.0;
     for (std::size_t b = 0; b < target_.size(); ++b) {
       target_[b] = gamma_ * target_[b] + t[b];
       clutter_[b] = gamma_ * clutter_[b] + k[b];
+      target_total += prior(b, true) + target_[b];
+      clutter_total += prior(b, false) + clutter_[b];
     }
-    update_totals();
+    target_total_ = target_total;
+    clutter_total_ = clutter_total;
+    PEDTRACK_ASSERT(target_total_ == total(target_, true));
+    PEDTRACK_ASSERT(clutter_total_ == total(clutter_, false));
   }
 
  private:
