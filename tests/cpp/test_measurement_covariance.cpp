@@ -1,6 +1,7 @@
 // Tests of pedtrack/measurement_covariance.hpp: with every R_i equal to the track model's R, the
 // per-measurement path reproduces the fixed-R path (gating, PDA and a whole tracker run); with
-// R_i that differ, a less certain measurement pulls the state less.
+// R_i that differ, a less certain measurement pulls the state less. And the Measurements
+// themselves: filled from a frame, copied and moved, each owning its values.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -27,10 +28,9 @@ Track sample_track() {
 
 Measurements sample_measurements(const Covariance<2>& r) {
   Measurements m;
-  m.z.resize(3, 2);
-  m.z << 1.2, 2.1, 0.7, 1.6, 1.9, 2.4;
-  m.sizes = RowMatrixXd::Ones(3, 2);
-  m.scores = VectorXd::Ones(3);
+  RowMatrixXd z(3, 2);
+  z << 1.2, 2.1, 0.7, 1.6, 1.9, 2.4;
+  m.set(z, RowMatrixXd::Ones(3, 2), VectorXd::Ones(3));
   m.covariances.resize(3, 4);
   for (int i = 0; i < 3; ++i) m.covariances.row(i) << r(0, 0), r(0, 1), r(1, 0), r(1, 1);
   m.rows = {0, 1, 2};
@@ -118,4 +118,69 @@ TEST(MeasurementCovariance, FrameRejectsABadCovariance) {
                    InvalidArgument,
                    "position_covariances[0] must be a finite symmetric positive-definite 2 x 2 "
                    "matrix, got ((1, 2), (2, 1))");
+}
+
+TEST(Measurements, FilledFromAFrameAndCopiedOrMovedEachOwnTheirValues) {
+  // The oracle: each kept detection's anchor, size and score written out from its box; then
+  // copies and moves (views of storage the Measurements own) against those values after the
+  // source is refilled with another frame.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 100.0);
+  const auto frame = [&](int n) {
+    RowMatrixXd boxes(n, 4);
+    VectorXd scores(n);
+    for (int i = 0; i < n; ++i) {
+      const double x = u(rng), y = u(rng);
+      boxes.row(i) << x, y, x + 1.0 + u(rng), y + 1.0 + u(rng);
+      scores(i) = u(rng) / 100.0;
+    }
+    return std::make_pair(boxes, scores);
+  };
+  const RowMatrixXd none(0, 0);
+  const auto expect_frame = [&](const Measurements& m, const RowMatrixXd& boxes,
+                                const VectorXd& scores, double threshold) {
+    Eigen::Index k = 0;
+    for (Eigen::Index i = 0; i < boxes.rows(); ++i) {
+      if (scores(i) < threshold) continue;
+      ASSERT_LT(k, m.size());
+      EXPECT_EQ(m.rows[static_cast<std::size_t>(k)], i);
+      EXPECT_EQ(m.z(k, 0), 0.5 * (boxes(i, 0) + boxes(i, 2)));
+      EXPECT_EQ(m.z(k, 1), boxes(i, 3));  // the foot
+      EXPECT_EQ(m.sizes(k, 0), boxes(i, 2) - boxes(i, 0));
+      EXPECT_EQ(m.sizes(k, 1), boxes(i, 3) - boxes(i, 1));
+      EXPECT_EQ(m.scores(k), scores(i));
+      ++k;
+    }
+    EXPECT_EQ(k, m.size());
+  };
+  Measurements m;
+  EXPECT_EQ(m.size(), 0);
+  const auto [b1, s1] = frame(9);
+  m.assign(FrameView{b1, s1, none, none, std::nullopt}, 0.3, Anchor::kFoot);
+  expect_frame(m, b1, s1, 0.3);
+  Measurements copy = m;
+  Measurements assigned;
+  assigned = m;
+  const Measurements& same = assigned;
+  assigned = same;  // self-assignment keeps the values
+  for (const int n : {4, 15, 0, 7}) {  // the source refilled: smaller, larger, empty
+    const auto [b, s] = frame(n);
+    m.assign(FrameView{b, s, none, none, std::nullopt}, 0.3, Anchor::kFoot);
+    expect_frame(m, b, s, 0.3);
+    expect_frame(copy, b1, s1, 0.3);
+    expect_frame(assigned, b1, s1, 0.3);
+  }
+  Measurements moved = std::move(copy);
+  expect_frame(moved, b1, s1, 0.3);
+  Measurements move_assigned;
+  move_assigned = std::move(assigned);
+  expect_frame(move_assigned, b1, s1, 0.3);
+  // set(): the given values, and a shape error names the shapes
+  RowMatrixXd z(2, 2);
+  z << 1.0, 2.0, 3.0, 4.0;
+  m.set(z, RowMatrixXd::Constant(2, 2, 5.0), VectorXd::Constant(2, 0.5));
+  EXPECT_EQ(m.z, z);
+  EXPECT_EQ(m.sizes, RowMatrixXd::Constant(2, 2, 5.0));
+  EXPECT_EQ(m.scores, VectorXd::Constant(2, 0.5));
+  EXPECT_THROW(m.set(z, RowMatrixXd::Ones(3, 2), VectorXd::Ones(2)), InvalidArgument);
 }

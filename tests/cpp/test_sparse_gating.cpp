@@ -216,10 +216,9 @@ TEST(SparseGating, PerMeasurementCovariancesMatchPairwiseGating) {
       inns.push_back(model.innovate(tracks.back()).kinematic);
     }
     Measurements m;
-    m.z = scene_measurements(rng, inns, side, gate, 40);
-    const Eigen::Index n = m.z.rows();
-    m.sizes = RowMatrixXd::Ones(n, 2);
-    m.scores = VectorXd::Ones(n);
+    const RowMatrixXd z = scene_measurements(rng, inns, side, gate, 40);
+    const Eigen::Index n = z.rows();
+    m.set(z, RowMatrixXd::Ones(n, 2), VectorXd::Ones(n));
     m.covariances.resize(n, 4);
     for (Eigen::Index i = 0; i < n; ++i) {
       // Anisotropic R_i, sizes spanning three decades.

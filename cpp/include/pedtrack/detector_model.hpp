@@ -232,11 +232,18 @@ class ScoreRanks {
     return rank_in<Inclusive>(last_.data(), last_.size(), s);
   }
 
+  /// The values in the first b blocks. (A 32-bit sum, which the window's size bounds, so the
+  /// loop vectorises: a widening sum into size_t did not.)
+  std::size_t blocks_size(std::size_t b) const {
+    std::uint32_t sum = 0;
+    for (std::size_t k = 0; k < b; ++k) sum += sizes_[k];
+    return sum;
+  }
+
   /// (#{w < s}, #{w = s}) over the window: whole blocks below s, then the blocks holding s.
   std::pair<std::size_t, std::size_t> count(double s) const {
     std::size_t b = first_block_above<false>(s);
-    std::size_t less = 0, equal = 0;
-    for (std::size_t k = 0; k < b; ++k) less += sizes_[k];
+    std::size_t less = blocks_size(b), equal = 0;
     for (; b < seq_.size(); ++b) {
       const double* v = pool_[seq_[b]].data();
       if (v[0] > s) break;
@@ -334,9 +341,7 @@ class ScoreRanks {
     const std::size_t at = rank_in_block<true>(v, s);
     bool tie = false;
     if constexpr (Count) {
-      std::size_t below = at;
-      for (std::size_t k = 0; k < b; ++k) below += sizes_[k];
-      *at_or_below = below;
+      *at_or_below = at + blocks_size(b);
       tie = at > 0 ? v[at - 1] == s : b > 0 && last_[b - 1] == s;
     }
     std::copy_backward(v + at, v + n, v + n + 1);

@@ -88,9 +88,13 @@ inline void validate_frame(const FrameView& f, Eigen::Index embedding_dim,
     // fails is checked again test by test below, for the message.
     const double x1 = f.boxes(i, box::kX1), y1 = f.boxes(i, box::kY1);
     const double x2 = f.boxes(i, box::kX2), y2 = f.boxes(i, box::kY2);
-    const bool row_ok = (std::abs(x1) <= kMaxBoxCoordinate) & (std::abs(y1) <= kMaxBoxCoordinate) &
-                        (std::abs(x2) <= kMaxBoxCoordinate) & (std::abs(y2) <= kMaxBoxCoordinate) &
-                        (x2 > x1) & (y2 > y1) & std::isfinite(f.scores(i));
+    // (int operands: & of bools is what Clang's -Wbitwise-instead-of-logical refuses)
+    const auto in_range = [](double v) {
+      return static_cast<int>(std::abs(v) <= kMaxBoxCoordinate);
+    };
+    const int row_ok = in_range(x1) & in_range(y1) & in_range(x2) & in_range(y2) &
+                       static_cast<int>(x2 > x1) & static_cast<int>(y2 > y1) &
+                       static_cast<int>(std::isfinite(f.scores(i)));
     if (row_ok) continue;
     // A fixed-size block (boxes has 4 columns here): a dynamic row's reductions are loops of
     // unknown length, several times the cost of the four tests.

@@ -67,8 +67,8 @@ struct TimeGapRule {
 
   /// Whether the motion model carried `track` through its last prediction.
   bool carries(const Track& track) const {
-    if (!(all_finite(track.state.mean) & all_finite(track.state.covariance) &
-          all_finite(track.size.mean) & all_finite(track.size.covariance)))
+    if (!(all_finite(track.state.mean) && all_finite(track.state.covariance) &&
+          all_finite(track.size.mean) && all_finite(track.size.covariance)))
       return false;
     return track.state.covariance(state::kX, state::kX) <= max_position_variance &&
            track.state.covariance(state::kY, state::kY) <= max_position_variance;

@@ -20,6 +20,8 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstdint>
+#include <new>
+#include <utility>
 #include <vector>
 
 #include "pedtrack/config.hpp"
@@ -46,14 +48,67 @@ struct Track {
 };
 
 /// The kept detections of one frame as measurements, in input order.
+///
+/// z, sizes and scores view storage of the Measurements that only grows (3 Eigen arrays would
+/// be freed and allocated on every change of the detection count, most frames): assign() or
+/// set() fills them; a copy gets its own storage.
 struct Measurements {
   std::vector<Eigen::Index> rows;  ///< input row of each measurement
-  RowMatrixXd z;                   ///< n x 2 tracked points (box anchor, or the given position)
-  RowMatrixXd sizes;               ///< n x 2 box (width, height)
-  RowMatrixXd embeddings;          ///< n x D unit-norm embeddings, n x 0 without embeddings
-  VectorXd scores;                 ///< n detector scores
+  /// n x 2 tracked points (box anchor, or the given position)
+  Eigen::Map<const RowMatrixXd> z{nullptr, 0, kMeasurementDim};
+  Eigen::Map<const RowMatrixXd> sizes{nullptr, 0, 2};  ///< n x 2 box (width, height)
+  RowMatrixXd embeddings;  ///< n x D unit-norm embeddings, n x 0 without embeddings
+  Eigen::Map<const VectorXd> scores{nullptr, 0};  ///< n detector scores
   /// n x 4 per-measurement noise R_i (row-major 2 x 2), n x 0 when the track model's R is used
   RowMatrixXd covariances;
+
+  Measurements() = default;
+  Measurements(const Measurements& o)
+      : rows(o.rows), embeddings(o.embeddings), covariances(o.covariances), storage_(o.storage_) {
+    seat(o.size());
+  }
+  Measurements& operator=(const Measurements& o) {
+    if (this == &o) return *this;
+    rows = o.rows;
+    embeddings = o.embeddings;
+    covariances = o.covariances;
+    storage_ = o.storage_;
+    seat(o.size());
+    return *this;
+  }
+  Measurements(Measurements&& o) noexcept
+      : rows(std::move(o.rows)), embeddings(std::move(o.embeddings)),
+        covariances(std::move(o.covariances)), storage_(std::move(o.storage_)) {
+    seat(o.size());
+    o.seat(0);
+  }
+  Measurements& operator=(Measurements&& o) noexcept {
+    if (this == &o) return *this;
+    const Eigen::Index n = o.size();
+    rows = std::move(o.rows);
+    embeddings = std::move(o.embeddings);
+    covariances = std::move(o.covariances);
+    storage_ = std::move(o.storage_);
+    seat(n);
+    o.seat(0);
+    return *this;
+  }
+
+  /// n measurements given directly (tests, callers without a FrameView): points (n x 2),
+  /// sizes (n x 2) and scores (n); rows, embeddings and covariances are left as they are.
+  void set(const Eigen::Ref<const RowMatrixXd>& points, const Eigen::Ref<const RowMatrixXd>& box,
+           const Eigen::Ref<const VectorXd>& detector_scores) {
+    const Eigen::Index n = points.rows();
+    PEDTRACK_CHECK(points.cols() == kMeasurementDim && box.rows() == n && box.cols() == 2 &&
+                       detector_scores.size() == n,
+                   "measurements need n x 2 points, n x 2 sizes and n scores, got ", n, " x ",
+                   points.cols(), ", ", box.rows(), " x ", box.cols(), " and ",
+                   detector_scores.size());
+    resize_storage(n);
+    writable_z() = points;
+    writable_sizes() = box;
+    writable_scores() = detector_scores;
+  }
 
   Eigen::Index size() const noexcept { return z.rows(); }
   bool has_embeddings() const noexcept { return embeddings.cols() > 0; }
@@ -74,18 +129,19 @@ struct Measurements {
       if (f.scores(i) >= score_threshold) rows.push_back(i);
     const auto n = static_cast<Eigen::Index>(rows.size());
     const bool has_positions = f.positions.cols() > 0;
-    z.resize(n, kMeasurementDim);
-    sizes.resize(n, 2);
-    scores.resize(n);
+    resize_storage(n);
+    auto points = writable_z();
+    auto box_sizes = writable_sizes();
+    auto detector_scores = writable_scores();
     for (Eigen::Index k = 0; k < n; ++k) {
       const auto i = rows[static_cast<std::size_t>(k)];
-      scores(k) = f.scores(i);
+      detector_scores(k) = f.scores(i);
       // Fixed-size blocks: a row of a dynamic matrix is a dynamic-size copy, which GCC turns into
       // a call of memcpy (twice per measurement, with its size dispatch).
-      z.block<1, kMeasurementDim>(k, 0) = has_positions
+      points.block<1, kMeasurementDim>(k, 0) = has_positions
                                               ? Eigen::RowVector2d(f.positions.row(i))
                                               : box_anchor(f.boxes.row(i), anchor).transpose();
-      sizes.block<1, 2>(k, 0) = box_size(f.boxes.row(i)).transpose();
+      box_sizes.block<1, 2>(k, 0) = box_size(f.boxes.row(i)).transpose();
     }
     const bool has_covariances = f.position_covariances.cols() > 0;
     covariances.resize(n, has_covariances ? 4 : 0);
@@ -97,6 +153,30 @@ struct Measurements {
       for (Eigen::Index k = 0; k < n; ++k)
         embeddings.row(k) = f.embeddings.row(rows[static_cast<std::size_t>(k)]).normalized();
   }
+
+ private:
+  /// storage_ holds z (2 n values), then sizes (2 n), then scores (n).
+  static constexpr Eigen::Index kValuesPerRow = kMeasurementDim + 2 + 1;
+  void resize_storage(Eigen::Index n) {
+    const auto needed = static_cast<std::size_t>(kValuesPerRow * n);
+    if (storage_.size() < needed) storage_.resize(needed);
+    seat(n);
+  }
+  /// Points the views at storage_ for n measurements.
+  void seat(Eigen::Index n) {
+    const double* p = storage_.data();
+    new (&z) Eigen::Map<const RowMatrixXd>(p, n, kMeasurementDim);
+    new (&sizes) Eigen::Map<const RowMatrixXd>(p + kMeasurementDim * n, n, 2);
+    new (&scores) Eigen::Map<const VectorXd>(p + (kMeasurementDim + 2) * n, n);
+  }
+  Eigen::Map<RowMatrixXd> writable_z() { return {storage_.data(), size(), kMeasurementDim}; }
+  Eigen::Map<RowMatrixXd> writable_sizes() {
+    return {storage_.data() + kMeasurementDim * size(), size(), 2};
+  }
+  Eigen::Map<VectorXd> writable_scores() {
+    return {storage_.data() + (kMeasurementDim + 2) * size(), size()};
+  }
+  std::vector<double> storage_;
 };
 
 /// A track's innovation statistics for the frame: kinematic and box size, each factored once.
