@@ -309,7 +309,7 @@ def plot(peers: list[dict[str, Any]] | None, streams: list[dict[str, Any]]) -> l
 
     paths = []
     if peers:
-        fig, ax = plt.subplots(figsize=(6, 3))
+        fig, ax = plt.subplots(figsize=(8, 3))
         names = [r["tracker"] for r in peers]
         ax.barh(names, [r["frames_per_s"] for r in peers], color="tab:blue")
         ax.set_xscale("log")
