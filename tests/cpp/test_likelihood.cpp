@@ -130,3 +130,33 @@ TEST(Likelihood, ColumnRatioMultipliesTheLikelihoodBitForBit) {
                                       &short_ratio),
                InvalidArgument);
 }
+
+TEST(Likelihood, AnInfiniteLikelihoodIsRefusedNamingThePair) {
+  // |S_j| near the smallest double makes c_j = 1 / (2 pi |S_j|^{1/2} P_G) overflow: JIPDA needs
+  // finite g, so the pair is refused (the message names track, measurement and |S_j|^{1/2}),
+  // while the same pair with an ordinary S gives the finite density written out.
+  const auto h = position_measurement_matrix();
+  StateGaussian tiny;
+  tiny.mean << 1.0, 0.0, 2.0, 0.0;
+  tiny.covariance = StateCovariance::Identity() * 1e-310;
+  StateGaussian plain = tiny;
+  plain.covariance = StateCovariance::Identity();
+  const std::vector<Innovation<kStateDim, kMeasurementDim>> tiny_inn = {
+      innovate<kStateDim, kMeasurementDim>(tiny, h, Covariance<2>::Identity() * 1e-310)};
+  const std::vector<Innovation<kStateDim, kMeasurementDim>> plain_inn = {
+      innovate<kStateDim, kMeasurementDim>(plain, h, Covariance<2>::Identity())};
+  ASSERT_GT(tiny_inn[0].sqrt_det, 0.0);
+  SparseRows d2;
+  d2.reset(1);
+  d2.push(0, 0.0);  // the measurement at the predicted point
+  d2.end_row();
+  SparseRows g;
+  EXPECT_THROW_MSG(gated_likelihood_pairs(tiny_inn, d2, 0.99, RowMatrixXd(0, 0), nullptr, g),
+                   InvalidArgument,
+                   "likelihood of track 0 and measurement 0 must be finite, got inf "
+                   "(|S_j|^1/2 = 2e-310)");
+  gated_likelihood_pairs(plain_inn, d2, 0.99, RowMatrixXd(0, 0), nullptr, g);
+  ASSERT_EQ(g.nonzeros(), 1u);
+  // N(z; z, S) / P_G with S = 2 I: 1 / (2 pi 2 0.99)
+  EXPECT_NEAR(g.value[0], 1.0 / (2.0 * 3.141592653589793 * 2.0 * 0.99), 1e-15);
+}

@@ -57,6 +57,7 @@
 #include <vector>
 
 #include "pedtrack/config.hpp"
+#include "pedtrack/detail/scratch.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/types.hpp"
 
@@ -93,9 +94,10 @@ class ScoreRanks {
   /// Frames of at most this many scores are ranked from their insertions (add_and_rank): the
   /// corrections for the frame's own later additions and removals cost about n^2 comparisons,
   /// against a search of the window per score saved, so larger frames search. Not tuned on any
-  /// data: it affects speed only (either way the ranks are the same exact counts), set where
-  /// the two costs meet by instruction counts (about 90 instructions a search, 6 a comparison
-  /// pair, so n^2 6 < n 90 up to n of about 15).
+  /// data for accuracy: it affects speed only (either way the ranks are the same exact counts).
+  /// Set where the two costs meet by callgrind instruction counts of profile_mot15 on
+  /// MOT15-frcnn (about 90 instructions a search, 6 a comparison pair, so n^2 6 < n 90 up to n
+  /// of about 15); any value gives the same tracks.
   static constexpr Eigen::Index kFusedFrame = 16;
 
   /// Adds scores to the window (oldest dropped first).
@@ -489,11 +491,8 @@ class DetectorModel {
     double detected = 0.0, births = 0.0, clutter = 0.0;
     std::vector<double>& t = frame_target_;
     std::vector<double>& k = frame_clutter_;
-    // (a loop, not vector::assign: GCC keeps that out of line; the size never changes)
-    t.resize(target_.size());
-    k.resize(clutter_.size());
-    std::fill(t.begin(), t.end(), 0.0);
-    std::fill(k.begin(), k.end(), 0.0);
+    detail::fill_scratch(t, target_.size(), 0.0);  // (read by bin only)
+    detail::fill_scratch(k, clutter_.size(), 0.0);
     const double birth = birth_count(), clutter_rate = clutter_count();  // fixed in the loop
     for (Eigen::Index i = 0; i < e.ranks.size(); ++i) {
       const double un = std::clamp(e.unassigned(i), 0.0, 1.0);
