@@ -57,8 +57,6 @@ bool every_covariance_finite(const Tracker& t) {
 
 }  // namespace
 
-// The hostile probe's repro: a first frame without time stamp, then UNIX times. The jump ends
-// the old tracks (reported as deaths) and the tracker goes on with new ones.
 TEST(TimeGap, AllFiniteAgreesWithIsfiniteCoefficientByCoefficient) {
   // The oracle: std::isfinite on every coefficient. Matrices of the shapes the rule tests, with
   // each special value (and extreme finite ones) at every position in turn.
@@ -93,6 +91,8 @@ TEST(TimeGap, AllFiniteAgreesWithIsfiniteCoefficientByCoefficient) {
   }
 }
 
+// The hostile probe's repro: a first frame without time stamp, then UNIX times. The jump ends
+// the old tracks (reported as deaths) and the tracker goes on with new ones.
 TEST(TimeGap, AJumpEndsTracksAndTheTrackerGoesOn) {
   for (const Method method : {Method::kGnn, Method::kJipda}) {
     SCOPED_TRACE(method == Method::kGnn ? "gnn" : "jipda");

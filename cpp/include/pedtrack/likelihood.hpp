@@ -55,8 +55,9 @@ constexpr double two_pi_power_half() {
   return p;
 }
 
-/// g_ij of one gated pair (the header's formula): c_j exp(-d2 / 2 + log_ratio), or from log|S_ij|
-/// when `pair_log_det` is not NaN, then times `column_ratio`.
+/// g_ij of one gated pair (the header's formula): c_j exp(-d2 / 2 + log_ratio), or with
+/// per_pair from the pair's own log|S_ij| (`pair_log_det`, read only then), then times
+/// `column_ratio`.
 template <int M>
 double gated_likelihood(double c_j, double d2, double log_ratio, double pair_log_det,
                         bool per_pair, double log_p_gate, double column_ratio) {

@@ -155,8 +155,11 @@ struct Measurements {
   }
 
  private:
-  /// storage_ holds z (2 n values), then sizes (2 n), then scores (n).
-  static constexpr Eigen::Index kValuesPerRow = kMeasurementDim + 2 + 1;
+  /// storage_ holds z (2 n values), then sizes (2 n), then scores (n): the offsets of sizes and
+  /// scores, in multiples of n, and the values a measurement takes.
+  static constexpr Eigen::Index kSizesAt = kMeasurementDim;
+  static constexpr Eigen::Index kScoresAt = kSizesAt + 2;
+  static constexpr Eigen::Index kValuesPerRow = kScoresAt + 1;
   void resize_storage(Eigen::Index n) {
     const auto needed = static_cast<std::size_t>(kValuesPerRow * n);
     if (storage_.size() < needed) storage_.resize(needed);
@@ -166,15 +169,15 @@ struct Measurements {
   void seat(Eigen::Index n) {
     const double* p = storage_.data();
     new (&z) Eigen::Map<const RowMatrixXd>(p, n, kMeasurementDim);
-    new (&sizes) Eigen::Map<const RowMatrixXd>(p + kMeasurementDim * n, n, 2);
-    new (&scores) Eigen::Map<const VectorXd>(p + (kMeasurementDim + 2) * n, n);
+    new (&sizes) Eigen::Map<const RowMatrixXd>(p + kSizesAt * n, n, 2);
+    new (&scores) Eigen::Map<const VectorXd>(p + kScoresAt * n, n);
   }
   Eigen::Map<RowMatrixXd> writable_z() { return {storage_.data(), size(), kMeasurementDim}; }
   Eigen::Map<RowMatrixXd> writable_sizes() {
-    return {storage_.data() + kMeasurementDim * size(), size(), 2};
+    return {storage_.data() + kSizesAt * size(), size(), 2};
   }
   Eigen::Map<VectorXd> writable_scores() {
-    return {storage_.data() + (kMeasurementDim + 2) * size(), size()};
+    return {storage_.data() + kScoresAt * size(), size()};
   }
   std::vector<double> storage_;
 };
