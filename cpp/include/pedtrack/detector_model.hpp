@@ -136,10 +136,11 @@ class ScoreRanks {
     for (Eigen::Index i = 0; i < n; ++i) {
       const double s = scores(i);
       const bool full = order_.size() == window_;
-      added_.push_back({full, full ? order_[head_] : 0.0});
+      const double leaving = full ? order_[head_] : kPad;  // the value this addition removes
+      added_.push_back({full, leaving});
       if (fused) {
         frame[i] = s;
-        removed[i] = full ? order_[head_] : kPad;
+        removed[i] = leaving;
         removals = removals || full;
         tie[i] = add_counting<true>(s, &at_or_below[i]);
       } else {
@@ -193,7 +194,8 @@ class ScoreRanks {
 
  private:
   friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: the window in arrival order
-  /// One addition of add_and_rank(): whether it dropped the oldest score, and that score.
+  /// One addition of add_and_rank(): whether it dropped the oldest score, and that score (the
+  /// pad, never read, when it dropped none).
   struct Added {
     bool dropped;
     double old;

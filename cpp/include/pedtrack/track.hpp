@@ -63,10 +63,10 @@ struct Measurements {
   RowMatrixXd covariances;
 
   Measurements() = default;
-  Measurements(const Measurements& o)
-      : rows(o.rows), embeddings(o.embeddings), covariances(o.covariances), storage_(o.storage_) {
-    seat(o.size());
-  }
+  // The owning members are listed once, in the assignments; the constructors start empty and
+  // assign.
+  Measurements(const Measurements& o) { *this = o; }
+  Measurements(Measurements&& o) noexcept { *this = std::move(o); }
   Measurements& operator=(const Measurements& o) {
     if (this == &o) return *this;
     rows = o.rows;
@@ -75,12 +75,6 @@ struct Measurements {
     storage_ = o.storage_;
     seat(o.size());
     return *this;
-  }
-  Measurements(Measurements&& o) noexcept
-      : rows(std::move(o.rows)), embeddings(std::move(o.embeddings)),
-        covariances(std::move(o.covariances)), storage_(std::move(o.storage_)) {
-    seat(o.size());
-    o.seat(0);
   }
   Measurements& operator=(Measurements&& o) noexcept {
     if (this == &o) return *this;
