@@ -12,9 +12,11 @@ Person model. Person ``i`` is a vertical segment from its foot G = (x, y, 0) to 
 (x, y, H_i), with H_i ~ N(1.72, 0.07^2) m clipped to [1.55, 1.90] (one height per person and
 seed). Its box in a camera: the foot pixel p_f = pi(G) and head pixel p_h = pi(G + H_i e_z)
 through the full camera model pi (below); box height h = v_f - v_h, width
-w = 0.4 min(h, f_y H_i / Z_mid) with Z_mid the camera depth of the body's middle (0.4 h for
-everyone in view; the cap only narrows a person close below a camera, whose projected height is
-stretched by perspective, not its width), bottom centre at p_f: (u_f - w / 2, v_f - h, w, h).
+w = 0.4 min(h, 2 f_y H_i / Z_mid) with Z_mid the camera depth of the body's middle: 0.4 h for
+everyone in view (there h is at most 1.36 times the fronto-parallel height f_y H_i / Z_mid, the
+excess from lens distortion), while a person close below a camera, out of view but occluding,
+has a projected height stretched by perspective and distortion up to 1e9 times, not its width.
+Bottom centre at p_f: (u_f - w / 2, v_f - h, w, h).
 
 Camera model (OpenCV, as ``pedtrack/ground_plane.hpp``): X_c = R X + t; x' = X_c / Z_c,
 y' = Y_c / Z_c, r^2 = x'^2 + y'^2;
@@ -49,8 +51,8 @@ Clutter. Each frame and view has N ~ Poisson(``clutter_rate``) false boxes, thei
 uniform over the image's columns and rows [m, H) (m = 8 px, so that a box has height); wherever
 the image sees the sky some feet land above the horizon. With probability
 ``clutter_person_like`` a false box whose foot sees the ground has the size of a 1.72 m person
-standing there times exp(N(0, 0.15^2)) (its aspect 0.4 times U(0.7, 1.4)); every other false box
-has a height log-uniform in [16 px, 0.6 H] and that aspect.
+standing there times exp(N(0, 0.15^2)), at least 16 px (its aspect 0.4 times U(0.7, 1.4)); every
+other false box has a height log-uniform in [16 px, 0.6 H] and that aspect.
 
 Scores. A true box scores lo + (hi - lo) Beta(a_t, b_t), a false one lo + (hi - lo)
 Beta(a_f, b_f), with (lo, hi) = ``score_range`` (an ACF-like detector's scores are not in
@@ -97,6 +99,8 @@ Pathish = str | os.PathLike[str]
 SOURCE_SEQUENCE = "PETS09-S2L1"
 #: Box width / height of a person (the MOTChallenge pedestrian aspect).
 ASPECT = 0.4
+#: Box width is ASPECT times at most WIDTH_CAP fronto-parallel heights (module docstring).
+WIDTH_CAP = 2.0
 #: Person heights [m]: N(mean, sd^2) clipped to [low, high], one per person and seed.
 HEIGHT_MEAN, HEIGHT_SD, HEIGHT_RANGE = 1.72, 0.07, (1.55, 1.90)
 #: Edge noise multiplier of a badly localised box (DetectorProfile.box_outliers).
@@ -234,7 +238,7 @@ def person_boxes(camera: Any, ground: np.ndarray, heights: np.ndarray) -> dict[s
         ok = ok_f & ok_h & (h > 0) & (z_mid > 0)
         h = np.where(ok, h, np.nan)
         front_h = np.asarray(camera.K)[1, 1] * hm / np.where(ok, z_mid, 1.0)
-        w = ASPECT * np.minimum(h, front_h)
+        w = ASPECT * np.minimum(h, WIDTH_CAP * front_h)
     boxes = np.column_stack([foot[:, 0] - 0.5 * w, foot[:, 1] - h, w, h])
     boxes[~ok] = np.nan
     return {"boxes": boxes, "foot": foot, "depth": depth, "ok": ok}
@@ -342,7 +346,7 @@ def _clutter(rng: np.random.Generator, profile: DetectorProfile, plane: Any, wid
             g = plane.to_ground(foot[sized])
             p = person_boxes(plane.camera, g, np.full(len(g), HEIGHT_MEAN))
             ph = p["boxes"][:, 3] * jitter[sized]
-            h[sized] = np.where(np.isfinite(ph), ph, h[sized])
+            h[sized] = np.where(np.isfinite(ph), np.maximum(ph, lo), h[sized])
     w = aspect * h
     ltrb = _clip_ltrb(np.column_stack([foot[:, 0] - 0.5 * w, foot[:, 1] - h,
                                        foot[:, 0] + 0.5 * w, foot[:, 1]]), width, height)
