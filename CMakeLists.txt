@@ -118,7 +118,8 @@ if(PEDTRACK_BUILD_PYTHON)
     kalman
     ground_plane  # uses TrackerConfig (config_for_ground_plane)
     tracker       # uses TrackerConfig, GroundPlane (use_image_projection)
-    sequence)     # uses TrackerConfig, GroundPlane, FootPointNoise
+    sequence      # uses TrackerConfig, GroundPlane, FootPointNoise
+    fusion)       # uses TrackerConfig, GroundPlane, FootPointNoise
   file(GLOB _pedtrack_bind_found CONFIGURE_DEPENDS
     RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings
     ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/bindings/bind_*.cpp)

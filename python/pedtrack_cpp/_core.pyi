@@ -10,7 +10,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'Calibration', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FootPointNoise', 'FrameResult', 'GnnConfig', 'GroundPlane', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'MultiTracker', 'NoiseScale', 'OcclusionConfig', 'PinholeCamera', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_ground_plane', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'foot_points_to_ground', 'format_results', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'ltwh_to_xyxy', 'polygon_area', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_calibration', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'report_mask', 'surveillance_area', 'track_sequence', 'track_sequence_to_file', 'validation_matrix', 'write_camera_motion', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'Calibration', 'CameraReport', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FootPointNoise', 'FrameResult', 'FusedCamera', 'FusedFrameResult', 'FusedTracker', 'GnnConfig', 'GroundPlane', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'MultiTracker', 'NoiseScale', 'OcclusionConfig', 'PinholeCamera', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_ground_plane', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'foot_points_to_ground', 'format_results', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'ltwh_to_xyxy', 'polygon_area', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_calibration', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'report_mask', 'surveillance_area', 'track_sequence', 'track_sequence_to_file', 'validation_matrix', 'write_camera_motion', 'write_results']
 class IoError(OSError):
     pass
 class Method:
@@ -1199,9 +1199,26 @@ class GroundPlane:
         """
         From a (3, 3) image-to-ground homography, scaled so that w > 0 in front of the camera.
         """
+    def clutter_area(self, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, cell: typing.SupportsFloat | typing.SupportsIndex = 2.0) -> float:
+        """
+        Surveillance area V [m^2] of a width x height image: A_g^2 / int |det d pixel /
+        d ground| over the pixels that see the ground (pedtrack/ground_plane.hpp).
+        ValueError when the camera looks above the horizon.
+        """
+    def clutter_area_at(self, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, foot_points: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"], cell: typing.SupportsFloat | typing.SupportsIndex = 2.0) -> float:
+        """
+        Surveillance area V [m^2] of a width x height image at detections' foot points
+        (N, 2) pixels: A_g / mean |det d pixel / d ground| over those that see the ground
+        (pedtrack/ground_plane.hpp). ValueError when none (or no pixel) sees the ground.
+        """
     def jacobian(self, pixel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 2]"]:
         """
         d ground / d pixel (2, 2) at a pixel (2,).
+        """
+    def sees_ground(self, pixels: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        (N, 2) pixels -> (N,) bool: whether each sees the ground (below the horizon, where
+        the distortion can be inverted). ValueError for a non-finite pixel.
         """
     def to_ground(self, pixels: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         """
@@ -1211,23 +1228,6 @@ class GroundPlane:
     def to_image(self, ground: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         """
         (N, 2) ground x, y [m] -> (N, 2) pixels (with distortion).
-        """
-    def clutter_area(self, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, cell: typing.SupportsFloat | typing.SupportsIndex = 2.0) -> float:
-        """
-        Surveillance area V [m^2] of a width x height image: A_g^2 / int |det d pixel /
-        d ground| over the pixels that see the ground (pedtrack/ground_plane.hpp).
-        ValueError when the camera looks above the horizon.
-        """
-    def clutter_area_at(self, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, foot_points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], cell: typing.SupportsFloat | typing.SupportsIndex = 2.0) -> float:
-        """
-        Surveillance area V [m^2] of a width x height image at detections' foot points
-        (N, 2) pixels: A_g / mean |det d pixel / d ground| over those that see the ground
-        (pedtrack/ground_plane.hpp). ValueError when none (or no pixel) sees the ground.
-        """
-    def sees_ground(self, pixels: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.bool_]:
-        """
-        (N, 2) pixels -> (N,) bool: whether each sees the ground (below the horizon, where
-        the distortion can be inverted). ValueError for a non-finite pixel.
         """
     @property
     def camera(self) -> PinholeCamera:
@@ -1352,6 +1352,18 @@ class Tracker:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
+    def _pybind_step(self, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], embeddings: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, timestamp: typing.SupportsFloat | typing.SupportsIndex | None = None, position_covariances: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> FrameResult:
+        """
+        Process one frame (call it for every frame, also with no detections).
+        
+        boxes: (N, 4) float64 x1, y1, x2, y2 pixels; scores: (N,); embeddings: (N, D) or None;
+        positions: (N, 2) measurement points replacing the box anchor (e.g. ground-plane
+        metres) or None; timestamp: seconds, non-decreasing, or None (previous + default_dt);
+        position_covariances: (N, 2, 2) covariance of each position, replacing sigma_r in the
+        gate, the likelihood and the update, or None.
+        Returns a FrameResult. Raises ValueError naming the argument and row on bad input;
+        the tracker is unchanged then.
+        """
     def apply_camera_motion(self, affine: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         """
         Map every track from the previous frame's image coordinates to the current frame's;
@@ -1370,7 +1382,7 @@ class Tracker:
         return: config, tracks, counters, the learned detector model and detection map, the
         image projection. Tracker.load_state() of it steps bit for bit as this tracker.
         """
-    def step(self, boxes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], scores: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], embeddings: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, timestamp: typing.SupportsFloat | typing.SupportsIndex | None = None, position_covariances: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> FrameResult:
+    def step(self, boxes, scores, embeddings = None, positions = None, timestamp = None, position_covariances = None):
         """
         Process one frame (call it for every frame, also with no detections).
         
@@ -1436,7 +1448,7 @@ class MultiTracker:
         Tracker.save_state(), in stream order. MultiTracker.load_state() of it steps every
         stream bit for bit as this MultiTracker.
         """
-    def step(self, boxes: list, scores: list, embeddings: list | None = None, positions: list | None = None, timestamps: list | None = None, position_covariances: list | None = None) -> list[FrameResult]:
+    def step(self, boxes: list, scores: list, embeddings: list | None = None, positions: list | None = None, timestamps: list | None = None, position_covariances: list | None = None) -> list:
         """
         Step every stream by one frame. boxes, scores: one (N_i, 4) and (N_i,) array per
         stream (empty arrays for a stream without detections); embeddings, positions,
@@ -1544,6 +1556,135 @@ class SequenceRunner:
         """
         rows reported so far
         """
+class FusedCamera:
+    """
+    A calibrated camera of a fused scene: name, ground plane, image size [px].
+    """
+    def __init__(self, name: str, plane: GroundPlane, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def height(self) -> float:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def plane(self) -> GroundPlane:
+        ...
+    @property
+    def width(self) -> float:
+        ...
+class CameraReport:
+    """
+    What one camera saw of the fused tracks in one frame (rows as the tracks).
+    """
+    @property
+    def boxes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (K, 4) the detection that updated each track in this camera, else its predicted person box there; NaN where the camera does not see it
+        """
+    @property
+    def detect_factor(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (K,) field-of-view share times occlusion factor at this camera's update
+        """
+    @property
+    def detection(self) -> list[int]:
+        """
+        (K,) row of this camera's boxes that updated each track, or -1
+        """
+    @property
+    def off_ground(self) -> int:
+        """
+        detections left out: their foot point sees no ground
+        """
+    @property
+    def present(self) -> bool:
+        """
+        the camera had a frame at this time
+        """
+class FusedFrameResult:
+    """
+    The fused world tracks of one frame.
+    """
+    @property
+    def births(self) -> list[int]:
+        ...
+    @property
+    def cameras(self) -> list[CameraReport]:
+        """
+        one CameraReport per camera
+        """
+    @property
+    def confirmed(self) -> list[int]:
+        ...
+    @property
+    def deaths(self) -> list[int]:
+        ...
+    @property
+    def existence(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def frame(self) -> int:
+        ...
+    @property
+    def ids(self) -> list[int]:
+        """
+        (K,) track ids, one identity per person across the cameras
+        """
+    @property
+    def misses(self) -> list[int]:
+        ...
+    @property
+    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (K, 2) ground x, y [m]
+        """
+    @property
+    def reported(self) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        (K,) bool: the tracks written to results under config.report
+        """
+    @property
+    def timestamp(self) -> float:
+        ...
+    @property
+    def used_detections(self) -> int:
+        ...
+    @property
+    def velocities(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (K, 2) [m/s]
+        """
+class FusedTracker:
+    """
+    JIPDA on one ground plane with the detections of several calibrated
+    cameras: per camera its own measurement covariances, P_D (field of
+    view, occlusion by nearer tracks in that view, learned base rate) and
+    clutter density; sequential per-camera updates (pedtrack/fusion.hpp).
+    """
+    def __init__(self, config: TrackerConfig, cameras: collections.abc.Sequence[FusedCamera], noise: FootPointNoise = ...) -> None:
+        ...
+    def reset(self) -> None:
+        ...
+    def step(self, frames: dict, timestamp: typing.SupportsFloat | typing.SupportsIndex | None = None) -> FusedFrameResult:
+        """
+        One frame: {camera name: (boxes (N, 4) x1, y1, x2, y2, scores (N,))} for the cameras
+        that have a frame at this time (a camera left out is no evidence; one with no boxes
+        missed every track it sees), updated in that order. Returns a FusedFrameResult.
+        Raises ValueError naming the camera and the row, leaving the tracker unchanged.
+        """
+    @property
+    def camera_areas(self) -> list[float]:
+        """
+        V of each camera [m^2] (GroundPlane.clutter_area)
+        """
+    @property
+    def cameras(self) -> list[FusedCamera]:
+        ...
+    @property
+    def config(self) -> TrackerConfig:
+        ...
 def appearance_kappa_from_mean(mean_similarity: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     The kappa whose mean similarity coth(k) - 1/k equals the argument (in (-1, 1)).
@@ -1660,7 +1801,7 @@ def linear_assignment(cost: typing.Annotated[numpy.typing.ArrayLike, numpy.float
     augmenting paths, Crouse 2016). Returns (row_to_col int64 (rows,), col_to_row int64
     (cols,), total_cost float) with -1 marking an unassigned row or column.
     """
-def ltwh_to_xyxy(ltwh: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 4]"]:
+def ltwh_to_xyxy(ltwh: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Boxes (N, 4) left, top, width, height -> (N, 4) x1, y1, x2, y2 with x2 = left + width,
     y2 = top + height: read_detections() rows to what Tracker.step() takes. A new float64

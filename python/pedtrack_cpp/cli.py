@@ -256,6 +256,14 @@ def _run_track(args: argparse.Namespace) -> int:
     from .pipeline_cli import run as run_pipeline, wants_pipeline
 
     prepare_ground_track(args)  # --calibration: read it, default preset 'ground'
+    if getattr(args, "fuse", False):  # many cameras, one ground plane (fusion.py)
+        from .ground_plane_cli import run_fused_track
+
+        if wants_pipeline(args):
+            raise ValueError("--fuse works on scene folders of MOTChallenge sequences only, "
+                             "not with --detector, --video or a video, image folder or camera")
+        args.det = args.det or "det.txt"
+        return run_fused_track(args, _tracking_config(args))
     if wants_pipeline(args):  # a video, images, a camera, the detector or --video
         if args.calibration_data is not None:
             raise ValueError("--calibration (ground plane) works on MOTChallenge sequence "

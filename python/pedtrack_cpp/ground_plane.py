@@ -330,18 +330,29 @@ def format_ground_table(report: dict[str, dict[str, float]], max_dist: float) ->
 # ---- bird's-eye plot -------------------------------------------------------------------------
 
 
-def plot_birds_eye(gt: dict, tracks: dict, path: Pathish, *, title: str = "",
-                   area: np.ndarray | None = None) -> Path:
+def plot_birds_eye(gt: dict | None, tracks: dict, path: Pathish, *, title: str = "",
+                   area: np.ndarray | None = None,
+                   footprints: dict[str, np.ndarray] | None = None) -> Path:
     """Draw ground-truth trajectories (left) beside tracked ones (right) from above: each id's
     world (x, y) [m] over time as a line in its own colour. ``gt`` and ``tracks`` are dicts with
-    id (R,) and world (R, 2) sorted by frame; ``area`` an optional polygon drawn on both."""
+    id (R,) and world (R, 2) sorted by frame (``gt`` None: an empty left panel); ``area`` an
+    optional polygon drawn on both; ``footprints`` {camera: ground polygon} (the ground each
+    camera sees, fusion.camera_footprints) drawn and named on both."""
     from matplotlib import colormaps
 
     figure = _optional.matplotlib_figure()  # an Agg canvas; pyplot's backend is untouched
     fig = figure.Figure(figsize=(12, 6))
     axes = fig.subplots(1, 2, sharex=True, sharey=True)
     cmap = colormaps["tab20"]
+    if gt is None:
+        gt = {"id": np.zeros(0, np.int64), "world": np.zeros((0, 2))}
     for ax, data, label in ((axes[0], gt, "ground truth"), (axes[1], tracks, "ground-plane JIPDA")):
+        for k, (name, poly) in enumerate((footprints or {}).items()):
+            if len(poly) >= 3:
+                closed = np.vstack([poly, poly[:1]])
+                ax.fill(closed[:, 0], closed[:, 1], color=f"C{k % 10}", alpha=0.08)
+                ax.plot(closed[:, 0], closed[:, 1], "-", lw=0.6, color=f"C{k % 10}")
+                ax.annotate(name, poly.mean(axis=0), fontsize=7, color=f"C{k % 10}")
         ids = np.unique(data["id"])
         for k, i in enumerate(ids):
             w = data["world"][data["id"] == i]

@@ -5,12 +5,13 @@ and ``calibrate --from-gt SEQ_DIR``. The work is in pedtrack_cpp.ground_plane.""
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from pathlib import Path
 from typing import Any
 
 __all__ = ["add_calibrate", "add_ground_eval_flags", "add_ground_track_flags",
-           "prepare_ground_track", "run_ground_eval"]  # fmt: skip
+           "prepare_ground_track", "run_fused_track", "run_ground_eval"]  # fmt: skip
 
 
 # ---- pedtrack track --calibration ----------------------------------------------------------
@@ -29,6 +30,15 @@ def add_ground_track_flags(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--calibration-units", choices=("m", "cm", "mm"), default="mm",
                        help="length unit of the calibration when the file names none "
                        "(default: %(default)s)")
+    group.add_argument("--fuse", action="store_true",
+                       help="many cameras, one ground plane: SOURCE is a scene folder with one "
+                       "MOTChallenge sequence per camera, each named as a camera of "
+                       "--calibration (or a folder of such scenes); writes <OUT>/<SCENE>.txt "
+                       "(world tracks, one id per person across the cameras) and "
+                       "<OUT>/<SCENE>/<camera>.txt (their boxes in each camera)")
+    group.add_argument("--plot", metavar="DIR",
+                       help="with --fuse: also draw DIR/<SCENE>_birds_eye.png, the tracks and "
+                       "each camera's ground footprint from above")
 
 
 def prepare_ground_track(args: argparse.Namespace) -> None:
@@ -45,6 +55,109 @@ def prepare_ground_track(args: argparse.Namespace) -> None:
                                                  args.calibration_units)
     if args.preset is None:
         args.preset = "ground" if args.calibration_data is not None else next(iter(presets()))
+
+
+# ---- pedtrack track --calibration --fuse -------------------------------------------------------
+
+
+def _fuse_one(options: dict, scene_dir: Path) -> dict | Exception:
+    """One scene's fused tracks (module level, for the process pool and Ray), or its error."""
+    try:
+        from ._core import TrackerConfig
+        from .fusion import track_scene
+
+        config = TrackerConfig()
+        for key, value in options["config"].items():
+            config.set(key, value)
+        return track_scene(scene_dir, options["calibration"], config, det=options["det"],
+                           units=options["units"])
+    except Exception as err:  # noqa: BLE001 -- re-raised in the driver, in scene order
+        return err
+
+
+def run_fused_track(args: argparse.Namespace, config: Any) -> int:
+    """``pedtrack track SCENE --calibration CAL --fuse``: every scene under SOURCE (fusion.py),
+    one unit of work each (--workers, --ray), written in order."""
+    from .fusion import camera_footprints, find_scenes, write_scene_results
+    from .mot import results_path
+    from .parallel import map_ordered, require_ray
+
+    if not args.calibration:
+        raise ValueError("--fuse needs --calibration FILE: the cameras of the scene")
+    if args.camera:
+        raise ValueError("--fuse tracks every camera of the scene (its sub-folders): "
+                         "--camera does not apply")
+    if args.cmc != "off" or args.embedding:
+        raise ValueError("--fuse cannot be combined with --cmc or --embedding")
+    if args.ray is not None:
+        if args.workers != 1:
+            raise ValueError("--workers and --ray are alternatives: give one of them")
+        require_ray()
+    scenes = find_scenes(Path(args.input).resolve(), args.calibration, args.calibration_units)
+    out = Path(args.out)
+    for scene in scenes:  # before anything is written
+        _check_no_input(results_path(out, scene.name), scene)
+    values = {k: config.get(k) for k in _config_keys()}
+    options = {"config": {k: getattr(v, "name", v) for k, v in values.items()},
+               "calibration": str(args.calibration), "det": args.det,
+               "units": args.calibration_units}
+    outcomes = map_ordered(functools.partial(_fuse_one, options), scenes,
+                           workers=args.workers, ray_address=args.ray)
+    failed = 0
+    reports = []
+    for scene in scenes:
+        result = next(outcomes)
+        if isinstance(result, BaseException):
+            if len(scenes) == 1:
+                raise result
+            print(f"pedtrack track: error: scene '{scene.name}': {result}", file=sys.stderr)
+            failed += 1
+            continue
+        paths = write_scene_results(out, scene.name, result)
+        st = result["stats"]
+        off = ", ".join(f"{n} {k}" for n, k in st["off_ground"].items())
+        print(f"wrote {paths[0]}: {len(result['world']['frame'])} rows, {st['frames']} frames, "
+              f"{len(st['cameras'])} cameras, {st['used_detections']} of {st['detections']} "
+              f"detections used, {st['births']} tracks born, detections on or above the "
+              f"horizon left out: {off}; each camera's boxes in {out / scene.name}")
+        if args.plot is not None:
+            from .ground_plane import ground_truth_world, plot_birds_eye
+
+            plot_dir = Path(args.plot)
+            plot_dir.mkdir(parents=True, exist_ok=True)
+            w = result["world"]
+            gt_path = scene / "gt" / "gt.txt"
+            gt = ground_truth_world(gt_path) if gt_path.is_file() else None
+            path = plot_birds_eye(gt, {"id": w["ids"], "world": w["world"]},
+                                  plot_dir / f"{scene.name}_birds_eye.png",
+                                  title=f"{scene.name}: {len(st['cameras'])} cameras fused",
+                                  footprints=camera_footprints(scene, args.calibration,
+                                                               args.calibration_units))
+            print(f"wrote {path}")
+        reports.append(scene)
+    if args.eval and reports:
+        from .ground_plane import evaluate_ground_plane, format_ground_table
+
+        with_gt = [s for s in reports if (s / "gt" / "gt.txt").is_file()]
+        if not with_gt:
+            print("--eval: no scene has gt/gt.txt")
+        for scene in with_gt:
+            report = evaluate_ground_plane(scene.parent, out, [scene.name])
+            sys.stdout.write(format_ground_table(report, 1.0))
+    return 2 if failed else 0
+
+
+def _check_no_input(path: Path, scene: Path) -> None:
+    """The world result file must not be one of the scene's inputs."""
+    for sub in scene.rglob("*.txt"):
+        if path.exists() and sub.resolve() == path.resolve():
+            raise ValueError(f"--out would overwrite the input '{sub}': choose another folder")
+
+
+def _config_keys() -> list[str]:
+    from ._core import config_keys
+
+    return list(config_keys())
 
 
 # ---- pedtrack eval --ground-plane ------------------------------------------------------------

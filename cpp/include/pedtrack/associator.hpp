@@ -84,6 +84,11 @@ class JipdaAssociator {
       column_ratio.emplace(score_ratio_.view());
       options.p_detect = detector->p_detect();
       options.clutter_density = detector->clutter_count() / surveillance_area_;
+    } else if (clutter_factors != nullptr) {  // lambda_i = lambda kappa_i without learning
+      PEDTRACK_ASSERT(clutter_factors->size() == m.size());
+      score_ratio_.resize(m.size());
+      for (Eigen::Index i = 0; i < m.size(); ++i) score_ratio_(i) = 1.0 / (*clutter_factors)(i);
+      column_ratio.emplace(score_ratio_.view());
     }
     // Into buffers kept between frames (the associator belongs to one Tracker, whose steps
     // never run at once).

@@ -47,8 +47,10 @@
 // near the horizon covers unbounded ground but adds almost nothing to the integral, so V is
 // finite whenever some pixel sees the ground (a camera looking straight down sees a constant
 // footprint a per pixel: V = a A_g, the area it sees). The integral is the midpoint rule over
-// cells of `cell` x `cell` pixels; a cell sees the ground when its centre does. A homography does
-// not know the image it came from: give a polygon instead (polygon_area).
+// cells of `cell` x `cell` pixels; a cell sees the ground when its centre does. A homography
+// gives the same integral from its Jacobian (|det d pixel / d ground| = 1 / |det jacobian()|)
+// once the image size is known; a calibration file's polygon, where it has one, is used instead
+// by io::surveillance_area.
 //
 // V at the detections. The tracker weighs a detection z against clutter at z, so the density
 // that matters is lambda at the detections it must associate (mostly people), not at the false
@@ -317,11 +319,10 @@ class GroundPlane {
 
   /// Surveillance area V [m^2] of a width x height image: A_g^2 / int |det d pixel / d ground|
   /// over the pixels that see the ground (see the header), by the midpoint rule on cells of
-  /// `cell` x `cell` pixels. Needs a camera. Throws InvalidArgument when no cell of the image sees
-  /// the ground in front of the camera (the camera looks above the horizon).
+  /// `cell` x `cell` pixels; with a homography |det d pixel / d ground| = 1 / |det jacobian()|.
+  /// Throws InvalidArgument when no cell of the image sees the ground in front of the camera (the
+  /// camera looks above the horizon).
   double clutter_area(double width, double height, double cell = kClutterAreaCell) const {
-    PEDTRACK_CHECK(has_camera_, "the surveillance area needs a camera; a homography does not know "
-                                "where the camera is: give the surveillance area as a polygon");
     PEDTRACK_CHECK(width > 0.0 && height > 0.0 && std::isfinite(width) && std::isfinite(height),
                    "image size must be positive, got ", width, " x ", height);
     detail::check_positive("cell", cell);
@@ -336,11 +337,9 @@ class GroundPlane {
         const Vector2 pixel(0.5 * (u0 + u1), 0.5 * (v0 + v1));
         const auto g = try_to_ground(pixel);
         if (!g) continue;
-        Matrix<2, 2> forward;  // d pixel / d ground
-        camera_project(camera_, Vector3((*g)(0), (*g)(1), 0.0), &forward);
         const double a = (u1 - u0) * (v1 - v0);
         seen += a;
-        density += a * std::abs(forward.determinant());
+        density += a * pixel_per_ground(pixel, *g);
       }
     }
     PEDTRACK_CHECK(seen > 0.0 && density > 0.0 && std::isfinite(density),
@@ -351,12 +350,9 @@ class GroundPlane {
 
   /// Surveillance area V [m^2] of a width x height image at the detections whose foot points
   /// (n x 2 pixels) are given: A_g / mean |det d pixel / d ground|(foot point) over the foot
-  /// points that see the ground (see the header; A_g by the same cells as clutter_area). Needs
-  /// a camera. Throws InvalidArgument when no foot point, or no cell, sees the ground.
+  /// points that see the ground (see the header; A_g by the same cells as clutter_area). Throws InvalidArgument when no foot point, or no cell, sees the ground.
   double clutter_area_at(double width, double height, const Eigen::Ref<const RowMatrixXd>& feet,
                          double cell = kClutterAreaCell) const {
-    PEDTRACK_CHECK(has_camera_, "the surveillance area needs a camera; a homography does not know "
-                                "where the camera is: give the surveillance area as a polygon");
     PEDTRACK_CHECK(width > 0.0 && height > 0.0 && std::isfinite(width) && std::isfinite(height),
                    "image size must be positive, got ", width, " x ", height);
     PEDTRACK_CHECK(feet.cols() == 2 || feet.rows() == 0, "foot points must have shape (N, 2), got (",
@@ -380,15 +376,23 @@ class GroundPlane {
     for (Eigen::Index i = 0; i < feet.rows(); ++i) {
       const auto g = try_to_ground(Vector2(feet(i, 0), feet(i, 1)));
       if (!g) continue;
-      Matrix<2, 2> forward;  // d pixel / d ground
-      camera_project(camera_, Vector3((*g)(0), (*g)(1), 0.0), &forward);
-      sum += std::abs(forward.determinant());
+      sum += pixel_per_ground(Vector2(feet(i, 0), feet(i, 1)), *g);
       ++n;
     }
     PEDTRACK_CHECK(n > 0 && sum > 0.0 && std::isfinite(sum), "none of the ", feet.rows(),
                    " detections' foot points sees the ground plane z = 0: no surveillance area "
                    "at the detections");
     return seen * n / sum;
+  }
+
+  /// |det d pixel / d ground| [px^2 / m^2] at a pixel that sees the ground at `ground`.
+  double pixel_per_ground(const Vector2& pixel, const Vector2& ground) const {
+    if (has_camera_) {
+      Matrix<2, 2> forward;  // d pixel / d ground
+      camera_project(camera_, Vector3(ground(0), ground(1), 0.0), &forward);
+      return std::abs(forward.determinant());
+    }
+    return 1.0 / std::abs(jacobian(pixel).determinant());
   }
 
   /// Cell size of clutter_area's midpoint rule [px]: the integrand varies smoothly over a few

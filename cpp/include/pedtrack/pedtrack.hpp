@@ -13,6 +13,7 @@
 #include "pedtrack/embedding_memory.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
+#include "pedtrack/fusion.hpp"
 #include "pedtrack/gating.hpp"
 #include "pedtrack/gnn.hpp"
 #include "pedtrack/ground_plane.hpp"

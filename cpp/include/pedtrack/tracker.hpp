@@ -219,6 +219,124 @@ class Tracker {
     undo_.recording = false;
   }
 
+  /// One camera's part of a fused frame (step_views; pedtrack/fusion.hpp).
+  struct ViewInput {
+    FrameView frame;                  ///< that camera's ground positions and covariances
+    DetectorModel* detector;          ///< that camera's detector model (used with learning)
+    double clutter_factor = 1.0;      ///< kappa_c: that camera's clutter density / the tracker's
+  };
+
+  /// One frame seen by several cameras: one prediction to the frame's time, then one JIPDA
+  /// update per camera in the given order (the sequential multi-sensor update, derived in
+  /// pedtrack/fusion.hpp), each with that camera's measurements, its detector model (swapped in
+  /// for the update: its score ranks, P_D, clutter and birth rates), its clutter density
+  /// lambda_bar kappa_c, and per-track detection factors `detect_factors(c, tracks())` (a
+  /// const VectorXd* of one factor per track, or nullptr for 1: field of view and occlusion in
+  /// that camera), then that camera's births and deletions. A track's hit (and so its miss
+  /// count) is recorded once per frame: a hit in any camera. `detections[c]` gets (track id,
+  /// row of camera c's frame) of every track that camera c's measurements updated. Needs JIPDA
+  /// with ground positions in every non-empty frame, and neither the tracker's own occlusion
+  /// model, static map nor clutter map (the caller models each camera). Frames are validated
+  /// first; a step that throws after that leaves the tracker in an unspecified state (FusedTracker
+  /// keeps a copy and restores it).
+  template <class DetectFactors>
+  void step_views(const std::vector<ViewInput>& views, std::optional<double> timestamp,
+                  DetectFactors&& detect_factors, FrameResult& out,
+                  std::vector<std::vector<std::pair<std::int64_t, Eigen::Index>>>& detections) {
+    PEDTRACK_CHECK(config_.method == Method::kJipda, "fused cameras need method = jipda");
+    PEDTRACK_CHECK(!config_.occlusion.enabled && !config_.occlusion.static_map &&
+                       !clutter_map_on(),
+                   "step_views models occlusion per camera: the tracker's own occlusion, static "
+                   "map and clutter map must be off");
+    for (std::size_t c = 0; c < views.size(); ++c) {
+      const FrameView& f = views[c].frame;
+      try {
+        validate_frame(f, embedding_dim_, last_timestamp_);
+        check_detection_count(f, config_.detection);
+        PEDTRACK_CHECK(f.boxes.rows() == 0 || f.positions.cols() == 2,
+                       "a camera's frame needs ground positions (N, 2)");
+        PEDTRACK_CHECK(std::isfinite(views[c].clutter_factor) && views[c].clutter_factor > 0.0,
+                       "clutter_factor must be positive and finite, got ",
+                       views[c].clutter_factor);
+        PEDTRACK_CHECK(!learning_ || views[c].detector != nullptr,
+                       "a detector model per camera is needed with learning");
+      } catch (const InvalidArgument& e) {
+        throw InvalidArgument(detail::concat("camera ", c, ": ", e.what()));
+      }
+    }
+    if (timestamp)
+      PEDTRACK_CHECK(std::isfinite(*timestamp) && (!last_timestamp_ || *timestamp >= *last_timestamp_),
+                     "timestamp must be finite and not decrease, got ", *timestamp);
+    const double t = timestamp ? *timestamp
+                               : (last_timestamp_ ? *last_timestamp_ + config_.default_dt : 0.0);
+    const double dt = last_timestamp_ ? t - *last_timestamp_ : 0.0;
+    check_frame_time(t, dt);
+    out.births.clear();
+    out.deaths.clear();
+    detections.assign(views.size(), {});
+    undo_.recording = false;
+    predict(dt, out.deaths);
+    hit_ids_.clear();
+    int used = 0;
+    for (std::size_t c = 0; c < views.size(); ++c) {
+      const FrameView& f = views[c].frame;
+      if (learning_) std::swap(detector_, *views[c].detector);
+      struct SwapBack {  // the camera's model goes back to the caller also when a step throws
+        Tracker* self;
+        DetectorModel* other;
+        ~SwapBack() {
+          if (other != nullptr) std::swap(self->detector_, *other);
+        }
+      } swap_back{this, learning_ ? views[c].detector : nullptr};
+      if (f.embeddings.cols() > 0) embedding_dim_ = f.embeddings.cols();
+      measurements_.assign(f, config_.detection.score_threshold, config_.measurement.anchor);
+      used += static_cast<int>(measurements_.size());
+      if (learning_) detector_.rank_frame(measurements_.scores, ranks_);
+      for (auto& track : tracks_) track.detection = -1;
+      gate(nullptr);
+      const VectorXd* factors = detect_factors(c, static_cast<const std::vector<Track>&>(tracks_));
+      PEDTRACK_CHECK(factors == nullptr ||
+                         factors->size() == static_cast<Eigen::Index>(tracks_.size()),
+                     "camera ", c, ": detect_factors must give one factor per track");
+      view_clutter_.setConstant(measurements_.size(), views[c].clutter_factor);
+      const VectorXd* clutter = &view_clutter_;
+      std::visit(
+          [&](const auto& associate) {
+            associate(tracks_, kinematic_innovations_, d2(), use_pairs_ ? &d2_pairs_ : nullptr,
+                      measurements_, learning_ ? &detector_ : nullptr, ranks_.view(),
+                      measurements_.has_covariances() ? &pair_log_det_ : nullptr, nullptr,
+                      factors, clutter, association_);
+          },
+          associator_);
+      const Association& association = association_;
+      for (std::size_t j = 0; j < tracks_.size(); ++j) {
+        Track& track = tracks_[j];
+        if (update_track(track, kinematic_innovations_[j], size_innovations_[j], measurements_,
+                         association, static_cast<Eigen::Index>(j), model_, memory_, f))
+          hit_ids_.push_back(track.id);
+        lifecycle_.confirm(track);
+      }
+      const double expected_targets = learn_expected_targets(association, factors);
+      lifecycle(association, f, out, clutter);
+      if (learning_)
+        detector_.learn({ranks_.view(), association.measurement_unassigned, expected_targets,
+                         clutter});
+      for (const Track& track : tracks_)
+        if (track.detection >= 0) detections[c].emplace_back(track.id, track.detection);
+    }
+    std::sort(hit_ids_.begin(), hit_ids_.end());
+    for (Track& track : tracks_) {
+      const bool born = std::find(out.births.begin(), out.births.end(), track.id) !=
+                        out.births.end();
+      if (born) continue;  // a newborn track starts with its first hit counted (initiate)
+      LifecycleRules::record(track, std::binary_search(hit_ids_.begin(), hit_ids_.end(), track.id));
+    }
+    report(association_, t, /*has_positions=*/true, out);
+    out.used_detections = used;
+    last_timestamp_ = t;
+    ++frame_;
+  }
+
  private:
   friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: save_state, load_state
 
@@ -628,6 +746,8 @@ class Tracker {
   VectorXd clutter_ratios_;       ///< k_i of this frame's measurements (clutter map)
   VectorXd clutter_factors_;      ///< kappa_i of this frame's measurements (clutter map)
   VectorXd clutter_mass_;         ///< c_i of this frame's measurements (clutter map)
+  VectorXd view_clutter_;         ///< kappa_c of one camera's measurements (step_views)
+  std::vector<std::int64_t> hit_ids_;  ///< tracks a camera's measurements updated (step_views)
 };
 
 }  // namespace pedtrack
