@@ -1,9 +1,9 @@
 """Leave-one-sequence-out choice of the clutter map's prior weight, and the map against no map.
 
-The spatial clutter map (``learning.clutter_map``, cpp/include/pedtrack/clutter_map.hpp) has one
-value that is not fixed by its definition: ``learning.clutter_map_prior_frames`` w, the frames'
-worth of the global clutter density that every place starts with. The grid below includes the
-map switched off. On MOT15 train ``det/frcnn.txt`` each of the 11 sequences is held out in turn:
+The spatial clutter map (``learning.clutter_map``, cpp/include/pedtrack/learning/clutter_map.hpp)
+has one value that is not fixed by its definition: ``learning.clutter_map_prior_frames`` w, the
+frames' worth of the global clutter density that every place starts with. The grid below includes
+the map switched off. On MOT15 train ``det/frcnn.txt`` each of the 11 sequences is held out in turn:
 the grid value with the best combined HOTA on the other 10 is chosen, and only the held-out
 sequence is tracked with it; the 11 held-out result files are then scored together, so no
 sequence is scored with a value chosen on it. The value chosen on all 11 frcnn sequences is then

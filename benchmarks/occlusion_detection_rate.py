@@ -1,12 +1,12 @@
 """Detection rate against visibility: the data behind the occlusion model's f(v).
 
-The occlusion model (cpp/include/pedtrack/occlusion.hpp) lowers a track's detection probability
-to P_D f(v), v the visible fraction of its box. This measures f on data that the ground-plane
-targets never see: MOT17-09's ground truth (each box has a visibility in [0, 1]) against MOT15
-ADL-Rundle-6's frcnn.txt (a Faster R-CNN on the same 525 frames; the MOT15 ACF detections are not
-read). A ground-truth box (pedestrian, not ignored) counts as detected when a one-to-one
-assignment (Hungarian, maximum total IoU) gives it a detection with IoU >= 0.5. The rate of each
-visibility bin is divided by the rate of the boxes at visibility >= 0.9, and two models are
+The occlusion model (cpp/include/pedtrack/learning/occlusion.hpp) lowers a track's detection
+probability to P_D f(v), v the visible fraction of its box. This measures f on data that the
+ground-plane targets never see: MOT17-09's ground truth (each box has a visibility in [0, 1])
+against MOT15 ADL-Rundle-6's frcnn.txt (a Faster R-CNN on the same 525 frames; the MOT15 ACF
+detections are not read). A ground-truth box (pedestrian, not ignored) counts as detected when a
+one-to-one assignment (Hungarian, maximum total IoU) gives it a detection with IoU >= 0.5. The rate
+of each visibility bin is divided by the rate of the boxes at visibility >= 0.9, and two models are
 compared with it: f(v) = v (no constant) and f(v) = min(1, v / v_full) with v_full fitted by least
 squares on the boxes.
 

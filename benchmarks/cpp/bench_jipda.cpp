@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "pedtrack/jipda.hpp"
+#include "pedtrack/association/jipda.hpp"
 
 namespace {
 

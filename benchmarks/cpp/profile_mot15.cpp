@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "pedtrack/io/mot.hpp"
-#include "pedtrack/sequence.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/runtime/sequence.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 namespace fs = std::filesystem;

@@ -41,9 +41,9 @@
 #include <string>
 #include <vector>
 
-#include "pedtrack/gating.hpp"
-#include "pedtrack/sparse_gating.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/association/gating.hpp"
+#include "pedtrack/association/sparse_gating.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

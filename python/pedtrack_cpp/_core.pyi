@@ -1215,14 +1215,14 @@ class GroundPlane:
     def clutter_area(self, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, cell: typing.SupportsFloat | typing.SupportsIndex = 2.0) -> float:
         """
         Surveillance area V [m^2] of a width x height image: A_g^2 / int |det d pixel /
-        d ground| over the pixels that see the ground (pedtrack/ground_plane.hpp).
+        d ground| over the pixels that see the ground (pedtrack/geometry/ground_plane.hpp).
         ValueError when the camera looks above the horizon.
         """
     def clutter_area_at(self, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, foot_points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], cell: typing.SupportsFloat | typing.SupportsIndex = 2.0) -> float:
         """
         Surveillance area V [m^2] of a width x height image at detections' foot points
         (N, 2) pixels: A_g / mean |det d pixel / d ground| over those that see the ground
-        (pedtrack/ground_plane.hpp). ValueError when none (or no pixel) sees the ground.
+        (pedtrack/geometry/ground_plane.hpp). ValueError when none (or no pixel) sees the ground.
         """
     def sees_ground(self, pixels: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.bool_]:
         """
@@ -1634,7 +1634,7 @@ def jipda_association(likelihood: typing.Annotated[numpy.typing.ArrayLike, numpy
     JIPDA association of T tracks and M measurements (exact per cluster, loopy belief
     propagation past max_exact_nodes tree nodes within belief_propagation_work edge updates
     per cluster, inf: to convergence; and past max_frame_nodes tree nodes for all clusters
-    together, in cluster order; see pedtrack/jipda.hpp).
+    together, in cluster order; see pedtrack/association/jipda.hpp).
     
     likelihood: (T, M) float64, g_ij = N(z_i; z^_j, S_j) / P_G inside the gate, 0 outside.
     existence: (T,) float64, predicted existence r_j in [0, 1].

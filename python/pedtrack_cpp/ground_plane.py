@@ -2,7 +2,7 @@
 homography from ground truth, 3D evaluation on ground distance and a bird's-eye plot.
 
 The maps themselves (camera, undistortion, ray-plane intersection, homography, covariance
-propagation, surveillance area) are the C++ ones (``pedtrack/ground_plane.hpp``,
+propagation, surveillance area) are the C++ ones (``pedtrack/geometry/ground_plane.hpp``,
 ``pedtrack/io/calibration_file.hpp``); this module adds the sequence-level steps.
 
 Conventions: ground positions are world (x, y) in metres on the plane z = 0; boxes are

@@ -1,4 +1,4 @@
-// pedtrack/appearance.hpp against independent oracles: long-double closed forms, numerical
+// pedtrack/learning/appearance.hpp against independent oracles: long-double closed forms, numerical
 // integration of the density, a derivative-free maximisation of the log-likelihood; and the
 // tracker's contract that equal concentrations change nothing.
 #include <gtest/gtest.h>
@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/appearance.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/learning/appearance.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/assignment.hpp"
+#include "pedtrack/association/assignment.hpp"
 
 using namespace pedtrack;
 

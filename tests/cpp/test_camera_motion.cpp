@@ -1,6 +1,6 @@
-// pedtrack/camera_motion.hpp against an independent oracle (sigma points of the Gaussian carried
-// point by point: a position p -> A p + t, a velocity as the difference of two carried points),
-// and the Tracker's apply_camera_motion: a panning camera over a static scene.
+// pedtrack/geometry/camera_motion.hpp against an independent oracle (sigma points of the Gaussian
+// carried point by point: a position p -> A p + t, a velocity as the difference of two carried
+// points), and the Tracker's apply_camera_motion: a panning camera over a static scene.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/camera_motion.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/geometry/camera_motion.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

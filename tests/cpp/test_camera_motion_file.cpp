@@ -14,7 +14,7 @@
 
 #include "eigen_matchers.hpp"
 #include "temp_dir.hpp"
-#include "pedtrack/sequence.hpp"
+#include "pedtrack/runtime/sequence.hpp"
 
 namespace fs = std::filesystem;
 using namespace pedtrack;

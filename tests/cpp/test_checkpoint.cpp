@@ -1,4 +1,4 @@
-// Tracker checkpoints (pedtrack/checkpoint.hpp). The oracle is the tracker that never stopped:
+// Tracker checkpoints (pedtrack/io/checkpoint.hpp). The oracle is the tracker that never stopped:
 // a tracker saved at frame k, loaded and stepped on must return every FrameResult field equal
 // bit for bit to the uninterrupted run's, for JIPDA (learning, appearance, occlusion, static
 // map, image projection by a camera and by a homography) and GNN (moving average and gallery
@@ -17,12 +17,12 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/checkpoint.hpp"
 #include "pedtrack/config_schema.hpp"
-#include "pedtrack/ground_plane.hpp"
+#include "pedtrack/geometry/ground_plane.hpp"
+#include "pedtrack/io/checkpoint.hpp"
 #include "pedtrack/io/mot.hpp"
-#include "pedtrack/multi_tracker.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/runtime/multi_tracker.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 namespace fs = std::filesystem;

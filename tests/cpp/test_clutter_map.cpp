@@ -1,6 +1,6 @@
-// pedtrack/clutter_map.hpp: the interpolated mass against a tent-function sum written out, the
-// lazy forgetting and the mixture weight against an eager replay of the formulas, the empty map,
-// JIPDA with a non-homogeneous clutter density (columns scaled by 1 / kappa_i) against a
+// pedtrack/learning/clutter_map.hpp: the interpolated mass against a tent-function sum written out,
+// the lazy forgetting and the mixture weight against an eager replay of the formulas, the empty
+// map, JIPDA with a non-homogeneous clutter density (columns scaled by 1 / kappa_i) against a
 // brute-force enumeration with lambda_i per measurement, the messages, and the Tracker: a false
 // box that comes back at one place is reported for fewer frames with the map, a cancelled step
 // leaves the map unchanged, and a checkpoint restores it exactly.
@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/clutter_map.hpp"
-#include "pedtrack/jipda.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/association/jipda.hpp"
+#include "pedtrack/learning/clutter_map.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

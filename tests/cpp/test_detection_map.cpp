@@ -1,6 +1,6 @@
-// pedtrack/detection_map.hpp: the per-cell estimator against its closed form and a random stream
-// with known shares, lazy forgetting against eager per-frame accumulators, the prior of unseen
-// cells, the messages, and the Tracker: a track crossing a static occluder survives with the
+// pedtrack/learning/detection_map.hpp: the per-cell estimator against its closed form and a random
+// stream with known shares, lazy forgetting against eager per-frame accumulators, the prior of
+// unseen cells, the messages, and the Tracker: a track crossing a static occluder survives with the
 // map (each miss the IPDA update at P_D m(c)) where it dies without.
 #include <gtest/gtest.h>
 
@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/detection_map.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/learning/detection_map.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

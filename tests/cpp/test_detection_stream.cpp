@@ -15,7 +15,7 @@
 #include "eigen_matchers.hpp"
 #include "pedtrack/io/detection_stream.hpp"
 #include "pedtrack/io/mot.hpp"
-#include "pedtrack/sequence.hpp"
+#include "pedtrack/runtime/sequence.hpp"
 #include "temp_dir.hpp"
 
 using namespace pedtrack;

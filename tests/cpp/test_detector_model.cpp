@@ -1,4 +1,4 @@
-// pedtrack/detector_model.hpp: the rank transform against a brute-force mid-rank and its
+// pedtrack/learning/detector_model.hpp: the rank transform against a brute-force mid-rank and its
 // invariance to increasing transforms; the online EM against synthetic streams drawn from known
 // target and clutter score distributions with the true origins as the E-step's evidence; and
 // finite, in-range estimates on adversarial streams.
@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "pedtrack/detector_model.hpp"
+#include "pedtrack/learning/detector_model.hpp"
 
 using namespace pedtrack;
 

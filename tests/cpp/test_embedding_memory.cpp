@@ -1,5 +1,6 @@
-// pedtrack/embedding_memory.hpp: the moving average against its recurrence, the gallery against a
-// brute-force list of the last K embeddings, the soft update against appearance::update_memory.
+// pedtrack/learning/embedding_memory.hpp: the moving average against its recurrence, the gallery
+// against a brute-force list of the last K embeddings, the soft update against
+// appearance::update_memory.
 #include <gtest/gtest.h>
 
 #include <deque>
@@ -7,7 +8,7 @@
 #include <random>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/embedding_memory.hpp"
+#include "pedtrack/learning/embedding_memory.hpp"
 
 using namespace pedtrack;
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/gating.hpp"
-#include "pedtrack/kalman.hpp"
+#include "pedtrack/association/gating.hpp"
+#include "pedtrack/filter/kalman.hpp"
 
 using namespace pedtrack;
 

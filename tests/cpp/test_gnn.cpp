@@ -1,5 +1,5 @@
-// pedtrack/gnn.hpp: the cost matrix against its formula entry by entry, and the association
-// against a brute-force enumeration of matchings (most allowed pairs, then least cost).
+// pedtrack/association/gnn.hpp: the cost matrix against its formula entry by entry, and the
+// association against a brute-force enumeration of matchings (most allowed pairs, then least cost).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "pedtrack/gnn.hpp"
+#include "pedtrack/association/gnn.hpp"
 
 using namespace pedtrack;
 

@@ -1,4 +1,5 @@
-// Tests of pedtrack/ground_plane.hpp, pedtrack/io/calibration_file.hpp (and detail/json.hpp).
+// Tests of pedtrack/geometry/ground_plane.hpp, pedtrack/io/calibration_file.hpp (and
+// detail/json.hpp).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -7,7 +8,7 @@
 #include <string>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/ground_plane.hpp"
+#include "pedtrack/geometry/ground_plane.hpp"
 #include "pedtrack/io/calibration_file.hpp"
 #include "temp_dir.hpp"
 

@@ -1,5 +1,5 @@
-// Tests of pedtrack/jipda.hpp against an independent brute-force enumeration of the joint events
-// (written here from eq:joint_event_prob .. eq:beta_a_posteriori of the paper).
+// Tests of pedtrack/association/jipda.hpp against an independent brute-force enumeration of the
+// joint events (written here from eq:joint_event_prob .. eq:beta_a_posteriori of the paper).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/association.hpp"
-#include "pedtrack/jipda.hpp"
+#include "pedtrack/association/association.hpp"
+#include "pedtrack/association/jipda.hpp"
 
 using namespace pedtrack;
 

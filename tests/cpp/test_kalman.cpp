@@ -9,8 +9,8 @@
 #include <random>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/kalman.hpp"
-#include "pedtrack/motion.hpp"
+#include "pedtrack/filter/kalman.hpp"
+#include "pedtrack/filter/motion.hpp"
 
 using namespace pedtrack;
 

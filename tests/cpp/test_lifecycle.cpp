@@ -1,10 +1,10 @@
-// pedtrack/lifecycle.hpp alone: the existence rules (JIPDA) and the hit/miss rules (GNN), each
-// checked against the rule as the config documents it, over a grid of track states.
+// pedtrack/runtime/lifecycle.hpp alone: the existence rules (JIPDA) and the hit/miss rules (GNN),
+// each checked against the rule as the config documents it, over a grid of track states.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "pedtrack/lifecycle.hpp"
+#include "pedtrack/runtime/lifecycle.hpp"
 
 using namespace pedtrack;
 

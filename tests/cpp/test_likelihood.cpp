@@ -1,6 +1,6 @@
-// pedtrack/likelihood.hpp: gated likelihoods against the Gaussian density written out with an
-// explicit inverse and determinant, and the appearance ratio against appearance.hpp's checked
-// functions.
+// pedtrack/association/likelihood.hpp: gated likelihoods against the Gaussian density written out
+// with an explicit inverse and determinant, and the appearance ratio against appearance.hpp's
+// checked functions.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
@@ -8,9 +8,9 @@
 #include <random>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/gating.hpp"
-#include "pedtrack/likelihood.hpp"
-#include "pedtrack/motion.hpp"
+#include "pedtrack/association/gating.hpp"
+#include "pedtrack/association/likelihood.hpp"
+#include "pedtrack/filter/motion.hpp"
 
 using namespace pedtrack;
 

@@ -1,4 +1,4 @@
-// Tests of pedtrack/limits.hpp and pedtrack/interrupt.hpp, and of the bounded association
+// Tests of pedtrack/runtime/limits.hpp and pedtrack/interrupt.hpp, and of the bounded association
 // (the up-front exactness decision of detail/jipda_tree.hpp, the work budget of
 // detail/jipda_bp.hpp): a time gap ends tracks instead of poisoning the state, a crowded frame is
 // refused before any work, a cancelled step leaves the tracker as it was.
@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
+#include "pedtrack/association/jipda.hpp"
 #include "pedtrack/config_schema.hpp"
-#include "pedtrack/jipda.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

@@ -1,6 +1,6 @@
-// Tests of pedtrack/measurement_covariance.hpp: with every R_i equal to the track model's R, the
-// per-measurement path reproduces the fixed-R path (gating, PDA and a whole tracker run); with
-// R_i that differ, a less certain measurement pulls the state less. And the Measurements
+// Tests of pedtrack/association/measurement_covariance.hpp: with every R_i equal to the track
+// model's R, the per-measurement path reproduces the fixed-R path (gating, PDA and a whole tracker
+// run); with R_i that differ, a less certain measurement pulls the state less. And the Measurements
 // themselves: filled from a frame, copied and moved, each owning its values.
 #include <gtest/gtest.h>
 
@@ -8,10 +8,10 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/gating.hpp"
-#include "pedtrack/measurement_covariance.hpp"
-#include "pedtrack/pda.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/association/gating.hpp"
+#include "pedtrack/association/measurement_covariance.hpp"
+#include "pedtrack/filter/pda.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "pedtrack/multi_tracker.hpp"
+#include "pedtrack/runtime/multi_tracker.hpp"
 
 using namespace pedtrack;
 

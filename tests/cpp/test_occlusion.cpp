@@ -1,5 +1,5 @@
-// pedtrack/occlusion.hpp: the expected visible fractions against two independent oracles (a
-// pixel grid, and an enumeration of which nearer tracks exist with the union area counted on the
+// pedtrack/learning/occlusion.hpp: the expected visible fractions against two independent oracles
+// (a pixel grid, and an enumeration of which nearer tracks exist with the union area counted on the
 // pixel grid), the detection factor f(v), the Tracker's use of the model and the messages.
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/occlusion.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/learning/occlusion.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

@@ -1,4 +1,4 @@
-// pedtrack/pda.hpp against an independent oracle: the PDA posterior is the moment-matched
+// pedtrack/filter/pda.hpp against an independent oracle: the PDA posterior is the moment-matched
 // Gaussian of the mixture beta_0 N(x-, P-) + sum_i beta_i N(x_i+, P+) whose components are the
 // standard Kalman posteriors with each measurement (Bar-Shalom and Li, 1995, eq. 6.2.3-7).
 #include <gtest/gtest.h>
@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/kalman.hpp"
-#include "pedtrack/motion.hpp"
-#include "pedtrack/pda.hpp"
-#include "pedtrack/track.hpp"
+#include "pedtrack/filter/kalman.hpp"
+#include "pedtrack/filter/motion.hpp"
+#include "pedtrack/filter/pda.hpp"
+#include "pedtrack/filter/track.hpp"
 
 using namespace pedtrack;
 

@@ -1,4 +1,4 @@
-// pedtrack/sequence.hpp: the runner against a hand-written loop over Tracker::step (the
+// pedtrack/runtime/sequence.hpp: the runner against a hand-written loop over Tracker::step (the
 // reference: every frame stepped, ltwh -> xyxy, time stamps, ReportConfig filtering), per-frame
 // camera motion and embeddings, and the checks of the table and of each frame.
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 
 #include "eigen_matchers.hpp"
 #include "pedtrack/io/mot.hpp"
-#include "pedtrack/sequence.hpp"
+#include "pedtrack/runtime/sequence.hpp"
 
 using namespace pedtrack;
 

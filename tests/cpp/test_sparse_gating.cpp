@@ -1,6 +1,6 @@
-// Tests of pedtrack/sparse_gating.hpp and sparse_pairwise_gating
-// (pedtrack/measurement_covariance.hpp): on random scenes (anisotropic, ill-conditioned S,
-// measurements placed on the gate boundary, per-measurement covariances) every pair inside the
+// Tests of pedtrack/association/sparse_gating.hpp and sparse_pairwise_gating
+// (pedtrack/association/measurement_covariance.hpp): on random scenes (anisotropic, ill-conditioned
+// S, measurements placed on the gate boundary, per-measurement covariances) every pair inside the
 // gate by the dense computation is found with a bit-identical d^2 (and log|S_ij|), and every pair
 // left out is outside the gate by the dense computation.
 #include <gtest/gtest.h>
@@ -10,10 +10,10 @@
 #include <random>
 #include <vector>
 
-#include "pedtrack/gating.hpp"
-#include "pedtrack/measurement_covariance.hpp"
-#include "pedtrack/sparse_gating.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/association/gating.hpp"
+#include "pedtrack/association/measurement_covariance.hpp"
+#include "pedtrack/association/sparse_gating.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

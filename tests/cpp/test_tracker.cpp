@@ -13,7 +13,7 @@
 #endif
 
 #include "eigen_matchers.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
 

@@ -1,5 +1,5 @@
 #pragma once
-// libFuzzer target: Tracker::load_state and MultiTracker::load_state (pedtrack/checkpoint.hpp).
+// libFuzzer target: Tracker::load_state and MultiTracker::load_state (pedtrack/io/checkpoint.hpp).
 // The first byte chooses what the rest is, by its value mod 4: 0, a whole Tracker checkpoint
 // (magic, version, length and hash checked first); 1, a Tracker checkpoint's body, sealed with a
 // valid header and hash here so the mutations reach the field parser; 2 and 3, the same for a
@@ -12,9 +12,9 @@
 #include <string_view>
 #include <vector>
 
-#include "pedtrack/checkpoint.hpp"
-#include "pedtrack/multi_tracker.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/io/checkpoint.hpp"
+#include "pedtrack/runtime/multi_tracker.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 #include "fuzz_input.hpp"
 
 namespace pedtrack::fuzz {

@@ -14,10 +14,10 @@
 #include <string>
 
 #include "fuzz_input.hpp"
-#include "pedtrack/camera_motion.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/config_schema.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/geometry/camera_motion.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 namespace pedtrack::fuzz::tracker_step_detail {
 

@@ -1,5 +1,5 @@
-"""Appearance inside JIPDA (pedtrack/appearance.hpp): the similarity densities and their ratio
-against SciPy, the kappa MLE against scipy.optimize, and tracker scenarios: equal
+"""Appearance inside JIPDA (pedtrack/learning/appearance.hpp): the similarity densities and their
+ratio against SciPy, the kappa MLE against scipy.optimize, and tracker scenarios: equal
 concentrations change nothing; distinct embeddings keep identities through an ambiguous meeting.
 """
 

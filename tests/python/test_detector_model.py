@@ -1,6 +1,6 @@
 """The image-plane default (TrackerConfig.image_plane(): the score's rank as evidence, P_D and
-clutter learned from the stream; pedtrack/detector_model.hpp) as a user meets it: invariant to any
-increasing transform of the scores on a real MOT15 sequence, and identities kept when two
+clutter learned from the stream; pedtrack/learning/detector_model.hpp) as a user meets it: invariant
+to any increasing transform of the scores on a real MOT15 sequence, and identities kept when two
 pedestrians cross, with and without clutter."""
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
-"""pedtrack_cpp.SequenceRunner (pedtrack/sequence.hpp) through Python: frame by frame it writes
-the rows of the whole-sequence run, it takes per-frame camera motion and embeddings, and a
+"""pedtrack_cpp.SequenceRunner (pedtrack/runtime/sequence.hpp) through Python: frame by frame it
+writes the rows of the whole-sequence run, it takes per-frame camera motion and embeddings, and a
 rejected frame changes nothing."""
 
 from __future__ import annotations

@@ -59,8 +59,9 @@ struct KinematicConfig {
   double sigma_r = 0.141;
   /// A track ends when the standard deviation of its predicted position exceeds this many
   /// times sqrt(surveillance_area) (a time gap the motion model cannot carry,
-  /// pedtrack/limits.hpp). 1: from there on the track's likelihood at its own predicted position
-  /// is below the clutter model's uniform density (derived there, not tuned); +inf disables.
+  /// pedtrack/runtime/limits.hpp). 1: from there on the track's likelihood at its own predicted
+  /// position is below the clutter model's uniform density (derived there, not tuned); +inf
+  /// disables.
   double max_position_sigma = 1.0;
 
   void validate() const {
@@ -103,10 +104,11 @@ struct JipdaConfig {
   double clutter_count = 15.0;
   /// A measurement starts a track when 1 - sum_j beta_ij exceeds this.
   double birth_threshold = 0.7;
-  /// Exactness bound of the association (pedtrack/jipda.hpp): a cluster whose hypothesis tree
-  /// would hold more nodes than this (summed over its levels) is approximated by loopy belief
-  /// propagation instead, and counted in JipdaAssociation::approximated_clusters. Reaching 2^18
-  /// nodes costs up to about 70 ms (a dense 20 x 20 cluster, measured) and some tens of MB.
+  /// Exactness bound of the association (pedtrack/association/jipda.hpp): a cluster whose
+  /// hypothesis tree would hold more nodes than this (summed over its levels) is approximated by
+  /// loopy belief propagation instead, and counted in JipdaAssociation::approximated_clusters.
+  /// Reaching 2^18 nodes costs up to about 70 ms (a dense 20 x 20 cluster, measured) and some tens
+  /// of MB.
   std::size_t max_exact_nodes = std::size_t{1} << 18;
   /// Exactness budget of a frame: the hypothesis-tree nodes built for all its clusters together
   /// (clusters of two or more tracks, in cluster order; a tree given up counts the nodes it had
@@ -145,8 +147,8 @@ struct DetectionConfig {
   /// detections do not), so any finite threshold is accepted.
   double score_threshold = 0.95;
   /// A frame with more detections than this at or above the score threshold is refused before
-  /// any work (pedtrack/limits.hpp): about ten times the most crowded MOTChallenge frames, and
-  /// with as many tracks a frame's dense pair matrices stay at 2048^2 x 8 bytes = 34 MB each.
+  /// any work (pedtrack/runtime/limits.hpp): about ten times the most crowded MOTChallenge frames,
+  /// and with as many tracks a frame's dense pair matrices stay at 2048^2 x 8 bytes = 34 MB each.
   std::size_t max_detections = 2048;
 
   /// -inf keeps every detection (the score is then evidence only, LearningConfig).
@@ -248,11 +250,11 @@ struct GnnConfig {
   }
 };
 
-/// Appearance inside JIPDA (pedtrack/appearance.hpp): each gated likelihood g_ij is multiplied
-/// by rho(s_ij) = p(s_ij | kappa_same) / p(s_ij | kappa_other), s_ij the cosine similarity of
-/// detection i's embedding and track j's appearance memory, p(s | k) = k e^{k s} / (2 sinh k) on
-/// [-1, 1]. kappa_same = kappa_other (the default 0 = 0) makes rho = 1: the paper's kinematic
-/// JIPDA. Fit both from similarity samples with fit_appearance_kappa().
+/// Appearance inside JIPDA (pedtrack/learning/appearance.hpp): each gated likelihood g_ij is
+/// multiplied by rho(s_ij) = p(s_ij | kappa_same) / p(s_ij | kappa_other), s_ij the cosine
+/// similarity of detection i's embedding and track j's appearance memory, p(s | k) = k e^{k s} / (2
+/// sinh k) on [-1, 1]. kappa_same = kappa_other (the default 0 = 0) makes rho = 1: the paper's
+/// kinematic JIPDA. Fit both from similarity samples with fit_appearance_kappa().
 struct AppearanceConfig {
   /// Concentration of s for a detection of the track's own target.
   double kappa_same = 0.0;
@@ -281,7 +283,7 @@ struct AppearanceConfig {
   }
 };
 
-/// What JIPDA learns from the stream (pedtrack/detector_model.hpp): the detection score as
+/// What JIPDA learns from the stream (pedtrack/learning/detector_model.hpp): the detection score as
 /// evidence (target versus clutter score densities of the score's rank) instead of a hard
 /// threshold, and P_D, the clutter rate and the birth rate by online EM. Off in TrackerConfig{}
 /// (the paper's fixed values); on in the image-plane default TrackerConfig::image_plane().
@@ -307,8 +309,9 @@ struct LearningConfig {
   /// MOTA / IDF1): 0.03 -> 36.8 / 41.6 / 48.9, 0.1 -> 37.6 / 39.7 / 48.8, 0.3 -> 37.3 / 36.9 /
   /// 47.9; demo HOTA 88.0, 88.6, 88.7.
   double birth_rate = 0.1;
-  /// Learn a spatial clutter density (pedtrack/clutter_map.hpp): lambda(z) = lambda_bar kappa(z)
-  /// from the measurements' clutter probabilities, instead of one density for the whole plane.
+  /// Learn a spatial clutter density (pedtrack/learning/clutter_map.hpp): lambda(z) = lambda_bar
+  /// kappa(z) from the measurements' clutter probabilities, instead of one density for the whole
+  /// plane.
   bool clutter_map = false;
   /// Side of a clutter-map cell [measurement units: pixels in the image plane].
   double clutter_map_cell = 32.0;
@@ -340,11 +343,11 @@ struct LearningConfig {
   }
 };
 
-/// Occlusion-aware detection probability of JIPDA (pedtrack/occlusion.hpp): each track's P_D is
-/// P_D,j = P_D f(v_j), v_j the expected fraction of its predicted image box that no nearer track's
-/// box covers (nearer: lower bottom edge in the image; each coverer weighted by its existence),
-/// f(v) = min(1, v / full_visibility). An occluded track's misses then count as little evidence
-/// of its absence. Off in TrackerConfig{} and image_plane(); on in ground_plane().
+/// Occlusion-aware detection probability of JIPDA (pedtrack/learning/occlusion.hpp): each track's
+/// P_D is P_D,j = P_D f(v_j), v_j the expected fraction of its predicted image box that no nearer
+/// track's box covers (nearer: lower bottom edge in the image; each coverer weighted by its
+/// existence), f(v) = min(1, v / full_visibility). An occluded track's misses then count as little
+/// evidence of its absence. Off in TrackerConfig{} and image_plane(); on in ground_plane().
 struct OcclusionConfig {
   bool enabled = false;
   /// v_full: the visible fraction from which a box is detected as often as an unoccluded one.
@@ -352,8 +355,8 @@ struct OcclusionConfig {
   /// coverers' existence. MOT17-09 with a Faster R-CNN supports f(v) = v to first order
   /// (benchmarks/occlusion_detection_rate.py).
   double full_visibility = 1.0;
-  /// Static occluders (pedtrack/detection_map.hpp): P_D,j also times m(c_j), the detection share
-  /// of the image cell of track j's predicted box centre, learned from the stream.
+  /// Static occluders (pedtrack/learning/detection_map.hpp): P_D,j also times m(c_j), the detection
+  /// share of the image cell of track j's predicted box centre, learned from the stream.
   bool static_map = false;
   /// Side of a map cell [pixels]: about a pedestrian box's width at PETS09-S2L1's 768 x 576 (set
   /// from that principle; 16 and 64 px, probed on PETS frcnn in-sample, gave lower IDF1).
@@ -375,7 +378,7 @@ struct OcclusionConfig {
   }
 };
 
-/// Which tracks a sequence run writes to its result file (pedtrack/sequence.hpp).
+/// Which tracks a sequence run writes to its result file (pedtrack/runtime/sequence.hpp).
 struct ReportConfig {
   /// Write only confirmed tracks.
   bool only_confirmed = true;
@@ -441,8 +444,9 @@ struct TrackerConfig {
   /// The image-plane default, one configuration for every detector: JIPDA in pixels with noise
   /// scaled by the box height (the kinematic values of mot15_frcnn()), every detection kept
   /// (no score threshold), the score's rank as evidence, P_D, clutter and birth rates and a
-  /// spatial clutter map learned from the stream (LearningConfig, pedtrack/detector_model.hpp), so no value depends on the
-  /// detector's score scale or miss rate. Held-out numbers: benchmarks/default_vs_peers.py.
+  /// spatial clutter map learned from the stream (LearningConfig,
+  /// pedtrack/learning/detector_model.hpp), so no value depends on the detector's score scale or
+  /// miss rate. Held-out numbers: benchmarks/default_vs_peers.py.
   static TrackerConfig image_plane() {
     TrackerConfig c = mot15_frcnn();
     // Detector-dependent values of mot15_frcnn() replaced by what is learned:
@@ -469,8 +473,8 @@ struct TrackerConfig {
     // (now above the kinematic GNN's 88.61), frcnn HOTA 37.6 -> 37.7, MOTA 39.7 -> 39.5.
     c.existence.w_confirm = 0.5;
     c.report.min_existence = 0.5;
-    // The clutter density learned per place (pedtrack/clutter_map.hpp): false boxes that come
-    // back at the same places and near people stop making and keeping tracks. Its prior weight
+    // The clutter density learned per place (pedtrack/learning/clutter_map.hpp): false boxes that
+    // come back at the same places and near people stop making and keeping tracks. Its prior weight
     // was chosen leave-one-sequence-out on MOT15 frcnn (benchmarks/loso_clutter_map.py; held
     // out HOTA / MOTA / IDF1 37.6 / 39.8 / 48.6 against 37.7 / 39.5 / 48.9 without the map, in
     // sample). Held out, the map against none: MOT15 ACF 36.6 / 34.9 / 48.1 -> 37.5 / 40.7 /
@@ -483,8 +487,8 @@ struct TrackerConfig {
     return c;
   }
 
-  /// The ground-plane default (metres, seconds; pedtrack/ground_plane.hpp): the paper's values
-  /// (TrackerConfig{}), each detection measured with its own covariance propagated from the
+  /// The ground-plane default (metres, seconds; pedtrack/geometry/ground_plane.hpp): the paper's
+  /// values (TrackerConfig{}), each detection measured with its own covariance propagated from the
   /// pixel noise of its foot point (FootPointNoise, given per frame, not a field here) and, as
   /// in image_plane(), every detection kept with the score's rank as evidence and P_D, clutter
   /// and birth rates learned from the stream, so no value depends on the detector's scores.
@@ -498,8 +502,8 @@ struct TrackerConfig {
     c.learning.learn_rates = true;
     c.occlusion.enabled = true;
     // Static occluders: P_D,j also times the learned detection share of track j's image cell
-    // (pedtrack/detection_map.hpp; map values from principle, unchanged by the frcnn probes).
-    // PETS09-S2L1 at 1 m: frcnn (in-sample, where it was designed) MOTA 77.6 -> 78.4, IDF1
+    // (pedtrack/learning/detection_map.hpp; map values from principle, unchanged by the frcnn
+    // probes). PETS09-S2L1 at 1 m: frcnn (in-sample, where it was designed) MOTA 77.6 -> 78.4, IDF1
     // 65.3 -> 77.8; ACF det.txt (held out, run once) MOTA 80.1 -> 80.1, IDF1 74.7 -> 77.1
     // (benchmarks/results/ground_plane_pets_probes.md).
     c.occlusion.static_map = true;

@@ -69,7 +69,7 @@ struct FrameView {
   std::optional<double> timestamp;           ///< seconds; absent: previous + default_dt
   /// N x 4, row i the 2 x 2 covariance (c00, c01, c10, c11) of positions[i] [position unit^2],
   /// replacing the fixed measurement noise R of the track model for that measurement (e.g.
-  /// propagated from pixel noise by pedtrack/ground_plane.hpp); N x 0 / 0 x 0 when absent.
+  /// propagated from pixel noise by pedtrack/geometry/ground_plane.hpp); N x 0 / 0 x 0 when absent.
   Eigen::Ref<const RowMatrixXd> position_covariances = no_frame_input();
 };
 

@@ -5,7 +5,7 @@
 // kPollPeriod, calls the user's check, which cancels the step by throwing. The Python binding's
 // check takes the GIL and calls PyErr_CheckSignals (bindings/interrupt.hpp), so Ctrl-C reaches a
 // step within a few milliseconds. A Tracker::step cancelled this way rethrows the check's
-// exception and leaves the tracker exactly as it was (pedtrack/tracker.hpp).
+// exception and leaves the tracker exactly as it was (pedtrack/runtime/tracker.hpp).
 //
 // An Interrupt without a check (the default) never calls the clock: poll() is one branch.
 

@@ -52,7 +52,7 @@
 #include "pedtrack/io/calibration_file.hpp"
 #include "pedtrack/io/camera_motion_file.hpp"
 #include "pedtrack/io/mot.hpp"
-#include "pedtrack/sequence.hpp"
+#include "pedtrack/runtime/sequence.hpp"
 #include "pedtrack/version.hpp"
 
 namespace fs = std::filesystem;

@@ -1,11 +1,11 @@
 #pragma once
 // The camera-motion argument at the Python boundary: a (2, 3) affine [A | t] or a (3, 3)
 // homogeneous matrix with last row (0, 0, 1). Shape is checked here; values (finite, A
-// invertible, the last row) by the C++ functions of pedtrack/camera_motion.hpp.
+// invertible, the last row) by the C++ functions of pedtrack/geometry/camera_motion.hpp.
 #include <string>
 
 #include "common.hpp"
-#include "pedtrack/camera_motion.hpp"
+#include "pedtrack/geometry/camera_motion.hpp"
 
 namespace pedtrack::bindings {
 

@@ -1,7 +1,7 @@
-// Bindings of pedtrack/appearance.hpp (AppearanceConfig is bound with the other configs in
+// Bindings of pedtrack/learning/appearance.hpp (AppearanceConfig is bound with the other configs in
 // bind_config.cpp).
 #include "common.hpp"
-#include "pedtrack/appearance.hpp"
+#include "pedtrack/learning/appearance.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;

@@ -1,9 +1,9 @@
-// Bindings of pedtrack/assignment.hpp. The cost matrix is read in place when it is a
+// Bindings of pedtrack/association/assignment.hpp. The cost matrix is read in place when it is a
 // C-contiguous float64 array (copied otherwise); the GIL is released while solving.
 #include <cstdint>
 
 #include "common.hpp"
-#include "pedtrack/assignment.hpp"
+#include "pedtrack/association/assignment.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;

@@ -1,11 +1,12 @@
-// Bindings of pedtrack/camera_motion.hpp (Tracker.apply_camera_motion is in bind_tracker.cpp).
+// Bindings of pedtrack/geometry/camera_motion.hpp (Tracker.apply_camera_motion is in
+// bind_tracker.cpp).
 #include <pybind11/stl.h>
 
 #include <utility>
 
 #include "affine_arg.hpp"
 #include "common.hpp"
-#include "pedtrack/camera_motion.hpp"
+#include "pedtrack/geometry/camera_motion.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;

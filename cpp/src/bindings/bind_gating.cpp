@@ -1,8 +1,8 @@
-// Bindings of pedtrack/gating.hpp: chi-square CDF and quantile, gate threshold, validation
-// matrix. d2 is read in place when it is a C-contiguous float64 array (copied otherwise); the
-// validation matrix is a new bool array.
+// Bindings of pedtrack/association/gating.hpp: chi-square CDF and quantile, gate threshold,
+// validation matrix. d2 is read in place when it is a C-contiguous float64 array (copied
+// otherwise); the validation matrix is a new bool array.
 #include "common.hpp"
-#include "pedtrack/gating.hpp"
+#include "pedtrack/association/gating.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;

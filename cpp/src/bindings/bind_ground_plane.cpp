@@ -1,5 +1,5 @@
-// Bindings of pedtrack/ground_plane.hpp and pedtrack/io/calibration_file.hpp: the camera, the
-// image <-> ground maps (vectorised over rows of points), the foot-point covariances, the
+// Bindings of pedtrack/geometry/ground_plane.hpp and pedtrack/io/calibration_file.hpp: the camera,
+// the image <-> ground maps (vectorised over rows of points), the foot-point covariances, the
 // surveillance area and calibration files. Arrays in are (N, 2) float64 (viewed, no copy);
 // arrays out are new NumPy arrays.
 #include <pybind11/stl.h>
@@ -118,13 +118,14 @@ void bind_ground_plane(py::module_& m) {
       .def("clutter_area", &GroundPlane::clutter_area, py::arg("width"), py::arg("height"),
            py::arg("cell") = GroundPlane::kClutterAreaCell,
            "Surveillance area V [m^2] of a width x height image: A_g^2 / int |det d pixel /\n"
-           "d ground| over the pixels that see the ground (pedtrack/ground_plane.hpp).\n"
+           "d ground| over the pixels that see the ground (pedtrack/geometry/ground_plane.hpp).\n"
            "ValueError when the camera looks above the horizon.")
       .def("clutter_area_at", &GroundPlane::clutter_area_at, py::arg("width"), py::arg("height"),
            py::arg("foot_points"), py::arg("cell") = GroundPlane::kClutterAreaCell,
            "Surveillance area V [m^2] of a width x height image at detections' foot points\n"
            "(N, 2) pixels: A_g / mean |det d pixel / d ground| over those that see the ground\n"
-           "(pedtrack/ground_plane.hpp). ValueError when none (or no pixel) sees the ground.");
+           "(pedtrack/geometry/ground_plane.hpp). ValueError when none (or no pixel) sees the "
+           "ground.");
 
   m.def(
       "foot_points_to_ground",

@@ -1,11 +1,12 @@
-// Bindings of pedtrack/jipda.hpp. The likelihood (T, M) and existence (T,) arrays are read in
-// place when they are C-contiguous float64 (copied otherwise); the result's arrays are copies.
+// Bindings of pedtrack/association/jipda.hpp. The likelihood (T, M) and existence (T,) arrays are
+// read in place when they are C-contiguous float64 (copied otherwise); the result's arrays are
+// copies.
 #include <pybind11/stl.h>
 
 #include "common.hpp"
 #include "interrupt.hpp"
+#include "pedtrack/association/jipda.hpp"
 #include "pedtrack/config.hpp"
-#include "pedtrack/jipda.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;
@@ -76,7 +77,7 @@ void bind_jipda(py::module_& m) {
       "JIPDA association of T tracks and M measurements (exact per cluster, loopy belief\n"
       "propagation past max_exact_nodes tree nodes within belief_propagation_work edge updates\n"
       "per cluster, inf: to convergence; and past max_frame_nodes tree nodes for all clusters\n"
-      "together, in cluster order; see pedtrack/jipda.hpp).\n\n"
+      "together, in cluster order; see pedtrack/association/jipda.hpp).\n\n"
       "likelihood: (T, M) float64, g_ij = N(z_i; z^_j, S_j) / P_G inside the gate, 0 outside.\n"
       "existence: (T,) float64, predicted existence r_j in [0, 1].\n"
       "p_detect: P_D in (0, 1]; p_gate: P_G in (0, 1); clutter_density: lambda > 0.\n"

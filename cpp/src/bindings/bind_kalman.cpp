@@ -1,11 +1,11 @@
-// Bindings of pedtrack/motion.hpp and pedtrack/kalman.hpp for the constant-velocity model
-// (state [x, vx, y, vy], position measurement [x, y]). Inputs are copied into fixed-size Eigen
-// matrices (16 doubles at most); outputs are new NumPy arrays.
+// Bindings of pedtrack/filter/motion.hpp and pedtrack/filter/kalman.hpp for the constant-velocity
+// model (state [x, vx, y, vy], position measurement [x, y]). Inputs are copied into fixed-size
+// Eigen matrices (16 doubles at most); outputs are new NumPy arrays.
 #include <cmath>
 
 #include "common.hpp"
-#include "pedtrack/kalman.hpp"
-#include "pedtrack/motion.hpp"
+#include "pedtrack/filter/kalman.hpp"
+#include "pedtrack/filter/motion.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;

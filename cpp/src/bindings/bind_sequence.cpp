@@ -1,6 +1,6 @@
-// Bindings of pedtrack/sequence.hpp: the C++ sequence runner, whole (track_sequence) or frame by
-// frame (SequenceRunner, which the Python frame loops feed with camera motion and embeddings),
-// so Python and the executable produce the same rows.
+// Bindings of pedtrack/runtime/sequence.hpp: the C++ sequence runner, whole (track_sequence) or
+// frame by frame (SequenceRunner, which the Python frame loops feed with camera motion and
+// embeddings), so Python and the executable produce the same rows.
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
@@ -12,7 +12,7 @@
 #include "common.hpp"
 #include "interrupt.hpp"
 #include "locked.hpp"
-#include "pedtrack/sequence.hpp"
+#include "pedtrack/runtime/sequence.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;

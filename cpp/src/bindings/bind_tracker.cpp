@@ -1,4 +1,5 @@
-// Bindings of pedtrack/tracker.hpp and pedtrack/frame.hpp (the configs are in bind_config.cpp).
+// Bindings of pedtrack/runtime/tracker.hpp and pedtrack/frame.hpp (the configs are in
+// bind_config.cpp).
 //
 // step() takes NumPy arrays: boxes (N, 4) float64 (x1, y1, x2, y2) pixels, scores (N,),
 // optional embeddings (N, D), optional positions (N, 2), optional timestamp [s]. float64
@@ -18,9 +19,9 @@
 #include "affine_arg.hpp"
 #include "common.hpp"
 #include "locked.hpp"
-#include "pedtrack/multi_tracker.hpp"
+#include "pedtrack/runtime/multi_tracker.hpp"
 #include "interrupt.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;

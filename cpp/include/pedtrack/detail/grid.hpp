@@ -1,7 +1,8 @@
 #pragma once
-// Pieces shared by the learned maps over an unbounded grid of the plane (pedtrack/detection_map.hpp,
-// pedtrack/clutter_map.hpp): the key of a grid index pair, the lazy forgetting factor, and the
-// keys of a map in ascending order (what their checkpoints write, pedtrack/checkpoint.hpp).
+// Pieces shared by the learned maps over an unbounded grid of the plane
+// (pedtrack/learning/detection_map.hpp, pedtrack/learning/clutter_map.hpp): the key of a grid index
+// pair, the lazy forgetting factor, and the keys of a map in ascending order (what their
+// checkpoints write, pedtrack/io/checkpoint.hpp).
 
 #include <algorithm>
 #include <cmath>

@@ -3,7 +3,7 @@
 // `pedtrack-mot --calibration FILE [--camera NAME]` and `pedtrack track --calibration`.
 //
 // Format: JSON (our reader, detail/json.hpp). Either cameras by name, OpenCV's model
-// (pedtrack/ground_plane.hpp), as in cvlab-epfl's PETS2009 S2L1 calibration:
+// (pedtrack/geometry/ground_plane.hpp), as in cvlab-epfl's PETS2009 S2L1 calibration:
 //
 //     {"units": "mm",                        optional: length unit of t (m, cm or mm)
 //      "View_001": {"K": [[fx, s, cx], [0, fy, cy], [0, 0, 1]],
@@ -36,7 +36,7 @@
 
 #include "pedtrack/detail/json.hpp"
 #include "pedtrack/errors.hpp"
-#include "pedtrack/ground_plane.hpp"
+#include "pedtrack/geometry/ground_plane.hpp"
 #include "pedtrack/io/mot.hpp"
 
 namespace pedtrack::io {
@@ -234,9 +234,9 @@ inline Calibration read_calibration(const std::filesystem::path& path,
 /// polygon when it has one; else, given the foot points (n x 2 pixels) of the sequence's
 /// detections, the area at which the image's false-alarm density equals its mean at them
 /// (GroundPlane::clutter_area_at); else the area at which it equals its mean at the false
-/// alarms (GroundPlane::clutter_area, pedtrack/ground_plane.hpp). Errors name the calibration
-/// and the field (R: a camera that looks above the horizon; area: a homography without a
-/// polygon).
+/// alarms (GroundPlane::clutter_area, pedtrack/geometry/ground_plane.hpp). Errors name the
+/// calibration and the field (R: a camera that looks above the horizon; area: a homography without
+/// a polygon).
 inline double surveillance_area(const Calibration& cal, double width, double height,
                                 const RowMatrixXd& feet = RowMatrixXd(0, 2)) {
   if (cal.area) return polygon_area(*cal.area);

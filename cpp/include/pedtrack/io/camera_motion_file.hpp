@@ -31,9 +31,9 @@
 #include <string_view>
 #include <vector>
 
-#include "pedtrack/camera_motion.hpp"
 #include "pedtrack/detail/csv.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/geometry/camera_motion.hpp"
 #include "pedtrack/io/mot.hpp"
 
 namespace pedtrack::io {

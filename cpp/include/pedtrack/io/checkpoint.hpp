@@ -1,7 +1,7 @@
 #pragma once
 // Checkpoints of a Tracker: a versioned binary image of everything that changes what its later
 // steps return, so that a tracker restored from one steps bit for bit as the tracker that never
-// stopped (Tracker::save_state, Tracker::load_state in pedtrack/tracker.hpp).
+// stopped (Tracker::save_state, Tracker::load_state in pedtrack/runtime/tracker.hpp).
 //
 // What a checkpoint holds (the Tracker's state; everything else is derived from the config or is
 // per-frame scratch, rebuilt by every step):
@@ -10,12 +10,13 @@
 //   tracks          every Track field: id, kinematic and size Gaussians, last box, existence,
 //                   hits, misses, confirmed, this frame's detection row, appearance memory (mean,
 //                   gallery ring buffer with its count and head)
-//   detector model  the online-EM statistics and score histograms of pedtrack/detector_model.hpp
-//                   and the scores of its rank window in arrival order (re-adding them rebuilds a
-//                   window with the same contents; its internal block layout may differ, the
-//                   ranks it gives cannot: they are counts of comparisons)
-//   detection map   the frame count and every cell's statistics (pedtrack/detection_map.hpp),
-//                   in ascending key order
+//   detector model  the online-EM statistics and score histograms of
+//                   pedtrack/learning/detector_model.hpp and the scores of its rank window in
+//                   arrival order (re-adding them rebuilds a window with the same contents; its
+//                   internal block layout may differ, the ranks it gives cannot: they are counts of
+//                   comparisons)
+//   detection map   the frame count and every cell's statistics
+//                   (pedtrack/learning/detection_map.hpp), in ascending key order
 //   projection      the ground plane given to use_image_projection(): a camera or a homography
 //
 // Byte format, version 2 (all integers little-endian, fixed width; a double is its IEEE-754
@@ -41,8 +42,8 @@
 //               x 9 R, x 3 t; homography: f64 x 9 image-to-ground matrix (row-major)
 //   trailer   u64 FNV-1a 64-bit hash of header and body
 //
-// MultiTracker checkpoints (MultiTracker::save_state in pedtrack/multi_tracker.hpp) wrap one
-// Tracker checkpoint per stream, version 2:
+// MultiTracker checkpoints (MultiTracker::save_state in pedtrack/runtime/multi_tracker.hpp) wrap
+// one Tracker checkpoint per stream, version 2:
 //   header    8 bytes magic "PEDTRKMT", u32 format version, u64 body length L
 //   body      u64 stream count S >= 1; per stream: u64 length, that many bytes: the stream's
 //             Tracker checkpoint (above), in stream order
@@ -73,14 +74,14 @@
 
 #include "pedtrack/config.hpp"
 #include "pedtrack/config_schema.hpp"
-#include "pedtrack/clutter_map.hpp"
 #include "pedtrack/detail/grid.hpp"
-#include "pedtrack/detection_map.hpp"
-#include "pedtrack/detector_model.hpp"
-#include "pedtrack/embedding_memory.hpp"
 #include "pedtrack/errors.hpp"
-#include "pedtrack/ground_plane.hpp"
-#include "pedtrack/track.hpp"
+#include "pedtrack/filter/track.hpp"
+#include "pedtrack/geometry/ground_plane.hpp"
+#include "pedtrack/learning/clutter_map.hpp"
+#include "pedtrack/learning/detection_map.hpp"
+#include "pedtrack/learning/detector_model.hpp"
+#include "pedtrack/learning/embedding_memory.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
@@ -615,7 +616,7 @@ inline std::optional<GroundPlane> read_projection(Reader& r) {
 }  // namespace checkpoint
 
 /// Reads and writes the private state of the classes that declare it a friend (ScoreRanks,
-/// DetectorModel, DetectionMap, Tracker) for pedtrack/checkpoint.hpp; not for other use.
+/// DetectorModel, DetectionMap, Tracker) for pedtrack/io/checkpoint.hpp; not for other use.
 struct CheckpointAccess {
   // ---- ScoreRanks: the window's scores in arrival order ----
   static void write(checkpoint::Writer& w, const ScoreRanks& s) {

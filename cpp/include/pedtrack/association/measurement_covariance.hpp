@@ -1,13 +1,13 @@
 #pragma once
 // Per-measurement noise: when each measurement z_i comes with its own covariance R_i (a ground
-// position propagated from pixel noise, pedtrack/ground_plane.hpp), the innovation covariance
-// depends on the pair, S_ij = H P_j H^T + R_i, so gating, the likelihood and the update use one
-// factorisation per pair instead of one per track:
+// position propagated from pixel noise, pedtrack/geometry/ground_plane.hpp), the innovation
+// covariance depends on the pair, S_ij = H P_j H^T + R_i, so gating, the likelihood and the update
+// use one factorisation per pair instead of one per track:
 //
 //   d^2_ij   = nu_ij^T S_ij^{-1} nu_ij,   log|S_ij|           pairwise_gating
 //            (sparse_pairwise_gating: the same values for the pairs that can be inside the gate,
-//            found by the bound of pedtrack/sparse_gating.hpp with g(S_ij) <= g(H P_j H^T) +
-//            max_i g(R_i); the other pairs get d^2 = +inf and log|S_ij| = NaN, never read)
+//            found by the bound of pedtrack/association/sparse_gating.hpp with g(S_ij) <= g(H P_j
+//            H^T) + max_i g(R_i); the other pairs get d^2 = +inf and log|S_ij| = NaN, never read)
 //   g_ij     = N(z_i; z^_j, S_ij) / P_G inside the gate         gated_likelihoods (log_det)
 //   PDA      the Gaussian mixture of the per-measurement Kalman posteriors, reduced to its
 //            first two moments (Bar-Shalom, Daum and Huang, "The probabilistic data association
@@ -15,7 +15,7 @@
 //              x_i = x + K_i nu_i,  P_i = (I - K_i H) P (I - K_i H)^T + K_i R_i K_i^T (Joseph)
 //              x+  = beta_0 x + sum_i beta_i x_i
 //              P+  = beta_0 (P + (x - x+)(x - x+)^T) + sum_i beta_i (P_i + (x_i - x+)(x_i - x+)^T)
-//            which equals pda_update (pedtrack/pda.hpp) when every R_i is the same R.
+//            which equals pda_update (pedtrack/filter/pda.hpp) when every R_i is the same R.
 // The fixed-R path (no covariances given) does not use this header.
 
 #include <Eigen/Core>
@@ -23,9 +23,9 @@
 #include <limits>
 #include <vector>
 
-#include "pedtrack/kalman.hpp"
-#include "pedtrack/sparse_gating.hpp"
-#include "pedtrack/track.hpp"
+#include "pedtrack/association/sparse_gating.hpp"
+#include "pedtrack/filter/kalman.hpp"
+#include "pedtrack/filter/track.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {

@@ -75,9 +75,9 @@ struct Innovation {
   KalmanGain<N, M> gain;             ///< K = P^- H^T S^{-1}
   double log_det = 0.0;              ///< log |S|
   /// |S|^{1/2} = prod_i L_ii: the Gaussian's normaliser without a logarithm (the gated
-  /// likelihoods of pedtrack/likelihood.hpp). The product of the factor's diagonal cannot
-  /// overflow (it is at most sqrt(prod_i S_ii)) nor, for M = 2, reach 0 (each L_ii is at least
-  /// the square root of the smallest subnormal, 2.2e-162).
+  /// likelihoods of pedtrack/association/likelihood.hpp). The product of the factor's diagonal
+  /// cannot overflow (it is at most sqrt(prod_i S_ii)) nor, for M = 2, reach 0 (each L_ii is at
+  /// least the square root of the smallest subnormal, 2.2e-162).
   double sqrt_det = 0.0;
 };
 

@@ -1,7 +1,7 @@
 #pragma once
 // A detection-probability map over image cells, learned online from the stream: the static
 // occluders (lamp posts, sign boards, parked cars) that the person-occlusion model
-// (pedtrack/occlusion.hpp) does not see.
+// (pedtrack/learning/occlusion.hpp) does not see.
 //
 // Why. A pedestrian walking behind a lamp post is missed for several frames in a row; with one
 // P_D everywhere each miss multiplies its existence odds by 1 - P_D P_G and the track dies there
@@ -112,7 +112,7 @@ class DetectionMap {
   std::size_t cells() const noexcept { return cells_.size(); }
 
  private:
-  friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: saves and restores the cells
+  friend struct CheckpointAccess;  // pedtrack/io/checkpoint.hpp: saves and restores the cells
 
   struct Stats {
     double detected = 0.0, expected = 0.0;

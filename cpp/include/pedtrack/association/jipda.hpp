@@ -7,8 +7,8 @@
 // predicted existence P_{H^j} = P_{k|k-1}(H^j) =: r_j, measurement i, detection probability P_D,
 // gating probability P_G, clutter density lambda. The detection probability may differ per
 // track, P_D,j (JipdaAssociationOptions::track_p_detect, e.g. an occluded track's,
-// pedtrack/occlusion.hpp); the equations below are written with it. Without it P_D,j = P_D for
-// every j (the paper).
+// pedtrack/learning/occlusion.hpp); the equations below are written with it. Without it P_D,j = P_D
+// for every j (the paper).
 //
 //  eq:likelihood             g_ij = P_G^{-1} N(z_i; z^_j, S_j) inside the gate, 0 outside
 //                            (built by the caller: the `likelihood` argument, T x M).
@@ -74,10 +74,10 @@
 
 #include <Eigen/Core>
 
+#include "pedtrack/association/detail/jipda_bp.hpp"
+#include "pedtrack/association/detail/jipda_cluster.hpp"
+#include "pedtrack/association/detail/jipda_tree.hpp"
 #include "pedtrack/config.hpp"
-#include "pedtrack/detail/jipda_bp.hpp"
-#include "pedtrack/detail/jipda_cluster.hpp"
-#include "pedtrack/detail/jipda_tree.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/interrupt.hpp"
 #include "pedtrack/sparse_rows.hpp"

@@ -17,11 +17,11 @@
 // clutter density at a point z is a mixture of the map and the uniform density,
 //     lambda(z) = lambda_bar kappa(z),     kappa(z) = max(kappa_min, alpha k(z) + 1 - alpha),
 //     k(z) = (C(z) / (A lambda_bar) + w) / (F + w),                               A = s^2,
-// where lambda_bar = clutter_count / V is the learned global density (pedtrack/detector_model.hpp),
-// C(z) = sum_n t_n(z) C_n the bilinear interpolation (weights t_n(z) >= 0, summing to 1, of the
-// four nodes around z) of the clutter mass C_n counted at the nodes, F the number of frames
-// counted, and w (LearningConfig::clutter_map_prior_frames) a prior worth w frames of the global
-// density.
+// where lambda_bar = clutter_count / V is the learned global density
+// (pedtrack/learning/detector_model.hpp), C(z) = sum_n t_n(z) C_n the bilinear interpolation
+// (weights t_n(z) >= 0, summing to 1, of the four nodes around z) of the clutter mass C_n counted
+// at the nodes, F the number of frames counted, and w (LearningConfig::clutter_map_prior_frames) a
+// prior worth w frames of the global density.
 // C(z) / (F A) is the moment estimate of the clutter density at z (the clutter counted within a
 // cell's area, per frame), so k integrates to about V over the plane (a density ratio); the prior
 // pulls a place seen little towards lambda_bar, and a map with nothing counted gives k = 1.
@@ -32,7 +32,7 @@
 // than average, the side that breeds false tracks; a place it has not seen keeps lambda_bar.
 //
 // Estimator. Measurement i's clutter mass is the E-step's c_i = u_i (1 - q_i) of
-// pedtrack/detector_model.hpp (u_i its unassigned probability, q_i the probability that an
+// pedtrack/learning/detector_model.hpp (u_i its unassigned probability, q_i the probability that an
 // unassigned detection there is a new target). Each frame, first the mixture weight's online EM
 // with the map as it was (the responsibility of the map for clutter point i is
 // e_i = alpha k_i / (alpha k_i + 1 - alpha)):
@@ -53,8 +53,8 @@
 //
 // Causality. kappa for frame k is read from frames 1..k-1 (the Tracker reads the map before the
 // association and adds the frame after the step's last cancellation point, so a cancelled step
-// leaves the map unchanged). Forgetting is lazy as in pedtrack/detection_map.hpp: a node stores
-// the frame of its last update and is scaled by gamma^(frames since) when read or updated.
+// leaves the map unchanged). Forgetting is lazy as in pedtrack/learning/detection_map.hpp: a node
+// stores the frame of its last update and is scaled by gamma^(frames since) when read or updated.
 
 #include <algorithm>
 #include <array>
@@ -66,8 +66,8 @@
 
 #include "pedtrack/config.hpp"
 #include "pedtrack/detail/grid.hpp"
-#include "pedtrack/types.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/types.hpp"
 
 namespace pedtrack {
 
@@ -207,7 +207,7 @@ class ClutterMap {
   double frames() const noexcept { return frames_; }
 
  private:
-  friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: saves and restores the nodes
+  friend struct CheckpointAccess;  // pedtrack/io/checkpoint.hpp: saves and restores the nodes
 
   struct Node {
     double mass = 0.0;

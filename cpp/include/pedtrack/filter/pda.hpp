@@ -15,7 +15,7 @@
 
 #include <Eigen/Core>
 
-#include "pedtrack/kalman.hpp"
+#include "pedtrack/filter/kalman.hpp"
 #include "pedtrack/sparse_rows.hpp"
 #include "pedtrack/types.hpp"
 

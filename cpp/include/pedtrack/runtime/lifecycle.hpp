@@ -20,7 +20,7 @@
 #include <optional>
 
 #include "pedtrack/config.hpp"
-#include "pedtrack/track.hpp"
+#include "pedtrack/filter/track.hpp"
 
 namespace pedtrack {
 

@@ -3,11 +3,11 @@
 // association probabilities beta (soft for JIPDA, 0/1 for GNN), the posterior existence, and the
 // probability that each measurement is no track's (which drives births).
 //
-//   JIPDA (pedtrack/jipda.hpp): beta_ij, beta_0j, r_j^+ and 1 - sum_j P(H^j, H_i^j | Z) as given;
-//         the state update is PDA (pedtrack/pda.hpp).
-//   GNN   (pedtrack/gnn.hpp): beta_ij = 1 for the assigned pair, beta_0j = 1 for an unassigned
-//         track; existence is not modelled (NaN); a measurement is unassigned (1) or not (0);
-//         the state update is the Kalman update with the assigned measurement.
+//   JIPDA (pedtrack/association/jipda.hpp): beta_ij, beta_0j, r_j^+ and 1 - sum_j P(H^j, H_i^j | Z)
+//         as given; the state update is PDA (pedtrack/filter/pda.hpp).
+//   GNN   (pedtrack/association/gnn.hpp): beta_ij = 1 for the assigned pair, beta_0j = 1 for an
+//         unassigned track; existence is not modelled (NaN); a measurement is unassigned (1) or not
+//         (0); the state update is the Kalman update with the assigned measurement.
 // best_measurement() is the rule shared by both for "which detection updated the track":
 // the i with the largest beta_ij if it beats beta_0j. beta is kept sparse (the scored pairs).
 
@@ -19,8 +19,8 @@
 #include <utility>
 #include <vector>
 
-#include "pedtrack/assignment.hpp"
-#include "pedtrack/jipda.hpp"
+#include "pedtrack/association/assignment.hpp"
+#include "pedtrack/association/jipda.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {

@@ -6,8 +6,8 @@
 // Two memories, chosen by GnnConfig::memory for GNN (JIPDA always keeps the mean):
 //   moving average   e <- normalise(m e + (1 - m) e_new)            (hard update, GNN hit)
 //                    e <- normalise((1 - (1 - m) B) e + (1 - m) sum_i beta_i e_i),  B = sum_i beta_i
-//                                                                   (soft update, JIPDA; see
-//                                                                    pedtrack/appearance.hpp)
+//                                                       (soft update, JIPDA; see
+//                                                        pedtrack/learning/appearance.hpp)
 //                    distance d(e_new) = 1 - e . e_new  (cosine distance, in [0, 2])
 //   gallery          the last K embeddings in a ring buffer; d(e_new) = min_k (1 - g_k . e_new)
 // An empty memory (no embedding yet) is infinitely far from everything.
@@ -16,8 +16,8 @@
 #include <algorithm>
 #include <limits>
 
-#include "pedtrack/appearance.hpp"
 #include "pedtrack/config.hpp"
+#include "pedtrack/learning/appearance.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {

@@ -3,7 +3,7 @@
 // innovated against the frame's measurements, updated and initiated.
 //
 // State. The kinematic state x = [x, vx, y, vy] of the tracked point (box centre or foot, or an
-// external position) follows the constant-velocity model (pedtrack/motion.hpp) with white
+// external position) follows the constant-velocity model (pedtrack/filter/motion.hpp) with white
 // acceleration noise sigma_q; the measurement is the point, z = H x + w, w ~ N(0, R),
 // R = diag((rho sigma_r)^2, sigma_r^2) with rho = noise_x_ratio. The box size s = (w, h) is a
 // random walk beside it: s_k = s_{k-1} + q, q ~ N(0, (size.sigma_q h)^2 dt I), measured with
@@ -25,10 +25,10 @@
 #include <vector>
 
 #include "pedtrack/config.hpp"
-#include "pedtrack/embedding_memory.hpp"
+#include "pedtrack/filter/kalman.hpp"
+#include "pedtrack/filter/motion.hpp"
 #include "pedtrack/frame.hpp"
-#include "pedtrack/kalman.hpp"
-#include "pedtrack/motion.hpp"
+#include "pedtrack/learning/embedding_memory.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {

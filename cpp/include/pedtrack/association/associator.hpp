@@ -2,31 +2,32 @@
 // The association step of a Tracker, one value type per method, each composed of the free
 // functions that do the work:
 //
-//   JipdaAssociator  likelihood g_ij (pedtrack/likelihood.hpp, with the appearance ratio when
-//                    the frame has embeddings) -> jipda_association (pedtrack/jipda.hpp)
-//   GnnAssociator    costs (pedtrack/gnn.hpp, appearance distances from each track's memory)
-//                    -> linear assignment (pedtrack/assignment.hpp): per connected component
-//                    of the allowed gated pairs when pairs outside the gate are forbidden, else
-//                    of the whole T x n cost matrix
+//   JipdaAssociator  likelihood g_ij (pedtrack/association/likelihood.hpp, with the appearance
+//                    ratio when the frame has embeddings) -> jipda_association
+//                    (pedtrack/association/jipda.hpp)
+//   GnnAssociator    costs (pedtrack/association/gnn.hpp, appearance distances from each track's
+//                    memory) -> linear assignment (pedtrack/association/assignment.hpp): per
+//                    connected component of the allowed gated pairs when pairs outside the gate are
+//                    forbidden, else of the whole T x n cost matrix
 //
 // Both map (tracks, squared distances d2 or the gated pairs, measurements) to an Association
-// (pedtrack/association.hpp); the Tracker holds one of them in an std::variant.
+// (pedtrack/association/association.hpp); the Tracker holds one of them in an std::variant.
 
 #include <Eigen/Core>
 #include <optional>
 #include <variant>
 #include <vector>
 
-#include "pedtrack/association.hpp"
+#include "pedtrack/association/association.hpp"
+#include "pedtrack/association/gating.hpp"
+#include "pedtrack/association/gnn.hpp"
+#include "pedtrack/association/jipda.hpp"
+#include "pedtrack/association/likelihood.hpp"
+#include "pedtrack/association/sparse_gating.hpp"
 #include "pedtrack/config.hpp"
-#include "pedtrack/detector_model.hpp"
-#include "pedtrack/embedding_memory.hpp"
-#include "pedtrack/gating.hpp"
-#include "pedtrack/gnn.hpp"
-#include "pedtrack/jipda.hpp"
-#include "pedtrack/likelihood.hpp"
-#include "pedtrack/sparse_gating.hpp"
-#include "pedtrack/track.hpp"
+#include "pedtrack/filter/track.hpp"
+#include "pedtrack/learning/detector_model.hpp"
+#include "pedtrack/learning/embedding_memory.hpp"
 
 namespace pedtrack {
 
@@ -50,10 +51,10 @@ class JipdaAssociator {
   /// score ranks u_i of the measurements, or nullptr to use the configured values.
   /// `pair_log_det`: log|S_ij| with per-measurement noise (T x n), or nullptr. The gated pairs
   /// come from `d2_pairs` (d^2 <= gamma, sparse gating) or, when it is nullptr, from the dense d2.
-  /// `detect_factors`: f_j in (0, 1] per track, P_D,j = P_D f_j (pedtrack/occlusion.hpp), or
-  /// nullptr for one P_D. `clutter_factors`: kappa_i per measurement, the clutter density at
-  /// measurement i over the global one (pedtrack/clutter_map.hpp), or nullptr for kappa_i = 1;
-  /// read with the learned model only (g_ij / kappa_i, exact for a non-homogeneous density).
+  /// `detect_factors`: f_j in (0, 1] per track, P_D,j = P_D f_j (pedtrack/learning/occlusion.hpp),
+  /// or nullptr for one P_D. `clutter_factors`: kappa_i per measurement, the clutter density at
+  /// measurement i over the global one (pedtrack/learning/clutter_map.hpp), or nullptr for kappa_i
+  /// = 1; read with the learned model only (g_ij / kappa_i, exact for a non-homogeneous density).
   void operator()(const std::vector<Track>& tracks,
                   const std::vector<Innovation<kStateDim, kMeasurementDim>>& innovations,
                   const Eigen::Ref<const RowMatrixXd>& d2, const SparseRows* d2_pairs,

@@ -17,7 +17,7 @@
 #include <cmath>
 
 #include "pedtrack/errors.hpp"
-#include "pedtrack/kalman.hpp"
+#include "pedtrack/filter/kalman.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {

@@ -10,19 +10,19 @@
 //   whose |S_ij| comes as log|S_ij|, exp(-(M log 2 pi + log|S_ij| + d^2_ij) / 2 - log P_G)).
 //   With appearance: g_ij rho(s_ij), log rho(s) = log p(s | kappa_same) - log p(s | kappa_other),
 //   s_ij = e_j . e_i the cosine similarity of track j's memory and detection i's unit embedding
-//   (pedtrack/appearance.hpp), added to the exponent. A factor of measurement i alone (the score
-//   evidence of pedtrack/detector_model.hpp) multiplies the result.
+//   (pedtrack/learning/appearance.hpp), added to the exponent. A factor of measurement i alone (the
+//   score evidence of pedtrack/learning/detector_model.hpp) multiplies the result.
 
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
 #include <vector>
 
-#include "pedtrack/appearance.hpp"
 #include "pedtrack/config.hpp"
-#include "pedtrack/embedding_memory.hpp"
 #include "pedtrack/errors.hpp"
-#include "pedtrack/kalman.hpp"
+#include "pedtrack/filter/kalman.hpp"
+#include "pedtrack/learning/appearance.hpp"
+#include "pedtrack/learning/embedding_memory.hpp"
 #include "pedtrack/sparse_rows.hpp"
 #include "pedtrack/types.hpp"
 
@@ -171,8 +171,8 @@ inline void gated_pairs_from_dense(const Eigen::Ref<const RowMatrixXd>& d2, doub
 /// g_ij (T x n) from the innovations, their squared distances d2 (T x n) and the gate gamma;
 /// `log_ratio` (T x n, or empty) is added to log g_ij inside the gate. `pair_log_det` (T x n,
 /// or nullptr) replaces log|S_j| by log|S_ij| (per-measurement noise,
-/// pedtrack/measurement_covariance.hpp). Throws InvalidArgument on mismatched shapes or a p_gate
-/// outside (0, 1).
+/// pedtrack/association/measurement_covariance.hpp). Throws InvalidArgument on mismatched shapes or
+/// a p_gate outside (0, 1).
 template <int N, int M>
 RowMatrixXd gated_likelihoods(const std::vector<Innovation<N, M>>& innovations,
                               const Eigen::Ref<const RowMatrixXd>& d2, double gate, double p_gate,

@@ -24,18 +24,18 @@
 //    an existing track, a new target, or clutter. E-step, from this frame's JIPDA marginals:
 //        w_i  = sum_j P(H^j, H_i^j | Z) = 1 - unassigned_i                  existing track
 //        q_i  = beta_N p_T(u_i) / (beta_N p_T(u_i) + lambda_C p_C(u_i))      new | unassigned
-//    (with the clutter map of pedtrack/clutter_map.hpp, lambda_C is kappa_i lambda_C: the clutter
-//    rate at measurement i's place)
+//    (with the clutter map of pedtrack/learning/clutter_map.hpp, lambda_C is kappa_i lambda_C: the
+//    clutter rate at measurement i's place)
 //        n_i  = unassigned_i q_i,   c_i = unassigned_i (1 - q_i)              new, clutter
 //    sufficient statistics, each S <- gamma S + (this frame), gamma = 1 - 1 / memory_frames:
 //        D = sum_i w_i,  R = sum_j r_j^+ P_G,  N = sum_i n_i,  C = sum_i c_i,  F = frames,
 //        T_b = sum_{i in bin b} (w_i + n_i),   K_b = sum_{i in bin b} c_i
 //    M-step (priors as pseudo-counts):
 //        P_D = (D + P_D0 prior_weight) / (R + prior_weight), clamped into [p_min, p_max]
-//    With the occlusion model (pedtrack/occlusion.hpp) track j is detected with P_D,j = P_D f_j,
-//    f_j its visibility factor, and P_D is the base (unoccluded) rate: R = P_G sum_j f_j r_j^+
-//    (the Tracker's expected_targets). Then E[D] = sum_j P_D f_j P_G r_j = P_D R, so D / R is the
-//    moment estimate of the base P_D (the exposure-weighted rate of a Poisson count; it is the
+//    With the occlusion model (pedtrack/learning/occlusion.hpp) track j is detected with P_D,j =
+//    P_D f_j, f_j its visibility factor, and P_D is the base (unoccluded) rate: R = P_G sum_j f_j
+//    r_j^+ (the Tracker's expected_targets). Then E[D] = sum_j P_D f_j P_G r_j = P_D R, so D / R is
+//    the moment estimate of the base P_D (the exposure-weighted rate of a Poisson count; it is the
 //    maximum-likelihood estimate when every f_j is 0 or 1, and f_j = 1 gives the formula above).
 //    A fully hidden track (f_j -> 0) adds neither detections nor exposure, so occlusions no
 //    longer pull the learned P_D down.
@@ -195,7 +195,7 @@ class ScoreRanks {
   std::size_t size() const noexcept { return size_; }
 
  private:
-  friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: the window in arrival order
+  friend struct CheckpointAccess;  // pedtrack/io/checkpoint.hpp: the window in arrival order
   /// One addition of add_and_rank(): whether it dropped the oldest score, and that score (the
   /// pad, never read, when it dropped none).
   struct Added {
@@ -424,7 +424,7 @@ struct DetectorEvidence {
   /// P_G sum_j f_j r_j^+ over the tracks that existed before (f_j = 1 without occlusion model)
   double expected_targets = 0.0;
   /// kappa_i, the clutter-map factor of each measurement's clutter density
-  /// (pedtrack/clutter_map.hpp), or nullptr for the homogeneous density (kappa_i = 1).
+  /// (pedtrack/learning/clutter_map.hpp), or nullptr for the homogeneous density (kappa_i = 1).
   const VectorXd* clutter_factors = nullptr;
 };
 
@@ -491,8 +491,8 @@ class DetectorModel {
   double new_target_probability(double u) const {
     return new_target_probability(u, birth_count(), clutter_count());
   }
-  /// q(u) where the clutter density is kappa times the global one (pedtrack/clutter_map.hpp):
-  /// beta p_T(u) / (beta p_T(u) + kappa C p_C(u)).
+  /// q(u) where the clutter density is kappa times the global one
+  /// (pedtrack/learning/clutter_map.hpp): beta p_T(u) / (beta p_T(u) + kappa C p_C(u)).
   double new_target_probability(double u, double kappa) const {
     return new_target_probability(u, birth_count(), kappa * clutter_count());
   }
@@ -580,7 +580,7 @@ class DetectorModel {
     clutter_total_ = total(clutter_, false);
   }
 
-  friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: saves and restores the statistics
+  friend struct CheckpointAccess;  // pedtrack/io/checkpoint.hpp: saves and restores the statistics
 
   double density(const std::vector<double>& counts, double total, double u, bool rising) const {
     if (!c_.score_evidence) return 1.0;

@@ -1,5 +1,5 @@
 #pragma once
-// Internals of pedtrack/jipda.hpp: approximate marginals of one cluster by loopy belief
+// Internals of pedtrack/association/jipda.hpp: approximate marginals of one cluster by loopy belief
 // propagation (Williams and Lau, "Approximate evaluation of marginal association probabilities
 // with belief propagation", IEEE Trans. AES 50(4), 2014), used past the exactness bound.
 //
@@ -26,7 +26,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "pedtrack/detail/jipda_cluster.hpp"
+#include "pedtrack/association/detail/jipda_cluster.hpp"
 #include "pedtrack/interrupt.hpp"
 
 namespace pedtrack::detail {

@@ -19,15 +19,15 @@
 #include <utility>
 #include <vector>
 
-#include "pedtrack/camera_motion.hpp"
+#include "pedtrack/geometry/camera_motion.hpp"
 
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
-#include "pedtrack/ground_plane.hpp"
+#include "pedtrack/geometry/ground_plane.hpp"
 #include "pedtrack/io/detection_stream.hpp"
 #include "pedtrack/io/mot.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 namespace pedtrack {
 
@@ -335,7 +335,8 @@ class SequenceRunner {
                          covariances};
     // Validate before the camera motion moves the tracks, so a rejected frame changes nothing.
     validate_frame(view, tracker_.embedding_dim(), tracker_.last_timestamp());
-    if (boxes.rows() > 0) {  // a crowded frame (pedtrack/limits.hpp), named by file and line
+    // a crowded frame (pedtrack/runtime/limits.hpp), named by file and line
+    if (boxes.rows() > 0) {
       try {
         check_detection_count(view, tracker_.config().detection);
       } catch (const InvalidArgument& e) {

@@ -2,7 +2,7 @@
 // The Tracker: composes predict, gate, associate (exact JIPDA or GNN), update, lifecycle and
 // report for one frame at a time. It holds no algorithm itself; each part lives in its own
 // header and is usable alone:
-//   measurements   Measurements::assign                       pedtrack/track.hpp
+//   measurements   Measurements::assign                       pedtrack/filter/track.hpp
 //   predict        TrackModel::predict, LifecycleRules::predict  track.hpp, lifecycle.hpp
 //   gate           TrackModel::innovate, sparse_gate_pairs (JIPDA and gated GNN: the pairs
 //                  inside the gate, sparse_rows.hpp)                             track.hpp,
@@ -38,16 +38,16 @@
 //      probability that measurement i came from track j, and one minus the sum over j is the
 //      probability that it came from clutter or a new target.
 //   8. confirm when r_j > w_confirm (sticky); delete when r_j < w_delete
-// With embeddings (JIPDA, pedtrack/appearance.hpp): step 4 multiplies g_ij by the appearance
-// likelihood ratio rho(s_ij) = p(s_ij | kappa_same) / p(s_ij | kappa_other) of the cosine
-// similarity s_ij of detection i's embedding and track j's memory e_j (in logs: log g_ij +
+// With embeddings (JIPDA, pedtrack/learning/appearance.hpp): step 4 multiplies g_ij by the
+// appearance likelihood ratio rho(s_ij) = p(s_ij | kappa_same) / p(s_ij | kappa_other) of the
+// cosine similarity s_ij of detection i's embedding and track j's memory e_j (in logs: log g_ij +
 // log rho(s_ij), exponentiated once); after step 5 the memory takes the beta-weighted update
 // e_j <- normalise((1 - (1 - m) B_j) e_j + (1 - m) sum_i beta_ij e_i), B_j = sum_i beta_ij; a
 // newborn track's memory is its detection's embedding. kappa_same = kappa_other (the default)
 // leaves every likelihood, and so the output, exactly as without embeddings.
 //
-// Moving camera (pedtrack/camera_motion.hpp): apply_camera_motion([A | t]) before step() maps
-// every track from the previous frame's image coordinates to the current one's: p' = A p + t,
+// Moving camera (pedtrack/geometry/camera_motion.hpp): apply_camera_motion([A | t]) before step()
+// maps every track from the previous frame's image coordinates to the current one's: p' = A p + t,
 // v' = A v, P' = T P T^T, box size scaled by sqrt|det A|.
 //
 // Per frame (GNN, the paper's appearance tracker, generalised):
@@ -60,7 +60,7 @@
 // Box size (w, h) is a random walk filtered beside the kinematic state (SizeConfig).
 //
 // A rejected step() (InvalidArgument) leaves the tracker exactly as it was: inputs are validated
-// before anything changes. Limits (pedtrack/limits.hpp): a frame with more than
+// before anything changes. Limits (pedtrack/runtime/limits.hpp): a frame with more than
 // detection.max_detections used detections is refused; a time step that is not finite or
 // negative is refused; a track the motion model cannot carry over the time gap (position
 // standard deviation above kinematic.max_position_sigma sqrt(V), or a non-finite prediction)
@@ -79,26 +79,26 @@
 #include <variant>
 #include <vector>
 
-#include "pedtrack/associator.hpp"
-#include "pedtrack/association.hpp"
-#include "pedtrack/camera_motion.hpp"
-#include "pedtrack/checkpoint.hpp"
-#include "pedtrack/clutter_map.hpp"
+#include "pedtrack/association/association.hpp"
+#include "pedtrack/association/associator.hpp"
+#include "pedtrack/association/gating.hpp"
+#include "pedtrack/association/measurement_covariance.hpp"
+#include "pedtrack/association/sparse_gating.hpp"
 #include "pedtrack/config.hpp"
-#include "pedtrack/detection_map.hpp"
-#include "pedtrack/detector_model.hpp"
+#include "pedtrack/filter/track.hpp"
 #include "pedtrack/frame.hpp"
-#include "pedtrack/gating.hpp"
-#include "pedtrack/ground_plane.hpp"
+#include "pedtrack/geometry/camera_motion.hpp"
+#include "pedtrack/geometry/ground_plane.hpp"
 #include "pedtrack/interrupt.hpp"
-#include "pedtrack/lifecycle.hpp"
-#include "pedtrack/measurement_covariance.hpp"
-#include "pedtrack/occlusion.hpp"
-#include "pedtrack/sparse_gating.hpp"
-#include "pedtrack/limits.hpp"
-#include "pedtrack/track.hpp"
+#include "pedtrack/io/checkpoint.hpp"
+#include "pedtrack/learning/clutter_map.hpp"
+#include "pedtrack/learning/detection_map.hpp"
+#include "pedtrack/learning/detector_model.hpp"
+#include "pedtrack/learning/occlusion.hpp"
+#include "pedtrack/runtime/lifecycle.hpp"
+#include "pedtrack/runtime/limits.hpp"
+#include "pedtrack/runtime/update.hpp"
 #include "pedtrack/types.hpp"
-#include "pedtrack/update.hpp"
 
 namespace pedtrack {
 
@@ -146,8 +146,8 @@ class Tracker {
 
   /// Maps every track from the previous frame's image coordinates to the current frame's (call
   /// it before the step() of the current frame): p' = A p + t, v' = A v, P' = T P T^T, box size
-  /// scaled by sqrt|det A| (pedtrack/camera_motion.hpp). Throws InvalidArgument, leaving the
-  /// tracker unchanged, unless `affine` is finite with an invertible A.
+  /// scaled by sqrt|det A| (pedtrack/geometry/camera_motion.hpp). Throws InvalidArgument, leaving
+  /// the tracker unchanged, unless `affine` is finite with an invertible A.
   void apply_camera_motion(const Affine& affine) {
     validate_camera_motion(affine);
     for (auto& track : tracks_) {
@@ -165,7 +165,7 @@ class Tracker {
 
   /// A versioned binary checkpoint of everything that changes what later steps return: the
   /// config, the tracks, the counters, the detector model, the detection map and the image
-  /// projection (the format: pedtrack/checkpoint.hpp). load_state() of it steps bit for bit as
+  /// projection (the format: pedtrack/io/checkpoint.hpp). load_state() of it steps bit for bit as
   /// this tracker does.
   std::string save_state() const { return CheckpointAccess::save_tracker(*this); }
 
@@ -220,7 +220,7 @@ class Tracker {
   }
 
  private:
-  friend struct CheckpointAccess;  // pedtrack/checkpoint.hpp: save_state, load_state
+  friend struct CheckpointAccess;  // pedtrack/io/checkpoint.hpp: save_state, load_state
 
   /// The step of a validated frame at time t, dt after the previous one, into `result` (births
   /// and deaths empty).
@@ -319,15 +319,15 @@ class Tracker {
 
   /// Innovation statistics of every track and the squared distances to every measurement.
   void gate(const Interrupt* interrupt) {
-    // No log|S_j|: JIPDA's likelihoods take |S_j|^{1/2} (pedtrack/likelihood.hpp), GNN's costs
-    // are distances.
+    // No log|S_j|: JIPDA's likelihoods take |S_j|^{1/2} (pedtrack/association/likelihood.hpp),
+    // GNN's costs are distances.
     kinematic_innovations_.resize(tracks_.size());
     size_innovations_.resize(tracks_.size());
     for (std::size_t j = 0; j < tracks_.size(); ++j)
       model_.innovate_into(tracks_[j], /*position_log_det=*/false, kinematic_innovations_[j],
                            size_innovations_[j]);
-    // Sparse gating (pedtrack/sparse_gating.hpp) wherever d^2 outside the gate is never read:
-    // the same gate decisions and in-gate values, +inf for the pairs left out.
+    // Sparse gating (pedtrack/association/sparse_gating.hpp) wherever d^2 outside the gate is never
+    // read: the same gate decisions and in-gate values, +inf for the pairs left out.
     const std::optional<double> gate = sparse_gate();
     use_pairs_ = false;
     if (measurements_.has_covariances()) {  // S_ij = H P_j H^T + R_i per pair
@@ -381,7 +381,7 @@ class Tracker {
   /// P_G sum_j f_j r_j^+ over the tracks of the association (f_j = 1 without occlusion): the
   /// expected detectable targets in units of the base P_D. E[detections of track j] =
   /// P_D f_j P_G r_j, so D / (P_G sum_j f_j r_j^+) estimates the base P_D
-  /// (pedtrack/detector_model.hpp, step 4).
+  /// (pedtrack/learning/detector_model.hpp, step 4).
   double learn_expected_targets(const Association& association,
                                 const VectorXd* detect_factors) const {
     if (!learning_) return 0.0;
@@ -389,8 +389,9 @@ class Tracker {
     return config_.jipda.p_gate * association.existence.dot(*detect_factors);
   }
 
-  /// f_j of every predicted track (pedtrack/occlusion.hpp), times m(c_j) with the static map
-  /// (pedtrack/detection_map.hpp), or nullptr when both are off (or the method is GNN).
+  /// f_j of every predicted track (pedtrack/learning/occlusion.hpp), times m(c_j) with the static
+  /// map (pedtrack/learning/detection_map.hpp), or nullptr when both are off (or the method is
+  /// GNN).
   const VectorXd* occlusion(bool has_positions) {
     const OcclusionConfig& oc = config_.occlusion;
     if (!(oc.enabled || oc.static_map) || config_.method != Method::kJipda) return nullptr;
@@ -457,7 +458,7 @@ class Tracker {
     return track.last_box;
   }
 
-  /// kappa_i of this frame's measurements (pedtrack/clutter_map.hpp), read before the
+  /// kappa_i of this frame's measurements (pedtrack/learning/clutter_map.hpp), read before the
   /// association from the frames before; nullptr when the map is off (or the method is GNN).
   const VectorXd* clutter_map_factors() {
     if (!clutter_map_on()) return nullptr;
@@ -476,7 +477,7 @@ class Tracker {
   }
 
   /// Adds this frame's clutter masses c_i = u_i (1 - q_i) to the clutter map (the E-step of
-  /// pedtrack/detector_model.hpp with the rates this frame used). Runs after the last
+  /// pedtrack/learning/detector_model.hpp with the rates this frame used). Runs after the last
   /// cancellation point, before the detector model learns the frame.
   void learn_clutter_map(const Association& association, const VectorXd* clutter_factors) {
     if (clutter_factors == nullptr) return;

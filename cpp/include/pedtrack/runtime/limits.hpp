@@ -2,7 +2,7 @@
 // Limits of one frame, checked by Tracker::step: what the motion model can carry over a time gap,
 // and how many detections one frame may bring.
 //
-// Time gap. Over a step of dt the CV model (pedtrack/motion.hpp) grows a track's position
+// Time gap. Over a step of dt the CV model (pedtrack/filter/motion.hpp) grows a track's position
 // variance by sigma_q^2 dt^4 / 4 + dt^2 P_vv + ..., so a long enough gap (a camera paused, a
 // first frame without time stamp followed by UNIX times) leaves the track with no information
 // about where its target is, and, far enough (about 5.6e7 s in pixels), with a covariance whose
@@ -28,8 +28,8 @@
 // (InvalidArgument naming the count and the setting; the tracker unchanged) before any work.
 // The default 2048 is about ten times the most crowded MOTChallenge frames (MOT20: a few hundred
 // pedestrians); with as many tracks, a frame's pair matrices are 2048^2 x 8 bytes = 34 MB each.
-// The association itself is bounded too (pedtrack/jipda.hpp: exactness decided up front, belief
-// propagation within a work budget).
+// The association itself is bounded too (pedtrack/association/jipda.hpp: exactness decided up
+// front, belief propagation within a work budget).
 
 #include <Eigen/Core>
 
@@ -38,8 +38,8 @@
 
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/filter/track.hpp"
 #include "pedtrack/frame.hpp"
-#include "pedtrack/track.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {

@@ -23,11 +23,11 @@
 #include <thread>
 #include <vector>
 
-#include "pedtrack/checkpoint.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/io/checkpoint.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 
 namespace pedtrack {
 
@@ -140,7 +140,7 @@ class MultiTracker {
   }
 
   /// A versioned binary checkpoint of every stream: one Tracker::save_state() per stream in
-  /// stream order (the format: pedtrack/checkpoint.hpp). load_state() of it steps every stream
+  /// stream order (the format: pedtrack/io/checkpoint.hpp). load_state() of it steps every stream
   /// bit for bit as this MultiTracker; the thread count is not state (results do not depend on
   /// it) and is chosen again on loading.
   std::string save_state() const {

@@ -1,7 +1,7 @@
 #pragma once
-// Internals of pedtrack/jipda.hpp: exact marginals of one cluster by a hypothesis tree in the
-// manner of the efficient hypothesis management (EHM) of Maskell et al. (2004) and Horridge and
-// Maskell (2006).
+// Internals of pedtrack/association/jipda.hpp: exact marginals of one cluster by a hypothesis tree
+// in the manner of the efficient hypothesis management (EHM) of Maskell et al. (2004) and Horridge
+// and Maskell (2006).
 //
 // Tracks are processed one per level in an order pi(0..n-1). The node of level l is keyed by
 //   S = { measurements used by the tracks before l that are still gated by a track at or after l },
@@ -52,7 +52,7 @@
 #include <utility>
 #include <vector>
 
-#include "pedtrack/detail/jipda_cluster.hpp"
+#include "pedtrack/association/detail/jipda_cluster.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/interrupt.hpp"
 

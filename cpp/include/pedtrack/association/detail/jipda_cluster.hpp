@@ -1,6 +1,6 @@
 #pragma once
-// Internals of pedtrack/jipda.hpp: one cluster of the validation graph as the exact and the
-// approximate solvers see it, and what they return.
+// Internals of pedtrack/association/jipda.hpp: one cluster of the validation graph as the exact and
+// the approximate solvers see it, and what they return.
 //
 // Every joint event A takes exactly one factor from every track j: either its miss weight
 // (1 - P_D P_G r_j) or one assignment weight P_D P_G r_j g_ij / lambda. Dividing all of track j's

@@ -2,7 +2,7 @@
 // The state update of one track from its association: the kinematic state, the box size and the
 // appearance memory, by the association's update kind.
 //
-//   StateUpdate::kPda   PDA of state and size with beta_ij (pedtrack/pda.hpp, the paper's
+//   StateUpdate::kPda   PDA of state and size with beta_ij (pedtrack/filter/pda.hpp, the paper's
 //                       eqs. jipda_state_update / jipda_cov_update); the memory takes the soft
 //                       beta-weighted update (AppearanceMemory::blend).
 //   StateUpdate::kHard  Kalman update (Joseph form) with the best measurement, if any; the memory
@@ -14,12 +14,12 @@
 
 #include <Eigen/Core>
 
-#include "pedtrack/association.hpp"
-#include "pedtrack/embedding_memory.hpp"
+#include "pedtrack/association/association.hpp"
+#include "pedtrack/association/measurement_covariance.hpp"
+#include "pedtrack/filter/pda.hpp"
+#include "pedtrack/filter/track.hpp"
 #include "pedtrack/frame.hpp"
-#include "pedtrack/measurement_covariance.hpp"
-#include "pedtrack/pda.hpp"
-#include "pedtrack/track.hpp"
+#include "pedtrack/learning/embedding_memory.hpp"
 
 namespace pedtrack {
 

@@ -34,9 +34,10 @@
 #include <utility>
 #include <vector>
 
+#include "pedtrack/association/gating.hpp"
 #include "pedtrack/errors.hpp"
+#include "pedtrack/filter/kalman.hpp"
 #include "pedtrack/interrupt.hpp"
-#include "pedtrack/kalman.hpp"
 #include "pedtrack/sparse_rows.hpp"
 #include "pedtrack/types.hpp"
 

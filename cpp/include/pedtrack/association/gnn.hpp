@@ -4,7 +4,7 @@
 //
 //   cost_ij = w a_ij + (1 - w) d^2_ij / gamma
 //     a_ij    = cosine distance of detection i's unit embedding to track j's memory, in [0, 2]
-//               (pedtrack/embedding_memory.hpp; +inf for an empty memory)
+//               (pedtrack/learning/embedding_memory.hpp; +inf for an empty memory)
 //     d^2_ij  = squared Mahalanobis distance, gamma = chi2^-1(P_G, 2) (d^2 / gamma <= 1 inside
 //               the gate)
 //     w       = GnnConfig::appearance_weight, 0 without embeddings (kinematic GNN)
@@ -12,7 +12,7 @@
 // and a pair is forbidden (+inf) when it is outside the gate (with kinematic_gate, or always
 // without embeddings), when a_ij > max_appearance_distance (with embeddings and w > 0), or when
 // cost_ij > max_cost. The minimum-cost assignment that matches the most allowed pairs
-// (pedtrack/assignment.hpp) decides the matches.
+// (pedtrack/association/assignment.hpp) decides the matches.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -20,8 +20,8 @@
 #include <numeric>
 #include <vector>
 
-#include "pedtrack/assignment.hpp"
-#include "pedtrack/association.hpp"
+#include "pedtrack/association/assignment.hpp"
+#include "pedtrack/association/association.hpp"
 #include "pedtrack/config.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/interrupt.hpp"
@@ -111,8 +111,8 @@ struct GnnWorkspace {
 /// gated pair and is called only when the rule reads it.
 ///
 /// The assignment is solved per connected component of the allowed pairs, each as the dense
-/// problem of its tracks and measurements (pedtrack/assignment.hpp; a component of one pair is
-/// matched directly). The objective (most matches, then least total cost) is a sum over the
+/// problem of its tracks and measurements (pedtrack/association/assignment.hpp; a component of one
+/// pair is matched directly). The objective (most matches, then least total cost) is a sum over the
 /// components and no constraint crosses them, so the union of the components' optima is an
 /// optimum of the whole T x n matrix: the matching gnn_association(gnn_costs(...)) finds
 /// wherever the optimum is unique (tested against it), in O(pairs) work plus the components'

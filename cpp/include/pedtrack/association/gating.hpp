@@ -40,8 +40,8 @@
 #include <vector>
 
 #include "pedtrack/errors.hpp"
+#include "pedtrack/filter/kalman.hpp"
 #include "pedtrack/interrupt.hpp"
-#include "pedtrack/kalman.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
