@@ -44,7 +44,7 @@
 //     with efficient exact JPDAF implementation", FUSION 2006): nodes at track level l are keyed
 //     by the measurements used before l that are still gated at or after l; a forward and a
 //     backward pass, each normalised per level, give all marginals (detail/jipda_tree.hpp).
-//     A cluster of two tracks takes the same factors in closed form (below, in jipda_marginals:
+//     A cluster of two tracks takes the same factors in closed form (JipdaPass::solve_two_tracks:
 //     sums of the other track's weights), counted as the 3 + s nodes its tree would build (s
 //     shared measurements) and held to the same bounds as that tree.
 //  4. A cluster whose tree would exceed options.max_exact_nodes nodes (in the chosen elimination
@@ -276,6 +276,364 @@ inline void check_jipda_sparse_inputs(const SparseRows& likelihood,
 
 namespace detail {
 
+/// One call of jipda_marginals: its arguments, its outputs and the frame's tree budget, with the
+/// steps of the computation (header comment) as members. run() takes the clusters (step 1) in
+/// order and solves each by the first of solve_one_track (one track, closed form),
+/// solve_two_tracks (two tracks, closed form) and solve_cluster (steps 2-5) that applies; each
+/// ends in posterior() (eq:p_exist_detected_i .. eq:beta_a_posteriori) and the birth marginals
+/// of the cluster's measurements.
+class JipdaPass {
+ public:
+  JipdaPass(const SparseRows& likelihood, const Eigen::Ref<const VectorXd>& existence,
+            const JipdaAssociationOptions& options, JipdaMarginals& out, JipdaWorkspace& ws)
+      : likelihood_(likelihood),
+        existence_(existence),
+        options_(options),
+        out_(out),
+        ws_(ws),
+        num_tracks_(static_cast<int>(likelihood.rows())),
+        num_meas_(static_cast<int>(likelihood.cols)),
+        row_begin_(likelihood.begin),
+        row_meas_(likelihood.col) {}
+
+  void run() {
+    reset_outputs();
+    find_clusters();
+    fill_scratch(ws_.local_of_meas, static_cast<std::size_t>(num_meas_), -1);
+    fill_scratch(ws_.assigned, static_cast<std::size_t>(num_meas_), 0.0);  // sum_j joint
+    const std::size_t num_clusters = out_.cluster_sizes.size();
+    for (std::size_t c = 0; c < num_clusters; ++c) {
+      const int* tracks = ws_.cluster_tracks.data() + ws_.cluster_begin[c];
+      const int n = ws_.cluster_begin[c + 1] - ws_.cluster_begin[c];
+      if (n == 1 && options_.max_exact_nodes >= 2 && solve_one_track(tracks[0])) continue;
+      if (n == 2 && solve_two_tracks(tracks[0], tracks[1])) continue;
+      solve_cluster(tracks, n);
+    }
+  }
+
+ private:
+  // Track j's miss weight 1 - P_D,j P_G r_j (>= 1 - P_D,j P_G > 0), its detection factor
+  // P_D,j P_G r_j / lambda (times g_ij: the assignment weight), the largest of its weights and
+  // whether every weight lies in the range where doubles keep full precision.
+  struct LinearWeights {
+    double miss, detect, top;
+    bool linear;
+  };
+
+  // P_D,j P_G of track j (P_D P_G without per-track values).
+  double pdg_of(int j) const {
+    return (options_.track_p_detect != nullptr ? (*options_.track_p_detect)[j]
+                                               : options_.p_detect) *
+           options_.p_gate;
+  }
+  // log lambda for the rare paths (weights outside the linear range), formed when first needed.
+  double log_lambda() const { return std::log(options_.clutter_density); }
+  // log(P_D,j P_G g_ij / lambda) of track j's pair e, the assignment weight without r_j: only on
+  // the rare log paths.
+  double log_detect(int j, int e) const {
+    return std::log(pdg_of(j)) + std::log(likelihood_.value[e]) - log_lambda();
+  }
+
+  LinearWeights linear_weights(int j) const {
+    const double r = existence_[j];
+    const double pdg = pdg_of(j);
+    LinearWeights lw{1.0 - pdg * r, pdg * r / options_.clutter_density, 0.0, true};
+    lw.top = lw.miss;
+    for (int e = row_begin_[j]; e < row_begin_[j + 1]; ++e) {
+      const double w = lw.detect * likelihood_.value[e];
+      lw.linear = lw.linear && (r == 0.0 || (w >= kLinearMin && w <= kLinearMax));
+      lw.top = std::max(lw.top, w);
+    }
+    return lw;
+  }
+
+  void reset_outputs() {
+    const std::size_t pairs = likelihood_.nonzeros();
+    out_.missed.setZero(num_tracks_);
+    out_.existence.setZero(num_tracks_);
+    resize_fill(out_.beta, pairs, 0.0);
+    resize_fill(out_.joint, pairs, 0.0);
+    out_.measurement_unassigned.setOnes(num_meas_);
+    resize_fill(out_.cluster_of_track, static_cast<std::size_t>(num_tracks_), -1);
+    // At most one cluster a track: sized once, cut to the clusters found (a push_back per
+    // cluster is a call of vector::emplace_back).
+    out_.cluster_sizes.resize(static_cast<std::size_t>(num_tracks_));
+    out_.largest_cluster = 0;
+    out_.approximated_clusters = 0;
+    out_.hypothesis_nodes = 0;
+  }
+
+  // Step 1. Clusters, by union-find over the measurements each track gates, numbered by their
+  // lowest track; then the tracks of each cluster, ascending (a counting sort by cluster).
+  void find_clusters() {
+    auto& parent = ws_.parent;
+    join_rows_sharing_columns(row_begin_, row_meas_, num_tracks_, num_meas_, parent, ws_.owner);
+    auto& cluster_of_root = ws_.cluster_of_root;
+    fill_scratch(cluster_of_root, static_cast<std::size_t>(num_tracks_), -1);
+    int clusters_found = 0;
+    for (int j = 0; j < num_tracks_; ++j) {
+      const int root = find_root(parent, j);
+      if (cluster_of_root[root] < 0) {
+        cluster_of_root[root] = clusters_found;
+        out_.cluster_sizes[static_cast<std::size_t>(clusters_found++)] = 0;
+      }
+      out_.cluster_of_track[j] = cluster_of_root[root];
+      ++out_.cluster_sizes[cluster_of_root[root]];
+    }
+    out_.cluster_sizes.resize(static_cast<std::size_t>(clusters_found));
+    for (const int size : out_.cluster_sizes)
+      out_.largest_cluster = std::max(out_.largest_cluster, size);
+    const std::size_t num_clusters = out_.cluster_sizes.size();
+    // (workspace arrays: read by index, never by size, so they only grow)
+    fill_scratch(ws_.cluster_begin, num_clusters + 1, 0);
+    for (std::size_t c = 0; c < num_clusters; ++c)
+      ws_.cluster_begin[c + 1] = ws_.cluster_begin[c] + out_.cluster_sizes[c];
+    fill_scratch(ws_.cluster_fill, num_clusters, 0);
+    std::copy_n(ws_.cluster_begin.begin(), num_clusters, ws_.cluster_fill.begin());
+    fill_scratch(ws_.cluster_tracks, static_cast<std::size_t>(num_tracks_), 0);
+    for (int j = 0; j < num_tracks_; ++j)
+      ws_.cluster_tracks[ws_.cluster_fill[out_.cluster_of_track[j]]++] = j;
+  }
+
+  // eq:p_exist_detected_i .. eq:beta_a_posteriori of track j from its cluster's rescaled
+  // weights (miss_w, assign_w per pair of row j) and factors (x_miss, x_assign).
+  void posterior(int j, double miss_w, const double* assign_w, double x_miss,
+                 const double* x_assign) {
+    const double r = existence_[j];
+    const int g0 = row_begin_[j];
+    const int deg = row_begin_[j + 1] - g0;
+    const double miss_mass = miss_w * x_miss;
+    double total = miss_mass;
+    for (int e = 0; e < deg; ++e) total += assign_w[e] * x_assign[e];
+    PEDTRACK_ASSERT(total > 0.0);
+    const double p_missed = miss_mass / total;  // sum over A(0, j) of P(A | Z)
+    const double pdg = pdg_of(j);
+    double existence_post = (1.0 - pdg) * r / (1.0 - pdg * r) * p_missed;
+    const double p_exist_missed = existence_post;  // P(H^j, H_0^j | Z)
+    for (int e = 0; e < deg; ++e) {
+      const double p = assign_w[e] * x_assign[e] / total;
+      out_.joint[g0 + e] = p;
+      ws_.assigned[row_meas_[g0 + e]] += p;
+      existence_post += p;
+    }
+    out_.existence[j] = existence_post;
+    if (r == 0.0) {
+      out_.missed[j] = 1.0;
+    } else if (existence_post >= kLinearMin) {
+      out_.missed[j] = p_exist_missed / existence_post;
+      for (int e = 0; e < deg; ++e) out_.beta[g0 + e] = out_.joint[g0 + e] / existence_post;
+    } else {
+      // r_j^+ (nearly) underflows: beta from (1 - P_D,j P_G) X_0 and P_D,j P_G g / lambda X_i.
+      const double log_b0 = std::log1p(-pdg) + std::log(x_miss);  // finite: P_G < 1
+      std::vector<double>& log_weight = ws_.log_weight;
+      log_weight.clear();
+      double log_top = log_b0;
+      for (int e = 0; e < deg; ++e) {
+        log_weight.push_back(log_detect(j, g0 + e) + std::log(x_assign[e]));
+        log_top = std::max(log_top, log_weight.back());
+      }
+      double sum = std::exp(log_b0 - log_top);
+      for (const double lw : log_weight) sum += std::exp(lw - log_top);
+      out_.missed[j] = std::exp(log_b0 - log_top) / sum;
+      for (int e = 0; e < deg; ++e) out_.beta[g0 + e] = std::exp(log_weight[e] - log_top) / sum;
+    }
+  }
+
+  // Birth marginal 1 - sum_j P(H^j, H_i^j | Z) of measurement i, once its cluster is solved.
+  void set_unassigned(int i) {
+    out_.measurement_unassigned[i] = std::clamp(1.0 - ws_.assigned[i], 0.0, 1.0);
+  }
+  void set_unassigned_of_row(int j) {
+    for (int e = row_begin_[j]; e < row_begin_[j + 1]; ++e) set_unassigned(row_meas_[e]);
+  }
+
+  // One track: the general path without its local problem. Its events are "missed" and one per
+  // gated measurement, none excluding another, so every factor is 1 (what the hypothesis tree's
+  // two nodes, root and leaf, give exactly). The same arithmetic, so the same bits. Returns
+  // false (nothing written) when a weight is outside the linear range: the general path then.
+  bool solve_one_track(int j) {
+    const int g0 = row_begin_[j];
+    const int deg = row_begin_[j + 1] - g0;
+    const LinearWeights lw = linear_weights(j);
+    if (!lw.linear) return false;
+    std::vector<double>& single = ws_.single;  // the assign weights, then the factors
+    single.resize(2 * static_cast<std::size_t>(deg));
+    for (int e = 0; e < deg; ++e) {
+      single[e] = lw.detect * likelihood_.value[g0 + e] / lw.top;
+      single[deg + e] = 1.0;
+    }
+    posterior(j, lw.miss / lw.top, single.data(), 1.0, single.data() + deg);
+    set_unassigned_of_row(j);
+    if (deg > 0) out_.hypothesis_nodes += 2;
+    return true;
+  }
+
+  // Two tracks a, b (they share s >= 1 measurements): the factors in closed form. With the
+  // rescaled weights w_a0 (missed), w_ai (a takes i) and b's likewise, the events are a's
+  // choice times b's compatible choices, so
+  //     X_0a = w_b0 + sum_k w_bk,        X_ia = w_b0 + sum_{k != i} w_bk
+  // (and the same with a and b swapped), each a sum of positive terms (no cancellation).
+  // The tree gives these products up to a common factor per track, which posterior()
+  // divides out; it would build 3 + s nodes (root, 1 + s at the middle level, leaf), which
+  // is counted and held to the same bounds, so the choice of exact or approximated
+  // clusters is the tree's. Returns false (nothing written) when a weight is outside the
+  // linear range or a bound is below 3 + s: the general path then.
+  bool solve_two_tracks(int a, int b) {
+    const int ga = row_begin_[a], da = row_begin_[a + 1] - ga;
+    const int gb = row_begin_[b], db = row_begin_[b + 1] - gb;
+    int shared = 0;
+    for (int e = 0, f = 0; e < da && f < db;) {  // the rows' columns ascend
+      const int i = row_meas_[ga + e], k = row_meas_[gb + f];
+      shared += i == k ? 1 : 0;
+      e += i <= k ? 1 : 0;
+      f += k <= i ? 1 : 0;
+    }
+    const std::size_t nodes = 3 + static_cast<std::size_t>(shared);
+    const std::size_t left =
+        options_.max_frame_nodes - std::min(options_.max_frame_nodes, tree_work_);
+    const LinearWeights la = linear_weights(a), lb = linear_weights(b);
+    if (!(la.linear && lb.linear && nodes <= std::min(options_.max_exact_nodes, left)))
+      return false;
+    std::vector<double>& single = ws_.single;
+    single.resize(2 * static_cast<std::size_t>(da + db));
+    double* const wa = single.data();
+    double* const wb = wa + da;
+    double* const xa = wb + db;
+    double* const xb = xa + da;
+    for (int e = 0; e < da; ++e) wa[e] = la.detect * likelihood_.value[ga + e] / la.top;
+    for (int f = 0; f < db; ++f) wb[f] = lb.detect * likelihood_.value[gb + f] / lb.top;
+    const double wa0 = la.miss / la.top, wb0 = lb.miss / lb.top;
+    // X of one track's events: the other's missed weight plus its assignments other than
+    // measurement i (i = -1: all of them).
+    const auto others = [&](double w0, const double* w, int g0, int deg, int i) {
+      double x = w0;
+      for (int f = 0; f < deg; ++f)
+        if (row_meas_[g0 + f] != i) x += w[f];
+      return x;
+    };
+    for (int e = 0; e < da; ++e) xa[e] = others(wb0, wb, gb, db, row_meas_[ga + e]);
+    for (int f = 0; f < db; ++f) xb[f] = others(wa0, wa, ga, da, row_meas_[gb + f]);
+    posterior(a, wa0, wa, others(wb0, wb, gb, db, -1), xa);
+    posterior(b, wb0, wb, others(wa0, wa, ga, da, -1), xb);
+    set_unassigned_of_row(a);
+    set_unassigned_of_row(b);
+    out_.hypothesis_nodes += nodes;
+    tree_work_ += nodes;
+    return true;
+  }
+
+  // Step 2. The local problem of a cluster of n tracks: its measurements numbered 0.. in
+  // ascending order, each track's weights divided by their largest (linear unless a weight
+  // leaves the range where doubles keep full precision, then from logs).
+  void build_cluster(const int* tracks, int n) {
+    AssociationCluster& cluster = ws_.cluster;
+    std::vector<int>& local_of_meas = ws_.local_of_meas;
+    std::vector<int>& meas_of_local = ws_.meas_of_local;
+    cluster.num_tracks = n;
+    cluster.edge_begin.assign(1, 0);
+    cluster.edge_measurement.clear();
+    cluster.assign_weight.clear();
+    cluster.miss_weight.clear();
+    meas_of_local.clear();
+    for (int t = 0; t < n; ++t) {
+      const int j = tracks[t];
+      for (int e = row_begin_[j]; e < row_begin_[j + 1]; ++e)
+        if (local_of_meas[row_meas_[e]] < 0) {
+          local_of_meas[row_meas_[e]] = 0;
+          meas_of_local.push_back(row_meas_[e]);
+        }
+    }
+    std::sort(meas_of_local.begin(), meas_of_local.end());
+    for (std::size_t k = 0; k < meas_of_local.size(); ++k)
+      local_of_meas[meas_of_local[k]] = static_cast<int>(k);
+    cluster.num_measurements = static_cast<int>(meas_of_local.size());
+    for (int t = 0; t < n; ++t) {
+      const int j = tracks[t];
+      const double r = existence_[j];
+      const LinearWeights lw = linear_weights(j);
+      const double miss = lw.miss, detect = lw.detect, top = lw.top;
+      if (lw.linear) {
+        cluster.miss_weight.push_back(miss / top);
+        for (int e = row_begin_[j]; e < row_begin_[j + 1]; ++e)
+          cluster.assign_weight.push_back(detect * likelihood_.value[e] / top);
+      } else {
+        const double log_r = std::log(r);
+        const double log_miss = std::log(miss);
+        double log_top = log_miss;
+        for (int e = row_begin_[j]; e < row_begin_[j + 1]; ++e)
+          log_top = std::max(log_top, log_detect(j, e) + log_r);
+        cluster.miss_weight.push_back(std::exp(log_miss - log_top));
+        for (int e = row_begin_[j]; e < row_begin_[j + 1]; ++e)
+          cluster.assign_weight.push_back(std::exp(log_detect(j, e) + log_r - log_top));
+      }
+      for (int e = row_begin_[j]; e < row_begin_[j + 1]; ++e)
+        cluster.edge_measurement.push_back(local_of_meas[row_meas_[e]]);
+      cluster.edge_begin.push_back(static_cast<int>(cluster.edge_measurement.size()));
+    }
+  }
+
+  // Steps 3-5. The factors of the local problem of n tracks: exact by the hypothesis tree
+  // within max_exact_nodes and what is left of the frame's max_frame_nodes, else by belief
+  // propagation (counted in approximated_clusters).
+  void cluster_factors(int n) {
+    const AssociationCluster& cluster = ws_.cluster;
+    ClusterFactors& factors = ws_.factors;
+    if (cluster.edge_measurement.empty()) {  // one track, no gated measurement
+      factors.miss.assign(1, 1.0);
+      factors.assign.clear();
+    } else if (n == 1 && options_.max_exact_nodes >= 2) {
+      // One track: its events are "missed" and one per gated measurement, none excluding
+      // another, so every factor is 1 -- what the hypothesis tree's two nodes (root and leaf)
+      // give exactly (forward 1 at the root, backward 1 at the leaf).
+      factors.miss.assign(1, 1.0);
+      factors.assign.assign(cluster.edge_measurement.size(), 1.0);
+      out_.hypothesis_nodes += 2;
+    } else {
+      std::size_t nodes = 0;
+      // Within what is left of the frame's budget (every tree tried counts what it built).
+      const std::size_t left =
+          options_.max_frame_nodes - std::min(options_.max_frame_nodes, tree_work_);
+      if (tree_factors(cluster, options_.max_exact_nodes, factors, nodes, options_.interrupt,
+                       &ws_.tree, &tree_work_, left)) {
+        out_.hypothesis_nodes += nodes;
+      } else {
+        factors = belief_propagation_factors(cluster, options_.interrupt,
+                                             options_.belief_propagation_work);
+        ++out_.approximated_clusters;
+      }
+    }
+  }
+
+  // A cluster of n tracks by the general path: steps 2-5, then eq:p_exist_detected_i ..
+  // eq:beta_a_posteriori from the factors and the birth marginals of its measurements.
+  void solve_cluster(const int* tracks, int n) {
+    build_cluster(tracks, n);
+    cluster_factors(n);
+    const AssociationCluster& cluster = ws_.cluster;
+    const ClusterFactors& factors = ws_.factors;
+    for (int t = 0; t < n; ++t) {
+      const int e0 = cluster.edge_begin[t];
+      posterior(tracks[t], cluster.miss_weight[t], cluster.assign_weight.data() + e0,
+                factors.miss[t], factors.assign.data() + e0);
+    }
+    for (const int i : ws_.meas_of_local) {
+      set_unassigned(i);
+      ws_.local_of_meas[i] = -1;
+    }
+  }
+
+  const SparseRows& likelihood_;
+  const Eigen::Ref<const VectorXd>& existence_;
+  const JipdaAssociationOptions& options_;
+  JipdaMarginals& out_;
+  JipdaWorkspace& ws_;
+  const int num_tracks_;
+  const int num_meas_;
+  const std::vector<int>& row_begin_;
+  const std::vector<int>& row_meas_;
+  std::size_t tree_work_ = 0;  // nodes built by the trees so far (options.max_frame_nodes)
+};
+
 /// jipda_marginals without its checks of the arguments, for a caller whose arguments hold them
 /// by construction: the JipdaAssociator of a Tracker, whose pairs come from gating (columns
 /// ascending, in range), whose likelihoods are checked finite and > 0 where they are formed
@@ -289,307 +647,7 @@ inline void jipda_marginals_unchecked(const SparseRows& likelihood,
 #ifndef NDEBUG
   check_jipda_sparse_inputs(likelihood, existence, options);
 #endif
-  const int num_tracks = static_cast<int>(likelihood.rows());
-  const int num_meas = static_cast<int>(likelihood.cols);
-  // P_D,j P_G of track j (P_D P_G without per-track values).
-  const auto pdg_of = [&](int j) {
-    return (options.track_p_detect != nullptr ? (*options.track_p_detect)[j] : options.p_detect) *
-           options.p_gate;
-  };
-  // log lambda for the rare paths (weights outside the linear range), formed when first needed.
-  const auto log_lambda = [&] { return std::log(options.clutter_density); };
-  using detail::kLinearMax;
-  using detail::kLinearMin;
-  const std::vector<int>& row_begin = likelihood.begin;
-  const std::vector<int>& row_meas = likelihood.col;
-  const std::size_t pairs = likelihood.nonzeros();
-
-  out.missed.setZero(num_tracks);
-  out.existence.setZero(num_tracks);
-  detail::resize_fill(out.beta, pairs, 0.0);
-  detail::resize_fill(out.joint, pairs, 0.0);
-  out.measurement_unassigned.setOnes(num_meas);
-  detail::resize_fill(out.cluster_of_track, static_cast<std::size_t>(num_tracks), -1);
-  // At most one cluster a track: sized once, cut to the clusters found below (a push_back per
-  // cluster is a call of vector::emplace_back).
-  out.cluster_sizes.resize(static_cast<std::size_t>(num_tracks));
-  out.largest_cluster = 0;
-  out.approximated_clusters = 0;
-  out.hypothesis_nodes = 0;
-
-  // Clusters, by union-find over the measurements each track gates.
-  auto& parent = ws.parent;
-  detail::join_rows_sharing_columns(row_begin, row_meas, num_tracks, num_meas, parent, ws.owner);
-  auto& cluster_of_root = ws.cluster_of_root;
-  detail::fill_scratch(cluster_of_root, static_cast<std::size_t>(num_tracks), -1);
-  int clusters_found = 0;
-  for (int j = 0; j < num_tracks; ++j) {
-    const int root = detail::find_root(parent, j);
-    if (cluster_of_root[root] < 0) {
-      cluster_of_root[root] = clusters_found;
-      out.cluster_sizes[static_cast<std::size_t>(clusters_found++)] = 0;
-    }
-    out.cluster_of_track[j] = cluster_of_root[root];
-    ++out.cluster_sizes[cluster_of_root[root]];
-  }
-  out.cluster_sizes.resize(static_cast<std::size_t>(clusters_found));
-  for (const int size : out.cluster_sizes) out.largest_cluster = std::max(out.largest_cluster, size);
-  // Tracks of each cluster, ascending (a counting sort by cluster).
-  const std::size_t num_clusters = out.cluster_sizes.size();
-  // (workspace arrays: read by index below, never by size, so they only grow)
-  detail::fill_scratch(ws.cluster_begin, num_clusters + 1, 0);
-  for (std::size_t c = 0; c < num_clusters; ++c)
-    ws.cluster_begin[c + 1] = ws.cluster_begin[c] + out.cluster_sizes[c];
-  detail::fill_scratch(ws.cluster_fill, num_clusters, 0);
-  std::copy_n(ws.cluster_begin.begin(), num_clusters, ws.cluster_fill.begin());
-  detail::fill_scratch(ws.cluster_tracks, static_cast<std::size_t>(num_tracks), 0);
-  for (int j = 0; j < num_tracks; ++j) ws.cluster_tracks[ws.cluster_fill[out.cluster_of_track[j]]++] = j;
-
-  // log(P_D,j P_G g_ij / lambda) of track j's pair e, the assignment weight without r_j: only on
-  // the rare log paths.
-  const auto log_detect = [&](int j, int e) {
-    return std::log(pdg_of(j)) + std::log(likelihood.value[e]) - log_lambda();
-  };
-
-  auto& local_of_meas = ws.local_of_meas;
-  detail::fill_scratch(local_of_meas, static_cast<std::size_t>(num_meas), -1);
-  auto& meas_of_local = ws.meas_of_local;
-  detail::AssociationCluster& cluster = ws.cluster;
-  detail::ClusterFactors& factors = ws.factors;
-  std::vector<double>& log_weight = ws.log_weight;
-  std::vector<double>& assigned = ws.assigned;  // sum_j joint
-  detail::fill_scratch(assigned, static_cast<std::size_t>(num_meas), 0.0);
-  // Track j's miss weight 1 - P_D,j P_G r_j (>= 1 - P_D,j P_G > 0), its detection factor
-  // P_D,j P_G r_j / lambda (times g_ij: the assignment weight), the largest of its weights and
-  // whether every weight lies in the range where doubles keep full precision.
-  struct LinearWeights {
-    double miss, detect, top;
-    bool linear;
-  };
-  const auto linear_weights = [&](int j) {
-    const double r = existence[j];
-    const double pdg = pdg_of(j);
-    LinearWeights lw{1.0 - pdg * r, pdg * r / options.clutter_density, 0.0, true};
-    lw.top = lw.miss;
-    for (int e = row_begin[j]; e < row_begin[j + 1]; ++e) {
-      const double w = lw.detect * likelihood.value[e];
-      lw.linear = lw.linear && (r == 0.0 || (w >= kLinearMin && w <= kLinearMax));
-      lw.top = std::max(lw.top, w);
-    }
-    return lw;
-  };
-  // eq:p_exist_detected_i .. eq:beta_a_posteriori of track j from its cluster's rescaled
-  // weights (miss_w, assign_w per pair of row j) and factors (x_miss, x_assign).
-  const auto posterior = [&](int j, double miss_w, const double* assign_w, double x_miss,
-                             const double* x_assign) {
-    const double r = existence[j];
-    const int g0 = row_begin[j];
-    const int deg = row_begin[j + 1] - g0;
-    const double miss_mass = miss_w * x_miss;
-    double total = miss_mass;
-    for (int e = 0; e < deg; ++e) total += assign_w[e] * x_assign[e];
-    PEDTRACK_ASSERT(total > 0.0);
-    const double p_missed = miss_mass / total;  // sum over A(0, j) of P(A | Z)
-    const double pdg = pdg_of(j);
-    double existence_post = (1.0 - pdg) * r / (1.0 - pdg * r) * p_missed;
-    const double p_exist_missed = existence_post;  // P(H^j, H_0^j | Z)
-    for (int e = 0; e < deg; ++e) {
-      const double p = assign_w[e] * x_assign[e] / total;
-      out.joint[g0 + e] = p;
-      assigned[row_meas[g0 + e]] += p;
-      existence_post += p;
-    }
-    out.existence[j] = existence_post;
-    if (r == 0.0) {
-      out.missed[j] = 1.0;
-    } else if (existence_post >= kLinearMin) {
-      out.missed[j] = p_exist_missed / existence_post;
-      for (int e = 0; e < deg; ++e) out.beta[g0 + e] = out.joint[g0 + e] / existence_post;
-    } else {
-      // r_j^+ (nearly) underflows: beta from (1 - P_D,j P_G) X_0 and P_D,j P_G g / lambda X_i.
-      const double log_b0 = std::log1p(-pdg) + std::log(x_miss);  // finite: P_G < 1
-      log_weight.clear();
-      double log_top = log_b0;
-      for (int e = 0; e < deg; ++e) {
-        log_weight.push_back(log_detect(j, g0 + e) + std::log(x_assign[e]));
-        log_top = std::max(log_top, log_weight.back());
-      }
-      double sum = std::exp(log_b0 - log_top);
-      for (const double lw : log_weight) sum += std::exp(lw - log_top);
-      out.missed[j] = std::exp(log_b0 - log_top) / sum;
-      for (int e = 0; e < deg; ++e) out.beta[g0 + e] = std::exp(log_weight[e] - log_top) / sum;
-    }
-  };
-  std::vector<double>& single = ws.single;  // a one-track cluster's assign weights, then factors
-  std::size_t tree_work = 0;  // nodes built by the trees so far (options.max_frame_nodes)
-  for (std::size_t c = 0; c < num_clusters; ++c) {
-    const int* tracks = ws.cluster_tracks.data() + ws.cluster_begin[c];
-    // Local problem with per-track rescaled weights.
-    const int n = ws.cluster_begin[c + 1] - ws.cluster_begin[c];
-    if (n == 1 && options.max_exact_nodes >= 2) {
-      // One track: the general path below without its local problem. Its events are "missed"
-      // and one per gated measurement, none excluding another, so every factor is 1 (what the
-      // hypothesis tree's two nodes, root and leaf, give exactly). The same arithmetic, so the
-      // same bits; a weight outside the linear range takes the general path.
-      const int j = tracks[0];
-      const int g0 = row_begin[j];
-      const int deg = row_begin[j + 1] - g0;
-      const LinearWeights lw = linear_weights(j);
-      const double miss = lw.miss, detect = lw.detect, top = lw.top;
-      if (lw.linear) {
-        single.resize(2 * static_cast<std::size_t>(deg));
-        for (int e = 0; e < deg; ++e) {
-          single[e] = detect * likelihood.value[g0 + e] / top;
-          single[deg + e] = 1.0;
-        }
-        posterior(j, miss / top, single.data(), 1.0, single.data() + deg);
-        for (int e = 0; e < deg; ++e) {
-          const int i = row_meas[g0 + e];
-          out.measurement_unassigned[i] = std::clamp(1.0 - assigned[i], 0.0, 1.0);
-        }
-        if (deg > 0) out.hypothesis_nodes += 2;
-        continue;
-      }
-    }
-    if (n == 2) {
-      // Two tracks a, b (they share s >= 1 measurements): the factors in closed form. With the
-      // rescaled weights w_a0 (missed), w_ai (a takes i) and b's likewise, the events are a's
-      // choice times b's compatible choices, so
-      //     X_0a = w_b0 + sum_k w_bk,        X_ia = w_b0 + sum_{k != i} w_bk
-      // (and the same with a and b swapped), each a sum of positive terms (no cancellation).
-      // The tree gives these products up to a common factor per track, which posterior()
-      // divides out; it would build 3 + s nodes (root, 1 + s at the middle level, leaf), which
-      // is counted and held to the same bounds, so the choice of exact or approximated
-      // clusters is the tree's. A weight outside the linear range, or a bound below 3 + s,
-      // takes the general path.
-      const int a = tracks[0], b = tracks[1];
-      const int ga = row_begin[a], da = row_begin[a + 1] - ga;
-      const int gb = row_begin[b], db = row_begin[b + 1] - gb;
-      int shared = 0;
-      for (int e = 0, f = 0; e < da && f < db;) {  // the rows' columns ascend
-        const int i = row_meas[ga + e], k = row_meas[gb + f];
-        shared += i == k ? 1 : 0;
-        e += i <= k ? 1 : 0;
-        f += k <= i ? 1 : 0;
-      }
-      const std::size_t nodes = 3 + static_cast<std::size_t>(shared);
-      const std::size_t left =
-          options.max_frame_nodes - std::min(options.max_frame_nodes, tree_work);
-      const LinearWeights la = linear_weights(a), lb = linear_weights(b);
-      if (la.linear && lb.linear && nodes <= std::min(options.max_exact_nodes, left)) {
-        single.resize(2 * static_cast<std::size_t>(da + db));
-        double* const wa = single.data();
-        double* const wb = wa + da;
-        double* const xa = wb + db;
-        double* const xb = xa + da;
-        for (int e = 0; e < da; ++e) wa[e] = la.detect * likelihood.value[ga + e] / la.top;
-        for (int f = 0; f < db; ++f) wb[f] = lb.detect * likelihood.value[gb + f] / lb.top;
-        const double wa0 = la.miss / la.top, wb0 = lb.miss / lb.top;
-        // X of one track's events: the other's missed weight plus its assignments other than
-        // measurement i (i = -1: all of them).
-        const auto others = [&](double w0, const double* w, int g0, int deg, int i) {
-          double x = w0;
-          for (int f = 0; f < deg; ++f)
-            if (row_meas[g0 + f] != i) x += w[f];
-          return x;
-        };
-        for (int e = 0; e < da; ++e) xa[e] = others(wb0, wb, gb, db, row_meas[ga + e]);
-        for (int f = 0; f < db; ++f) xb[f] = others(wa0, wa, ga, da, row_meas[gb + f]);
-        posterior(a, wa0, wa, others(wb0, wb, gb, db, -1), xa);
-        posterior(b, wb0, wb, others(wa0, wa, ga, da, -1), xb);
-        for (int e = 0; e < da; ++e) {
-          const int i = row_meas[ga + e];
-          out.measurement_unassigned[i] = std::clamp(1.0 - assigned[i], 0.0, 1.0);
-        }
-        for (int f = 0; f < db; ++f) {
-          const int k = row_meas[gb + f];
-          out.measurement_unassigned[k] = std::clamp(1.0 - assigned[k], 0.0, 1.0);
-        }
-        out.hypothesis_nodes += nodes;
-        tree_work += nodes;
-        continue;
-      }
-    }
-    cluster.num_tracks = n;
-    cluster.edge_begin.assign(1, 0);
-    cluster.edge_measurement.clear();
-    cluster.assign_weight.clear();
-    cluster.miss_weight.clear();
-    meas_of_local.clear();
-    for (int t = 0; t < n; ++t) {
-      const int j = tracks[t];
-      for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-        if (local_of_meas[row_meas[e]] < 0) {
-          local_of_meas[row_meas[e]] = 0;
-          meas_of_local.push_back(row_meas[e]);
-        }
-    }
-    std::sort(meas_of_local.begin(), meas_of_local.end());
-    for (std::size_t k = 0; k < meas_of_local.size(); ++k)
-      local_of_meas[meas_of_local[k]] = static_cast<int>(k);
-    cluster.num_measurements = static_cast<int>(meas_of_local.size());
-    for (int t = 0; t < n; ++t) {
-      const int j = tracks[t];
-      // Weights divided by their largest (step 2). Linear unless a weight leaves the range where
-      // doubles keep full precision, then from logs.
-      const double r = existence[j];
-      const LinearWeights lw = linear_weights(j);
-      const double miss = lw.miss, detect = lw.detect, top = lw.top;
-      if (lw.linear) {
-        cluster.miss_weight.push_back(miss / top);
-        for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-          cluster.assign_weight.push_back(detect * likelihood.value[e] / top);
-      } else {
-        const double log_r = std::log(r);
-        const double log_miss = std::log(miss);
-        double log_top = log_miss;
-        for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-          log_top = std::max(log_top, log_detect(j, e) + log_r);
-        cluster.miss_weight.push_back(std::exp(log_miss - log_top));
-        for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-          cluster.assign_weight.push_back(std::exp(log_detect(j, e) + log_r - log_top));
-      }
-      for (int e = row_begin[j]; e < row_begin[j + 1]; ++e)
-        cluster.edge_measurement.push_back(local_of_meas[row_meas[e]]);
-      cluster.edge_begin.push_back(static_cast<int>(cluster.edge_measurement.size()));
-    }
-
-    if (cluster.edge_measurement.empty()) {  // one track, no gated measurement
-      factors.miss.assign(1, 1.0);
-      factors.assign.clear();
-    } else if (n == 1 && options.max_exact_nodes >= 2) {
-      // One track: its events are "missed" and one per gated measurement, none excluding
-      // another, so every factor is 1 -- what the hypothesis tree's two nodes (root and leaf)
-      // give exactly (forward 1 at the root, backward 1 at the leaf).
-      factors.miss.assign(1, 1.0);
-      factors.assign.assign(cluster.edge_measurement.size(), 1.0);
-      out.hypothesis_nodes += 2;
-    } else {
-      std::size_t nodes = 0;
-      // Within what is left of the frame's budget (every tree tried counts what it built).
-      const std::size_t left =
-          options.max_frame_nodes - std::min(options.max_frame_nodes, tree_work);
-      if (detail::tree_factors(cluster, options.max_exact_nodes, factors, nodes,
-                               options.interrupt, &ws.tree, &tree_work, left)) {
-        out.hypothesis_nodes += nodes;
-      } else {
-        factors = detail::belief_propagation_factors(cluster, options.interrupt,
-                                                     options.belief_propagation_work);
-        ++out.approximated_clusters;
-      }
-    }
-
-    // eq:p_exist_detected_i .. eq:beta_a_posteriori from the factors.
-    for (int t = 0; t < n; ++t) {
-      const int e0 = cluster.edge_begin[t];
-      posterior(tracks[t], cluster.miss_weight[t], cluster.assign_weight.data() + e0,
-                factors.miss[t], factors.assign.data() + e0);
-    }
-    for (const int i : meas_of_local) {
-      out.measurement_unassigned[i] = std::clamp(1.0 - assigned[i], 0.0, 1.0);
-      local_of_meas[i] = -1;
-    }
-  }
+  JipdaPass(likelihood, existence, options, out, ws).run();
 }
 
 }  // namespace detail
