@@ -4,7 +4,7 @@ A scene folder holds one MOTChallenge sequence per camera (``<SCENE>/<camera>/se
 ``det/det.txt``), each named as a camera of the calibration file. The cameras are synchronised
 by frame number when their frame rates agree, else by time stamp ((frame - 1) / frameRate): each
 fused step takes the cameras that have a frame at that time, and a camera without one is no
-evidence (pedtrack/fusion.hpp). The engine is ``FusedTracker`` (C++): one JIPDA tracker on the
+evidence (pedtrack/runtime/fusion.hpp). The engine is ``FusedTracker`` (C++): one JIPDA tracker on the
 ground, each camera's foot points measurements with that camera's covariances, P_D (field of
 view, occlusion by nearer tracks in that view, learned base rate) and clutter density.
 
@@ -34,9 +34,16 @@ def _camera_dirs(folder: Path, calibration: Pathish, units: str) -> list[tuple[s
     from ._core import read_calibration
 
     found = []
-    for sub in sorted(p for p in folder.iterdir() if (p / "seqinfo.ini").is_file()):
+    for sub in sorted(p for p in folder.iterdir() if _is_sequence(p)):
         found.append((sub.name, sub, read_calibration(calibration, sub.name, units)))
     return found
+
+
+def _is_sequence(folder: Path) -> bool:
+    """A MOTChallenge sequence folder: seqinfo.ini and no sequence folders inside (a scene
+    folder may have its own seqinfo.ini, beside its camera folders)."""
+    return (folder.is_dir() and (folder / "seqinfo.ini").is_file()
+            and not any((q / "seqinfo.ini").is_file() for q in folder.iterdir() if q.is_dir()))
 
 
 def find_scenes(root: Pathish, calibration: Pathish, units: str = "mm") -> list[Path]:
@@ -46,10 +53,10 @@ def find_scenes(root: Pathish, calibration: Pathish, units: str = "mm") -> list[
     root = Path(root)
     if not root.is_dir():
         raise FileNotFoundError(f"--fuse: scene folder '{root}' does not exist")
-    if any((p / "seqinfo.ini").is_file() for p in root.iterdir()):
+    if any(_is_sequence(p) for p in root.iterdir()):
         return [root]
     scenes = sorted(p for p in root.iterdir()
-                    if p.is_dir() and any((q / "seqinfo.ini").is_file() for q in p.iterdir()))
+                    if p.is_dir() and any(_is_sequence(q) for q in p.iterdir()))
     if not scenes:
         raise ValueError(f"--fuse: '{root}' holds no scene: a scene is a folder with one "
                          "MOTChallenge sequence (seqinfo.ini, det/) per camera, named as in "

@@ -18,7 +18,7 @@ excess from lens distortion), while a person close below a camera, out of view b
 has a projected height stretched by perspective and distortion up to 1e9 times, not its width.
 Bottom centre at p_f: (u_f - w / 2, v_f - h, w, h).
 
-Camera model (OpenCV, as ``pedtrack/ground_plane.hpp``): X_c = R X + t; x' = X_c / Z_c,
+Camera model (OpenCV, as ``pedtrack/geometry/ground_plane.hpp``): X_c = R X + t; x' = X_c / Z_c,
 y' = Y_c / Z_c, r^2 = x'^2 + y'^2;
     x'' = x' (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x' y' + p2 (r^2 + 2 x'^2)
     y'' = y' (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y'^2) + 2 p2 x' y'

@@ -1,4 +1,4 @@
-// pedtrack/fusion.hpp: the sequential multi-camera JIPDA update against a brute-force enumeration
+// pedtrack/runtime/fusion.hpp: the sequential multi-camera JIPDA update against a brute-force enumeration
 // of the joint multi-sensor events (stacked measurement likelihoods, exact Gaussian posteriors):
 // equal where every track is gated in at most one camera, in either camera order, and the gap
 // where a track is gated in two; the per-camera detection factors (field of view, occlusion)
@@ -15,7 +15,7 @@
 #include <set>
 #include <vector>
 
-#include "pedtrack/fusion.hpp"
+#include "pedtrack/runtime/fusion.hpp"
 
 using namespace pedtrack;
 

@@ -139,3 +139,19 @@ def test_errors_name_what_is_wrong(data: Path, scene: Path, tmp_path: Path,
     with pytest.raises(ValueError, match="holds no scene"):
         find_scenes(empty, cal)
     assert read_scene(scene, cal)["cameras"][0].name == "View_001"
+
+
+def test_a_folder_of_scenes_runs_one_scene_per_worker(data: Path, tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture) -> None:
+    """--workers 2 over two scenes writes the same files as the serial run."""
+    root = tmp_path / "scenes"
+    names = [make_multiview_scene(root, data_dir=data, profile="frcnn-like", seed=s, frames=40,
+                                  views=["View_001", "View_003"]).name for s in (5, 6)]
+    cal = str(_calibration(data))
+    for out, extra in (("serial", []), ("pool", ["--workers", "2"])):
+        assert main(["track", str(root), "--calibration", cal, "--fuse", "--out",
+                     str(tmp_path / out), *extra]) == 0, capsys.readouterr().err
+    for name in names:
+        for rel in (f"{name}.txt", f"{name}/View_001.txt", f"{name}/View_003.txt"):
+            serial = (tmp_path / "serial" / rel).read_bytes()
+            assert serial and serial == (tmp_path / "pool" / rel).read_bytes(), rel

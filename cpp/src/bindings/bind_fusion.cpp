@@ -1,4 +1,4 @@
-// Bindings of pedtrack/fusion.hpp: FusedTracker (many calibrated cameras, one ground plane) and
+// Bindings of pedtrack/runtime/fusion.hpp: FusedTracker (many calibrated cameras, one ground plane) and
 // its per-frame result. step() takes {camera name: (boxes (N, 4) x1, y1, x2, y2, scores (N,))}
 // for the cameras that have a frame at this time, in the order of the sequential update; arrays
 // out are new NumPy arrays. The GIL is released inside step.
@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "common.hpp"
-#include "pedtrack/fusion.hpp"
+#include "pedtrack/runtime/fusion.hpp"
 
 namespace py = pybind11;
 using namespace pedtrack;
@@ -78,7 +78,7 @@ void bind_fusion(py::module_& m) {
                            "JIPDA on one ground plane with the detections of several calibrated\n"
                            "cameras: per camera its own measurement covariances, P_D (field of\n"
                            "view, occlusion by nearer tracks in that view, learned base rate) and\n"
-                           "clutter density; sequential per-camera updates (pedtrack/fusion.hpp).")
+                           "clutter density; sequential per-camera updates (pedtrack/runtime/fusion.hpp).")
       .def(py::init<TrackerConfig, std::vector<FusedCamera>, FootPointNoise>(), py::arg("config"),
            py::arg("cameras"), py::arg("noise") = FootPointNoise{})
       .def_property_readonly("cameras", &FusedTracker::cameras)

@@ -2,16 +2,16 @@
 // Many calibrated cameras, one ground plane: a JIPDA tracker whose measurements are the foot
 // points of every camera's detections, with one identity per person across the cameras.
 //
-// Model. Cameras c = 1..C see the ground plane z = 0 (pedtrack/ground_plane.hpp: a pinhole camera
+// Model. Cameras c = 1..C see the ground plane z = 0 (pedtrack/geometry/ground_plane.hpp: a pinhole camera
 // or a homography each). At frame k camera c gives detections whose foot points map to ground
 // positions z_i^c with covariances R_i^c = J Sigma_px J^T (the projection Jacobian of that
 // camera at that pixel). Track j (state x_j on the ground, existence r_j) is detected by camera
 // c with probability
 //     P_D,j^c = P_D^c a_j^c f(v_j^c),
 // P_D^c that camera's base rate (learned per camera with learning.learn_rates,
-// pedtrack/detector_model.hpp), a_j^c the share of the track's predicted image box inside that
+// pedtrack/learning/detector_model.hpp), a_j^c the share of the track's predicted image box inside that
 // camera's image (0 outside its field of view or behind it), v_j^c the expected visible fraction
-// of that box behind the boxes of the tracks nearer to that camera (pedtrack/occlusion.hpp; the
+// of that box behind the boxes of the tracks nearer to that camera (pedtrack/learning/occlusion.hpp; the
 // box of a ground position is the foot pixel and the pixel of a head kPersonHeight above it,
 // kPersonAspect wide), f the occlusion factor of OcclusionConfig, floored at kMinDetectFactor
 // (a track no camera sees then keeps its state and, in effect, its existence). Camera c's
@@ -67,21 +67,21 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "pedtrack/config.hpp"
-#include "pedtrack/detector_model.hpp"
 #include "pedtrack/errors.hpp"
 #include "pedtrack/frame.hpp"
-#include "pedtrack/ground_plane.hpp"
-#include "pedtrack/occlusion.hpp"
-#include "pedtrack/sequence.hpp"
-#include "pedtrack/tracker.hpp"
+#include "pedtrack/geometry/ground_plane.hpp"
+#include "pedtrack/learning/detector_model.hpp"
+#include "pedtrack/learning/occlusion.hpp"
+#include "pedtrack/runtime/sequence.hpp"
+#include "pedtrack/runtime/tracker.hpp"
 #include "pedtrack/types.hpp"
 
 namespace pedtrack {
