@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <string>
@@ -13,6 +14,7 @@
 #endif
 
 #include "eigen_matchers.hpp"
+#include "pedtrack/io/mot.hpp"
 #include "pedtrack/runtime/tracker.hpp"
 
 using namespace pedtrack;
@@ -178,4 +180,42 @@ TEST(Tracker, SteppingIntoAReusedResultEqualsFreshResults) {
   }
   EXPECT_GT(births, 0);
   EXPECT_GT(deaths, 0);  // the walkers leave the 30 m area; deaths and births were both reused
+}
+
+// P_S = 1 (accepted by validation): a track detected every frame reaches r_j = 1, where the sum
+// of JIPDA's posterior terms rounded one ulp above 1 and a later check (occlusion's existence
+// in [0, 1]) refused the frame: on MOT15 Venice-2 frcnn at frame 10. Every reported existence
+// stays a probability over the whole sequence.
+TEST(Tracker, SurvivalOneKeepsExistenceAProbabilityOnVenice2) {
+  const char* data = std::getenv("PEDTRACK_DATA");
+  if (data == nullptr) GTEST_SKIP() << "PEDTRACK_DATA is not set";
+  const auto d = io::read_detections(std::string(data) + "/MOT15/train/Venice-2/det/frcnn.txt");
+  TrackerConfig c = TrackerConfig::image_plane();
+  c.existence.p_survival = 1.0;
+  c.occlusion.enabled = true;  // checks every existence it reads
+  c.surveillance_area = 1920.0 * 1080.0;
+  c.default_dt = 1.0 / 30.0;
+  Tracker tracker(c);
+  int max_frame = 0;
+  for (int f : d.frame) max_frame = std::max(max_frame, f);
+  for (int f = 1; f <= max_frame; ++f) {
+    std::vector<Eigen::Index> rows;
+    for (Eigen::Index i = 0; i < d.size(); ++i)
+      if (d.frame[static_cast<std::size_t>(i)] == f) rows.push_back(i);
+    RowMatrixXd b(static_cast<Eigen::Index>(rows.size()), 4);
+    VectorXd s(static_cast<Eigen::Index>(rows.size()));
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto r = d.boxes.row(rows[k]);
+      b.row(static_cast<Eigen::Index>(k)) << r(0), r(1), r(0) + r(2), r(1) + r(3);
+      s(static_cast<Eigen::Index>(k)) = d.scores(rows[k]);
+    }
+    FrameResult out;
+    ASSERT_NO_THROW(out = tracker.step(FrameView{b, s, no_frame_input(), no_frame_input(),
+                                                 std::nullopt}))
+        << "frame " << f;
+    for (Eigen::Index j = 0; j < out.existence.size(); ++j) {
+      ASSERT_GE(out.existence(j), 0.0);
+      ASSERT_LE(out.existence(j), 1.0) << "frame " << f;
+    }
+  }
 }

@@ -416,7 +416,9 @@ class JipdaPass {
       ws_.assigned[row_meas_[g0 + e]] += p;
       existence_post += p;
     }
-    out_.existence[j] = existence_post;
+    // r_j^+ is a probability; its terms, each in [0, 1], can sum to one ulp above 1 when r_j is
+    // 1 (P_S = 1): kept at 1, so that later checks of r_j in [0, 1] hold (beta uses the sum).
+    out_.existence[j] = std::min(existence_post, 1.0);
     if (r == 0.0) {
       out_.missed[j] = 1.0;
     } else if (existence_post >= kLinearMin) {
