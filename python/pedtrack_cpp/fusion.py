@@ -181,11 +181,11 @@ def track_scene(scene_dir: Pathish, calibration: Pathish, config: Any = None, *,
             b = cams[c].boxes[keep]
             fill = np.isnan(box[:, 0]) & np.isfinite(b[:, 0])
             box[fill] = b[fill]
-        box[np.isnan(box[:, 0])] = (-1.0, -1.0, -1.0, -1.0)  # seen by no camera: no box
+        ltwh = np.c_[box[:, :2], box[:, 2:] - box[:, :2]]
+        ltwh[np.isnan(box[:, 0])] = (-1.0, -1.0, -1.0, -1.0)  # seen by no camera: no box
         world["frame"].append(np.full(len(ids), out_frame))
         world["ids"].append(ids)
-        world["boxes"].append(np.c_[box[:, :2], np.where(box[:, 2:] >= 0,
-                                                         box[:, 2:] - box[:, :2], -1.0)])
+        world["boxes"].append(ltwh)
         world["scores"].append(conf)
         world["world"].append(pos)
 
