@@ -263,7 +263,7 @@ def _run_track(args: argparse.Namespace) -> int:
             raise ValueError("--fuse works on scene folders of MOTChallenge sequences only, "
                              "not with --detector, --video or a video, image folder or camera")
         args.det = args.det or "det.txt"
-        return run_fused_track(args, _tracking_config(args))
+        return run_fused_track(args)
     if wants_pipeline(args):  # a video, images, a camera, the detector or --video
         if args.calibration_data is not None:
             raise ValueError("--calibration (ground plane) works on MOTChallenge sequence "

@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["camera_footprint", "camera_footprints", "find_scenes", "read_scene", "track_scene",
-           "write_scene_results"]
+__all__ = ["camera_footprint", "camera_footprints", "find_scenes", "read_scene", "scene_cameras",
+           "track_scene", "write_scene_results"]
 
 Pathish = str | os.PathLike[str]
 
@@ -33,10 +33,13 @@ def _camera_dirs(folder: Path, calibration: Pathish, units: str) -> list[tuple[s
     (has seqinfo.ini); each must name a camera of the calibration."""
     from ._core import read_calibration
 
-    found = []
-    for sub in sorted(p for p in folder.iterdir() if _is_sequence(p)):
-        found.append((sub.name, sub, read_calibration(calibration, sub.name, units)))
-    return found
+    return [(name, seq, read_calibration(calibration, name, units))
+            for name, seq in scene_cameras(folder)]
+
+
+def scene_cameras(scene_dir: Pathish) -> list[tuple[str, Path]]:
+    """(name, folder) of each camera sequence of a scene folder, sorted by name."""
+    return [(p.name, p) for p in sorted(Path(scene_dir).iterdir()) if _is_sequence(p)]
 
 
 def _is_sequence(folder: Path) -> bool:
@@ -120,7 +123,7 @@ def track_scene(scene_dir: Pathish, calibration: Pathish, config: Any = None, *,
     (frame, ids, boxes (N, 4) left, top, width, height, scores, world (N, 2)), ``cameras``
     ({name: frame, ids, boxes, scores} of each camera's view of the reported tracks) and
     ``stats`` (frames, detections, used_detections, births, off_ground per camera)."""
-    from ._core import FootPointNoise, FusedTracker, preset_config
+    from ._core import FootPointNoise, FusedTracker, frame_ranges, preset_config
 
     scene = read_scene(scene_dir, calibration, det=det, units=units)
     names = [c.name for c in scene["cameras"]]
@@ -130,14 +133,11 @@ def track_scene(scene_dir: Pathish, calibration: Pathish, config: Any = None, *,
     config.validate()
     tracker = FusedTracker(config, scene["cameras"], noise if noise is not None
                            else FootPointNoise())
-    by_frame = {}
+    order, ranges = {}, {}  # per camera: rows in frame order, and each frame's [begin, end)
     for name in names:
-        d = scene["detections"][name]
-        order = np.argsort(d["frame"], kind="stable")
-        frames = d["frame"][order]
-        starts = np.searchsorted(frames, np.unique(frames))
-        ends = np.append(starts[1:], len(frames))
-        by_frame[name] = {int(frames[s]): order[s:e] for s, e in zip(starts, ends)}
+        frame = scene["detections"][name]["frame"]
+        order[name] = np.argsort(frame, kind="stable")
+        ranges[name] = frame_ranges(frame[order[name]])
     world = {k: [] for k in ("frame", "ids", "boxes", "scores", "world")}
     views = {n: {k: [] for k in ("frame", "ids", "boxes", "scores")} for n in names}
     stats = {"frames": 0, "detections": 0, "used_detections": 0, "births": 0,
@@ -148,10 +148,12 @@ def track_scene(scene_dir: Pathish, calibration: Pathish, config: Any = None, *,
         frames = {}
         for name in present:
             cam_frame = int(round(t * rates[name])) + 1
-            rows = by_frame[name].get(cam_frame)
-            if rows is None:
+            if cam_frame > len(ranges[name]) or ranges[name][cam_frame - 1, 0] == \
+                    ranges[name][cam_frame - 1, 1]:
                 frames[name] = (empty_boxes, empty_scores)
                 continue
+            begin, end = ranges[name][cam_frame - 1]
+            rows = order[name][begin:end]
             d = scene["detections"][name]
             b = d["boxes"][rows]
             frames[name] = (np.c_[b[:, :2], b[:, :2] + b[:, 2:]], d["scores"][rows])

@@ -62,6 +62,9 @@ __all__ = [
 Pathish = str | os.PathLike[str]
 
 
+#: Largest ground distance of a match [m]: the 3DMOT2015 threshold.
+MAX_DIST = 1.0
+
 def foot_points(boxes_ltwh: np.ndarray) -> np.ndarray:
     """(N, 2) bottom centres (left + width / 2, top + height) of (N, 4) boxes [px]."""
     b = np.asarray(boxes_ltwh, dtype=np.float64).reshape(-1, 4)
@@ -268,7 +271,7 @@ _METRICS = {"mota": "MOTA", "motp": "MOTP_m", "idf1": "IDF1", "num_switches": "I
 
 def evaluate_ground_plane(gt_split_dir: Pathish, results_dir: Pathish,
                           sequences: Sequence[str] | None = None, *,
-                          max_dist: float = 1.0) -> dict[str, dict[str, float]]:
+                          max_dist: float = MAX_DIST) -> dict[str, dict[str, float]]:
     """CLEAR MOT and IDF1 on ground distance (see the module docstring) for each sequence
     <results_dir>/<seq>.txt against <gt_split_dir>/<seq>/gt/gt.txt (rows with world
     coordinates), plus ``COMBINED``. Default sequences: every result file whose sequence has gt

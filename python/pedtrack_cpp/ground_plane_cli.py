@@ -60,25 +60,24 @@ def prepare_ground_track(args: argparse.Namespace) -> None:
 # ---- pedtrack track --calibration --fuse -------------------------------------------------------
 
 
-def _fuse_one(options: dict, scene_dir: Path) -> dict | Exception:
-    """One scene's fused tracks (module level, for the process pool and Ray), or its error."""
+def _fuse_one(args: argparse.Namespace, scene_dir: Path) -> dict | Exception:
+    """One scene's fused tracks (module level, for the process pool and Ray), or its error. The
+    configuration is built here, as for single-camera workers (cli._tracking_config)."""
     try:
-        from ._core import TrackerConfig
+        from .cli import _tracking_config
         from .fusion import track_scene
 
-        config = TrackerConfig()
-        for key, value in options["config"].items():
-            config.set(key, value)
-        return track_scene(scene_dir, options["calibration"], config, det=options["det"],
-                           units=options["units"])
+        return track_scene(scene_dir, args.calibration, _tracking_config(args), det=args.det,
+                           units=args.calibration_units)
     except Exception as err:  # noqa: BLE001 -- re-raised in the driver, in scene order
         return err
 
 
-def run_fused_track(args: argparse.Namespace, config: Any) -> int:
+def run_fused_track(args: argparse.Namespace) -> int:
     """``pedtrack track SCENE --calibration CAL --fuse``: every scene under SOURCE (fusion.py),
     one unit of work each (--workers, --ray), written in order."""
-    from .fusion import camera_footprints, find_scenes, write_scene_results
+    from .cli import _check_output_is_no_input, _tracking_config
+    from .fusion import camera_footprints, find_scenes, scene_cameras, write_scene_results
     from .mot import results_path
     from .parallel import map_ordered, require_ray
 
@@ -93,15 +92,19 @@ def run_fused_track(args: argparse.Namespace, config: Any) -> int:
         if args.workers != 1:
             raise ValueError("--workers and --ray are alternatives: give one of them")
         require_ray()
+    _tracking_config(args)  # reject bad settings before any scene is tracked
     scenes = find_scenes(Path(args.input).resolve(), args.calibration, args.calibration_units)
     out = Path(args.out)
     for scene in scenes:  # before anything is written
-        _check_no_input(results_path(out, scene.name), scene)
-    values = {k: config.get(k) for k in _config_keys()}
-    options = {"config": {k: getattr(v, "name", v) for k, v in values.items()},
-               "calibration": str(args.calibration), "det": args.det,
-               "units": args.calibration_units}
-    outcomes = map_ordered(functools.partial(_fuse_one, options), scenes,
+        inputs = {}
+        for name, seq in scene_cameras(scene):
+            inputs[f"camera '{name}' detection file"] = seq / "det" / args.det
+            inputs[f"camera '{name}' seqinfo.ini"] = seq / "seqinfo.ini"
+        for path in [results_path(out, scene.name)] + [
+                results_path(out / scene.name, name) for name, _ in scene_cameras(scene)]:
+            _check_output_is_no_input(path, inputs)
+    worker_args = argparse.Namespace(**{**vars(args), "calibration_data": None})
+    outcomes = map_ordered(functools.partial(_fuse_one, worker_args), scenes,
                            workers=args.workers, ray_address=args.ray)
     failed = 0
     reports = []
@@ -136,40 +139,29 @@ def run_fused_track(args: argparse.Namespace, config: Any) -> int:
             print(f"wrote {path}")
         reports.append(scene)
     if args.eval and reports:
-        from .ground_plane import evaluate_ground_plane, format_ground_table
+        from .ground_plane import MAX_DIST, evaluate_ground_plane, format_ground_table
 
         with_gt = [s for s in reports if (s / "gt" / "gt.txt").is_file()]
         if not with_gt:
             print("--eval: no scene has gt/gt.txt")
         for scene in with_gt:
             report = evaluate_ground_plane(scene.parent, out, [scene.name])
-            sys.stdout.write(format_ground_table(report, 1.0))
+            sys.stdout.write(format_ground_table(report, MAX_DIST))
     return 2 if failed else 0
-
-
-def _check_no_input(path: Path, scene: Path) -> None:
-    """The world result file must not be one of the scene's inputs."""
-    for sub in scene.rglob("*.txt"):
-        if path.exists() and sub.resolve() == path.resolve():
-            raise ValueError(f"--out would overwrite the input '{sub}': choose another folder")
-
-
-def _config_keys() -> list[str]:
-    from ._core import config_keys
-
-    return list(config_keys())
 
 
 # ---- pedtrack eval --ground-plane ------------------------------------------------------------
 
 
 def add_ground_eval_flags(parser: argparse.ArgumentParser) -> None:
+    from .ground_plane import MAX_DIST
+
     group = parser.add_argument_group(
         "ground plane (3D: CLEAR MOT and IDF1 on ground distance, py-motmetrics)")
     group.add_argument("--ground-plane", action="store_true",
                        help="match by ground distance of world x, y (gt columns 8-9, result "
                        "columns 8-9) instead of box overlap")
-    group.add_argument("--max-dist", type=float, default=1.0, metavar="M",
+    group.add_argument("--max-dist", type=float, default=MAX_DIST, metavar="M",
                        help="largest ground distance of a match in metres (default: "
                        "%(default)s, the 3DMOT2015 threshold)")
     group.add_argument("--plot", metavar="DIR",

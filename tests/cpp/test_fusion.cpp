@@ -409,8 +409,9 @@ TEST(FusedCameras, PersonBoxIsTheProjectedFootAndHead) {
   const double h = foot(1) - head(1);
   EXPECT_NEAR((*box)(3), foot(1), 1e-9);
   EXPECT_NEAR((*box)(1), foot(1) - h, 1e-9);
-  EXPECT_NEAR((*box)(0), foot(0) - 0.2 * h, 1e-9);
-  EXPECT_NEAR((*box)(2), foot(0) + 0.2 * h, 1e-9);
+  const double half = 0.5 * FusedTracker::kPersonAspect * h;
+  EXPECT_NEAR((*box)(0), foot(0) - half, 1e-9);
+  EXPECT_NEAR((*box)(2), foot(0) + half, 1e-9);
   EXPECT_FALSE(person_box(cam.plane, Vector2(0.0, -20.0)).has_value());  // behind the camera
 }
 

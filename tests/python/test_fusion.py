@@ -116,8 +116,13 @@ def test_footprint_lies_on_the_ground_the_camera_sees(data: Path) -> None:
     plane = read_calibration(_calibration(data), "View_007").plane
     poly = camera_footprint(plane, 768.0, 576.0)
     assert len(poly) > 10
-    pix = plane.to_image(poly[:5])
+    # every vertex is ground this camera sees: it maps back into the image (the border rows,
+    # or inside it where the range clip pulled the vertex toward the camera)
+    pix = plane.to_image(poly)
     assert np.all(np.isfinite(pix))
+    assert np.all((pix[:, 0] >= -1.0) & (pix[:, 0] <= 769.0)), pix
+    assert np.all((pix[:, 1] >= -1.0) & (pix[:, 1] <= 577.0)), pix
+    assert plane.sees_ground(pix).all()
 
 
 def test_errors_name_what_is_wrong(data: Path, scene: Path, tmp_path: Path,

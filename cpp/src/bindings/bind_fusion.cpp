@@ -15,6 +15,7 @@
 namespace py = pybind11;
 using namespace pedtrack;
 using pedtrack::bindings::as_matrix;
+using pedtrack::bindings::as_vector;
 using pedtrack::bindings::check_shape;
 using pedtrack::bindings::DoubleArray;
 
@@ -106,20 +107,16 @@ void bind_fusion(py::module_& m) {
               if (!boxes.back() || !scores.back())
                 throw InvalidArgument("frames['" + name + "'] must hold float arrays");
               const std::string bn = "frames['" + name + "'] boxes";
-              if (boxes.back().size() > 0 || boxes.back().ndim() == 2)
-                check_shape(boxes.back(), bn.c_str(), {-1, 4}, "(N, 4)");
+              const std::string sn = "frames['" + name + "'] scores";
+              check_shape(boxes.back(), bn.c_str(), {-1, 4}, "(N, 4)");
+              check_shape(scores.back(), sn.c_str(), {-1}, "(N,)");
               index.push_back(c);
             }
-            std::vector<RowMatrixXd> bm;
-            std::vector<VectorXd> sm;
-            for (std::size_t k = 0; k < index.size(); ++k) {
-              const auto b = as_matrix(boxes[k]);
-              bm.emplace_back(boxes[k].size() == 0 ? RowMatrixXd(0, 4) : RowMatrixXd(b));
-              const auto n = static_cast<Eigen::Index>(scores[k].size());
-              sm.emplace_back(Eigen::Map<const VectorXd>(scores[k].data(), n));
-            }
+            // views of the NumPy arrays (no copy; kept alive by `boxes` and `scores`)
             std::vector<CameraFrame> cf;
-            for (std::size_t k = 0; k < index.size(); ++k) cf.push_back(CameraFrame{index[k], bm[k], sm[k]});
+            cf.reserve(index.size());
+            for (std::size_t k = 0; k < index.size(); ++k)
+              cf.push_back(CameraFrame{index[k], as_matrix(boxes[k]), as_vector(scores[k])});
             py::gil_scoped_release release;
             return t.step(cf, timestamp);
           },

@@ -212,8 +212,10 @@ class FusedTracker {
                     std::nullopt, covariances_[k]},
           &detectors_[c], tracker_.config().surveillance_area / areas_[c]});
     }
-    const Tracker saved_tracker = tracker_;
-    const std::vector<DetectorModel> saved_detectors = detectors_;
+    // the state before the step, restored if it throws (assigned into storage kept between
+    // frames)
+    saved_tracker_ = tracker_;
+    saved_detectors_ = detectors_;
     std::vector<std::vector<std::pair<std::int64_t, Eigen::Index>>> detections;
     std::vector<std::vector<std::pair<std::int64_t, double>>> factors_by_camera(frames.size());
     try {
@@ -227,8 +229,8 @@ class FusedTracker {
           },
           out.tracks, detections);
     } catch (const InvalidArgument& e) {
-      tracker_ = saved_tracker;
-      detectors_ = saved_detectors;
+      tracker_ = saved_tracker_;
+      detectors_ = saved_detectors_;
       const std::string what = e.what();  // "camera k: ..." -> the camera's name
       if (what.rfind("camera ", 0) == 0) {
         const auto colon = what.find(": ");
@@ -238,8 +240,8 @@ class FusedTracker {
       }
       throw;
     } catch (...) {
-      tracker_ = saved_tracker;
-      detectors_ = saved_detectors;
+      tracker_ = saved_tracker_;
+      detectors_ = saved_detectors_;
       throw;
     }
     report_cameras(frames, order, detections, factors_by_camera, out);
@@ -371,6 +373,8 @@ class FusedTracker {
   std::vector<double> areas_;
   Tracker tracker_;
   std::vector<DetectorModel> detectors_;
+  Tracker saved_tracker_;                       ///< tracker_ before the current step
+  std::vector<DetectorModel> saved_detectors_;  ///< detectors_ before the current step
   // per-frame storage
   std::vector<RowMatrixXd> positions_, covariances_, kept_boxes_;
   std::vector<VectorXd> kept_scores_;

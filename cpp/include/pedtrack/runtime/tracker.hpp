@@ -300,14 +300,7 @@ class Tracker {
                      "camera ", c, ": detect_factors must give one factor per track");
       view_clutter_.setConstant(measurements_.size(), views[c].clutter_factor);
       const VectorXd* clutter = &view_clutter_;
-      std::visit(
-          [&](const auto& associate) {
-            associate(tracks_, kinematic_innovations_, d2(), use_pairs_ ? &d2_pairs_ : nullptr,
-                      measurements_, learning_ ? &detector_ : nullptr, ranks_.view(),
-                      measurements_.has_covariances() ? &pair_log_det_ : nullptr, nullptr,
-                      factors, clutter, association_);
-          },
-          associator_);
+      associate(nullptr, factors, clutter);
       const Association& association = association_;
       for (std::size_t j = 0; j < tracks_.size(); ++j) {
         Track& track = tracks_[j];
@@ -355,14 +348,7 @@ class Tracker {
     gate(interrupt);
     const VectorXd* detect_factors = occlusion(f.positions.cols() > 0);
     const VectorXd* clutter_factors = clutter_map_factors();
-    std::visit(
-        [&](const auto& associate) {
-          associate(tracks_, kinematic_innovations_, d2(), use_pairs_ ? &d2_pairs_ : nullptr,
-                    measurements_, learning_ ? &detector_ : nullptr, ranks_.view(),
-                    measurements_.has_covariances() ? &pair_log_det_ : nullptr, interrupt,
-                    detect_factors, clutter_factors, association_);
-        },
-        associator_);
+    associate(interrupt, detect_factors, clutter_factors);
     const Association& association = association_;
     if (interrupt != nullptr) interrupt->check_now();  // the last point a step can be cancelled
     learn_map(association);
@@ -376,6 +362,20 @@ class Tracker {
     report(association, t, f.positions.cols() > 0, result);
     last_timestamp_ = t;
     ++frame_;
+  }
+
+  /// This frame's association (JIPDA or GNN) into association_, from the gating's d^2, with
+  /// per-track detection factors and per-measurement clutter factors (either may be nullptr).
+  void associate(const Interrupt* interrupt, const VectorXd* detect_factors,
+                 const VectorXd* clutter_factors) {
+    std::visit(
+        [&](const auto& associator) {
+          associator(tracks_, kinematic_innovations_, d2(), use_pairs_ ? &d2_pairs_ : nullptr,
+                     measurements_, learning_ ? &detector_ : nullptr, ranks_.view(),
+                     measurements_.has_covariances() ? &pair_log_det_ : nullptr, interrupt,
+                     detect_factors, clutter_factors, association_);
+        },
+        associator_);
   }
 
   static const TrackerConfig& validated(const TrackerConfig& config) {
