@@ -13,7 +13,9 @@ the default; every other value stays at its default:
 On MOT15 train ``det/frcnn.txt`` each of the 11 sequences is held out in turn: the grid value
 with the best combined score (HOTA, then separately IDF1) on the other 10 is chosen, and only the
 held-out sequence is scored with it; the 11 held-out results are combined. No other detection
-set is run: ACF and HOG are held out for whatever this selects.
+set is run: ACF and HOG are held out for whatever this selects. Under each family's table, the
+per-sequence IDF1 change at every value shows which sequences carry an in-sample gain and which
+pay for it.
 
 Usage: PEDTRACK_DATA=/path/to/shared/data python benchmarks/loso_idf1_candidates.py
 Writes results/loso_idf1_candidates.md and .json (``--out``).
@@ -55,6 +57,21 @@ def config(family: str, value: float, frame_rate: float) -> Any:
     else:
         c.report.max_misses = int(value)
     return c
+
+
+def per_sequence_lines(seqs: list[str], name: str, grid: tuple[float, ...],
+                       per: dict[float, dict[str, Any]]) -> list[str]:
+    """Per sequence, IDF1 at each grid value minus IDF1 at the default (the grid's first value):
+    where a family's in-sample gain comes from, and which sequences pay for it."""
+    head = " | ".join(f"{name} = {v:g}" for v in grid[1:])
+    out = ["<details><summary>per sequence: IDF1 at the default, and the change at each value"
+           "</summary>", "", f"| sequence | IDF1 at {name} = {grid[0]:g} | {head} |",
+           "| --- | --- |" + " --- |" * (len(grid) - 1)]
+    for s in seqs:
+        base = mc.summary(per[grid[0]][s])["IDF1"]
+        cells = " | ".join(f"{mc.summary(per[v][s])['IDF1'] - base:+.1f}" for v in grid[1:])
+        out.append(f"| {s} | {base:.1f} | {cells} |")
+    return out + ["", "</details>"]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -100,6 +117,9 @@ def main(argv: list[str] | None = None) -> int:
             lines.append(f"| {name} = {v:g}{tag}, in-sample | {m['HOTA']:.2f} | {m['MOTA']:.2f} "
                          f"| {m['IDF1']:.2f} | |")
             rec[f"{name} = {v:g}"] = m
+        lines += [""] + per_sequence_lines(seqs, name, grid, per)
+        rec["per sequence IDF1"] = {f"{name} = {v:g}": {s: mc.summary(per[v][s])["IDF1"]
+                                                       for s in seqs} for v in grid}
         lines.append("")
         record[family] = rec
         print("\n".join(lines[-(len(grid) + 5):]), flush=True)
