@@ -33,9 +33,11 @@ best of all peers (highest HOTA, MOTA, IDF1; lowest FP, FN, IDSW).
 What is held out. The default's kinematic values (noise, anchor, size, existence thresholds) were
 tuned on frcnn (benchmarks/tune_mot15.py, leave-one-sequence-out numbers in
 results/tune_mot15.md); its two other chosen values (jipda.p_gate, report.max_misses) were
-chosen on frcnn and the synthetic demo. So: frcnn is in-sample for the kinematics; nothing was
-chosen on ACF (``det`` is the leave-one-detector-out result) nor on HOG or MOT17-09 (``hog`` is
-held out in detector and ground truth); the degraded sets are in-sample footage with a held-out
+chosen on frcnn and the synthetic demo; the re-linking values (report.link_gap,
+report.link_distance) leave-one-sequence-out on frcnn (benchmarks/loso_relink.py), with ACF
+numbers looked at while the rule was made. So: frcnn is in-sample for the kinematics; nothing was
+chosen on ACF (``det`` is the leave-one-detector-out result, not strictly held out for the
+re-linking rule) nor on HOG or MOT17-09 (``hog`` is held out in detector and ground truth); the degraded sets are in-sample footage with a held-out
 detector. The tuned presets' rows are in-sample on their own detection set.
 
 A run with ``--trackers`` or ``--sequences`` merges into the results files: rows of trackers not
@@ -110,7 +112,7 @@ def label(set_name: str, tracker: str) -> str:
             return "held out (--preset mot15-frcnn: tuned on frcnn, not HOG)"
         return "--preset mot15-frcnn: tuned on these sequences' clean frcnn (in-sample footage)"
     return {"frcnn": "kinematics tuned on frcnn (in-sample)",
-            "det": "held out (nothing chosen on ACF)",
+            "det": "held out (nothing chosen on ACF; looked at for the re-linking rule)",
             "hog": "held out (nothing chosen on HOG or MOT17-09)"}.get(
         set_name, "held-out detector on in-sample footage (frcnn kinematics)")
 

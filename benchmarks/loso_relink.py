@@ -1,11 +1,14 @@
-"""Probe of re-linking a new track to a track the engine deleted a moment before (issue 25).
+"""Re-linking a new track to a track the engine deleted a moment before: the choice of its values.
 
-The image-plane default fragments a person's trajectory when a track dies during a run of misses
+The rule is ``ReportConfig.link_*`` (cpp/include/pedtrack/runtime/relink.hpp), on in
+``TrackerConfig.image_plane()`` with the values chosen here. This script is an independent
+Python implementation of the same rule, applied to the default's frames with re-linking off
+(tests/python/test_relink.py checks that the two give the same ids).
+
+Without it, the image-plane default fragments a person's trajectory when a track dies during a run of misses
 (an occlusion, a detector gap) and a new track is born when the person is detected again. This
-script measures a re-linking rule applied to the default's own per-frame output. The rule is
-causal: it decides at the new track's first reported frame, from what was known then. So it
-could run inside the engine; here it runs on the recorded frames, so that it can be measured
-before it is built.
+script applies a re-linking rule to the default's own per-frame output. The rule is causal: it
+decides at the new track's first reported frame, from what was known then.
 
 Rule. Track m was reported at least once and then deleted by the engine (its last row in the
 frame results). Track n is born after m's deletion and is first reported after m was. When n is
@@ -22,7 +25,7 @@ only once. Only ids change, so FP and FN stay as they are and MOTA moves only th
 
 Values. ``growth`` = 0.25 box heights per second, the velocity carry and the size factor 1.5 were
 set by hand during the first in-sample frcnn probes. They are not varied here. ``max_gap`` and
-``tau`` form the grid below, with "off" (no linking, the default) among its values. On MOT15 train
+``tau`` form the grid below, with "off" (no linking) among its values. On MOT15 train
 ``det/frcnn.txt`` each of the 11 sequences is held out in turn: the grid value with the best
 combined score (IDF1, and separately HOTA) on the other 10 is chosen and scored on the held-out
 sequence only. The value chosen by IDF1 on all 11 then runs unchanged on the HOG set (OpenCV's HOG
@@ -53,20 +56,25 @@ from pedtrack_cpp.evaluation import COMBINED, evaluate  # noqa: E402
 from pedtrack_cpp.mot import write_sequence_results  # noqa: E402
 
 FAMILIES = ("HOTA", "CLEAR", "Identity")
-#: None: no linking (the default). Otherwise (max_gap [s], tau [box heights]).
+#: None: no linking. Otherwise (max_gap [s], tau [box heights]).
 GRID: tuple[tuple[float, float] | None, ...] = (
     None, (1.0, 0.15), (1.0, 0.3), (2.0, 0.15), (2.0, 0.3), (4.0, 0.15), (4.0, 0.3))
-GROWTH = 0.25  # box heights per second of gap (set by hand, see the docstring)
-SIZE_FACTOR = 1.5
+#: report.link_growth [box heights / s] and report.link_size_ratio: the configuration's values
+#: (set by hand, see the docstring).
+GROWTH = pt.ReportConfig().link_growth
+SIZE_FACTOR = pt.ReportConfig().link_size_ratio
 HOG_DETECTIONS = Path(__file__).resolve().parent / "data" / "hog" / "ADL-Rundle-6" / "det" / "hog.txt"
 HOG_FOOTAGE, HOG_GT = "ADL-Rundle-6", "MOT17-09"
 
 
 def record(det_path: Path, seqinfo: Path) -> dict[str, Any]:
-    """Every track of every frame of the default's run (reported or not), and its result rows.
+    """Every track of every frame of the default's run with re-linking off (reported or not),
+    and its result rows.
 
     Columns of ``rows``: frame, id, x1, y1, x2, y2, misses, vx, vy."""
-    runner = pt.SequenceRunner(det_path, seqinfo, pt.TrackerConfig.image_plane())
+    config = pt.TrackerConfig.image_plane()
+    config.report.link_gap = 0.0  # the engine's ids: the rule is applied below
+    runner = pt.SequenceRunner(det_path, seqinfo, config)
     parts = []
     while not runner.done:
         f = runner.step()
@@ -122,7 +130,7 @@ def relink(rec: dict[str, Any], max_gap: float, tau: float) -> np.ndarray:
 
 
 def label(v: tuple[float, float] | None) -> str:
-    return "off (default)" if v is None else f"gap {v[0]:g} s, tau {v[1]:g}"
+    return "off" if v is None else f"gap {v[0]:g} s, tau {v[1]:g}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -134,8 +142,8 @@ def main(argv: list[str] | None = None) -> int:
     lines = ["# Re-linking a new track to a recently deleted one (probe, MOT15 frcnn LOSO)", "",
              "    PEDTRACK_DATA=... python benchmarks/loso_relink.py", "",
              "The rule and how its values were set: the docstring of benchmarks/loso_relink.py. "
-             "It runs on the default's own frames (`TrackerConfig.image_plane()`); only ids "
-             "change. `held out`: each frcnn sequence scored with the value chosen on the other "
+             "It runs on the default's own frames (`TrackerConfig.image_plane()` with "
+             "`report.link_gap` 0); only ids change. `held out`: each frcnn sequence scored with the value chosen on the other "
              "10, combined over the 11. `in-sample`: one value on all 11.", ""]
     seqs = mc.sequences(split, "frcnn")
     ev = mc.FastEvaluator(split, seqs, FAMILIES)

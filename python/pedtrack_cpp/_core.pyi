@@ -10,7 +10,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'Calibration', 'CameraReport', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FootPointNoise', 'FrameResult', 'FusedCamera', 'FusedFrameResult', 'FusedTracker', 'GnnConfig', 'GroundPlane', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'MultiTracker', 'NoiseScale', 'OcclusionConfig', 'PinholeCamera', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_ground_plane', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'foot_points_to_ground', 'format_results', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'ltwh_to_xyxy', 'polygon_area', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_calibration', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'report_mask', 'surveillance_area', 'track_sequence', 'track_sequence_to_file', 'validation_matrix', 'write_camera_motion', 'write_results']
+__all__: list[str] = ['Anchor', 'AppearanceConfig', 'BirthConfig', 'Calibration', 'CameraReport', 'DetectionConfig', 'EmbeddingMemory', 'ExistenceConfig', 'FootPointNoise', 'FrameResult', 'FusedCamera', 'FusedFrameResult', 'FusedTracker', 'GnnConfig', 'GroundPlane', 'IdLinker', 'IoError', 'JipdaConfig', 'JipdaResult', 'KinematicConfig', 'LearningConfig', 'MeasurementConfig', 'Method', 'MultiTracker', 'NoiseScale', 'OcclusionConfig', 'PinholeCamera', 'ReportConfig', 'SequenceRunner', 'SizeConfig', 'Tracker', 'TrackerConfig', 'appearance_kappa_from_mean', 'appearance_log_density', 'appearance_log_ratio', 'camera_motion_matrix', 'camera_motion_state', 'chi2_cdf', 'chi2_quantile', 'config_for_ground_plane', 'config_for_sequence', 'config_keys', 'cv_process_noise', 'cv_transition', 'fit_appearance_kappa', 'foot_points_to_ground', 'format_results', 'frame_ranges', 'gate_threshold', 'jipda_association', 'kalman_predict', 'kalman_update', 'linear_assignment', 'ltwh_to_xyxy', 'polygon_area', 'position_measurement_matrix', 'position_measurement_noise', 'preset_config', 'preset_names', 'presets', 'read_calibration', 'read_camera_motion', 'read_detections', 'read_ground_truth', 'read_results', 'read_seqinfo', 'report_mask', 'surveillance_area', 'track_sequence', 'track_sequence_to_file', 'validation_matrix', 'write_camera_motion', 'write_results']
 class IoError(OSError):
     pass
 class Method:
@@ -622,7 +622,7 @@ class ReportConfig:
     """
     Which tracks a sequence run writes to its result file.
     """
-    _fields: typing.ClassVar[tuple] = ('only_confirmed', 'max_misses', 'min_existence')
+    _fields: typing.ClassVar[tuple] = ('only_confirmed', 'max_misses', 'min_existence', 'link_gap', 'link_distance', 'link_growth', 'link_size_ratio')
     def __init__(self, **kwargs) -> None:
         """
         Build with the documented defaults, overriding any field by keyword; validated.
@@ -637,6 +637,38 @@ class ReportConfig:
         """
         Raise ValueError naming the field and the value if any field is out of range.
         """
+    @property
+    def link_distance(self) -> float:
+        """
+        re-link: largest foot-point distance at no gap [lost track's box heights]
+        """
+    @link_distance.setter
+    def link_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def link_gap(self) -> float:
+        """
+        re-link: a newly written track takes the id of a written track the engine deleted, if born at most this long after that track's last detection, where it would be carried forward [s]; 0: off (image-plane sequence runs)
+        """
+    @link_gap.setter
+    def link_gap(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def link_growth(self) -> float:
+        """
+        re-link: growth of that distance per second of gap [box heights / s]
+        """
+    @link_growth.setter
+    def link_growth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def link_size_ratio(self) -> float:
+        """
+        re-link: the new box height within this factor of the lost track's
+        """
+    @link_size_ratio.setter
+    def link_size_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def max_misses(self) -> int:
         """
@@ -1470,6 +1502,27 @@ class MultiTracker:
     @property
     def threads(self) -> int:
         ...
+class IdLinker:
+    """
+    The ids that pedtrack track writes: a newly written track takes the id of a written track
+    that the engine deleted shortly before, where that track carried forward would be
+    (config.report.link_gap, link_distance, link_growth, link_size_ratio; off when
+    link_gap is 0). Step it with every FrameResult of a frame loop, in order:
+    
+        linker = pt.IdLinker(config)
+        result = tracker.step(boxes, scores, timestamp=t)
+        keep = pt.report_mask(result, config)
+        ids = linker.ids(result)[keep]   # the ids of pedtrack track's rows
+    """
+    def __init__(self, config: TrackerConfig) -> None:
+        """
+        config: the tracker's TrackerConfig (its report fields).
+        """
+    def ids(self, result: FrameResult) -> numpy.typing.NDArray[numpy.int64]:
+        """
+        (K,) int64: the written id of each row of this frame's FrameResult (takes the frame;
+        call once per frame, in order).
+        """
 class SequenceRunner:
     """
     The sequence runner stepped frame by frame: the loop of track_sequence() with per-frame

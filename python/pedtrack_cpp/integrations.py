@@ -5,7 +5,8 @@ first preset, ``image``, unless a :class:`~pedtrack_cpp.TrackerConfig` is given;
 surveillance area from the image size and the frame interval from the frame rate, as
 ``config_for_sequence`` sets them from a seqinfo.ini) and report the tracks ``pedtrack track``
 writes (``report_mask``: ``report.only_confirmed``, ``report.max_misses``,
-``report.min_existence``) **that a detection updated in this frame**: each output row belongs to
+``report.min_existence``; under the ids it writes, ``IdLinker``) **that a detection updated in
+this frame**: each output row belongs to
 one input detection, as in the trackers they replace. A track that coasts through a frame (at
 most ``report.max_misses`` misses, 2 in the ``image`` preset) is in ``pedtrack track``'s file
 but not here, since no detection row stands for it.
@@ -42,7 +43,15 @@ from typing import Any
 
 import numpy as np
 
-from ._core import Tracker, TrackerConfig, config_keys, preset_config, preset_names, report_mask
+from ._core import (
+    IdLinker,
+    Tracker,
+    TrackerConfig,
+    config_keys,
+    preset_config,
+    preset_names,
+    report_mask,
+)
 
 __all__ = ["ArrayTracker", "SupervisionTracker", "tracking_config"]
 
@@ -93,6 +102,7 @@ class _Engine:
 
     def reset(self) -> None:
         self._trackers: dict[int, Tracker] = {}
+        self._linkers: dict[int, IdLinker] = {}
         self._global_ids: dict[tuple[int, int], int] = {}
         self._frames = 0
         self._last_time = -math.inf
@@ -108,6 +118,7 @@ class _Engine:
         tracker = self._trackers.get(key)
         if tracker is None:
             tracker = self._trackers[key] = Tracker(self.config)
+            self._linkers[key] = IdLinker(self.config)
         return tracker
 
     def step(self, boxes: np.ndarray, scores: np.ndarray, classes: np.ndarray | None,
@@ -126,8 +137,9 @@ class _Engine:
         for key, tracker, rows in parts:
             # Every tracker steps every frame (empty frames too), so tracks age and die.
             result = tracker.step(boxes[rows], scores[rows], timestamp=t)
+            written = self._linkers[key].ids(result)  # the ids of pedtrack track's rows
             keep = report_mask(result, self.config) & (result.detection >= 0)
-            ids = result.ids[keep]
+            ids = written[keep]
             if self.per_class:
                 ids = np.array([self._global_id(key, i) for i in ids.tolist()], np.int64)
             out.append((result.boxes[keep], ids, rows[result.detection[keep]],
@@ -175,8 +187,8 @@ class SupervisionTracker:
             as ``pedtrack track`` writes it; ``"detection"``: a row per detection, with its own
             box, as ``sv.ByteTrack`` returns it (every other field is the detection's either
             way). The
-            filtered boxes score higher: HOTA 54.5 against 50.1 on MOT15 TUD-Campus frcnn
-            (49.4 against 47.0 on KITTI-17; tests/python/test_integrations.py measures it).
+            filtered boxes score higher: HOTA 53.7 against 50.1 on MOT15 TUD-Campus frcnn
+            (49.0 against 47.2 on KITTI-17; docs/guides/integrations.md).
     """
 
     def __init__(self, frame_rate: float = 30.0, image_size: Sequence[int] | None = None,

@@ -106,6 +106,7 @@ def test_a_python_loop_with_report_mask_writes_the_rows_of_track_sequence(
     whole = pt.track_sequence(det, info, config)
     seqinfo = pt.read_seqinfo(info)
     tracker = pt.Tracker(config)
+    linker = pt.IdLinker(config)
     frames, ids, boxes = [], [], []
     masks = []
     for frame, rows in pt.iter_frames(pt.read_detections(det), seqinfo["seq_length"]):
@@ -119,7 +120,7 @@ def test_a_python_loop_with_report_mask_writes_the_rows_of_track_sequence(
         np.testing.assert_array_equal(keep, rule)
         masks.append(keep)
         frames += [frame] * int(keep.sum())
-        ids += result.ids[keep].tolist()
+        ids += linker.ids(result)[keep].tolist()
         boxes.append(result.boxes[keep])
     assert any(m.any() for m in masks) and any((~m).any() for m in masks)  # both outcomes seen
     xyxy = np.vstack(boxes)

@@ -387,10 +387,27 @@ struct ReportConfig {
   int max_misses = 0;
   /// JIPDA: write a track only while its existence probability is at least this.
   double min_existence = 0.0;
+  /// Re-linking (pedtrack/runtime/relink.hpp; image-plane sequence runs): a newly written track
+  /// takes the id of a written track that the engine deleted, when the new track was born at
+  /// most this long after that track's last detection, where that track carried forward would
+  /// be [s]. 0: off (every track keeps the engine's id).
+  double link_gap = 0.0;
+  /// Re-linking: the largest distance, at no gap, between the new track's birth foot point and
+  /// the lost track's carried one, in the lost track's box heights.
+  double link_distance = 0.15;
+  /// Re-linking: how much link_distance grows per second of gap [box heights / s].
+  double link_growth = 0.25;
+  /// Re-linking: the new track's box height is within this factor of the lost track's.
+  double link_size_ratio = 1.5;
 
   void validate() const {
     PEDTRACK_CHECK(max_misses >= 0, "report.max_misses must be >= 0, got ", max_misses);
     detail::check_probability_closed("report.min_existence", min_existence);
+    detail::check_non_negative("report.link_gap", link_gap);
+    detail::check_positive("report.link_distance", link_distance);
+    detail::check_non_negative("report.link_growth", link_growth);
+    PEDTRACK_CHECK(link_size_ratio > 1.0 && std::isfinite(link_size_ratio),
+                   "report.link_size_ratio must be above 1 and finite, got ", link_size_ratio);
   }
 };
 
@@ -484,6 +501,16 @@ struct TrackerConfig {
     // picks the map; ACF, HOG and the degraded sets were looked at before it was switched on,
     // so they confirm that decision rather than hold it out; no value was chosen on them.)
     c.learning.clutter_map = true;
+    // Re-linking of written ids (pedtrack/runtime/relink.hpp). The gap (4 s) and the distance
+    // (0.15 box heights) were chosen leave-one-sequence-out on MOT15 frcnn by IDF1, with the rule
+    // applied to this default's own frames (benchmarks/loso_relink.py): held out HOTA / MOTA /
+    // IDF1 38.32 / 41.91 / 51.34 against 37.72 / 41.83 / 49.21 without it (chosen by HOTA
+    // instead, the folds disagree and the held-out result is 37.48 / 41.89 / 49.46). Held out
+    // on HOG (MOT17-09): 27.86 / 30.10 / 41.14 -> 27.92 / 30.16 / 41.95. link_growth and
+    // link_size_ratio were set by hand in the first frcnn probes (in-sample) and not varied.
+    // It costs IDF1 on a forward-moving camera in a crowd (ETH-Bahnhof frcnn -6.5), where a new
+    // person often appears where a lost one would be.
+    c.report.link_gap = 4.0;
     return c;
   }
 

@@ -372,6 +372,21 @@ void for_each_config_field(F&& f) {
   f(NestedField<&C::report, &R::min_existence>{},
     FieldInfo{"report.min_existence",
               "JIPDA: write a track only while its existence probability is at least this", ""});
+  f(NestedField<&C::report, &R::link_gap>{},
+    FieldInfo{"report.link_gap",
+              "re-link: a newly written track takes the id of a written track the engine "
+              "deleted, if born at most this long after that track's last detection, where it "
+              "would be carried forward [s]; 0: off (image-plane sequence runs)",
+              ""});
+  f(NestedField<&C::report, &R::link_distance>{},
+    FieldInfo{"report.link_distance",
+              "re-link: largest foot-point distance at no gap [lost track's box heights]", ""});
+  f(NestedField<&C::report, &R::link_growth>{},
+    FieldInfo{"report.link_growth",
+              "re-link: growth of that distance per second of gap [box heights / s]", ""});
+  f(NestedField<&C::report, &R::link_size_ratio>{},
+    FieldInfo{"report.link_size_ratio",
+              "re-link: the new box height within this factor of the lost track's", ""});
   f(NestedField<&C::appearance, &A::kappa_same>{},
     FieldInfo{"appearance.kappa_same",
               "JIPDA appearance: concentration of the similarity to the track's own target's "

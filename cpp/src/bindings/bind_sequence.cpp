@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -25,6 +26,12 @@ using pedtrack::bindings::Locked;
 using pedtrack::bindings::with_lock;
 
 namespace {
+
+/// IdLinker with the configuration whose report rule it applies (pt.IdLinker).
+struct ReportIds {
+  IdLinker linker;
+  TrackerConfig config;
+};
 
 py::dict stats_dict(const SequenceStats& stats);
 
@@ -99,6 +106,32 @@ void bind_sequence(py::module_& m) {
       "(K,) bool: which tracks of a FrameResult the sequence runner writes to its result file\n"
       "under config.report (only_confirmed, max_misses, min_existence for JIPDA): the rows of\n"
       "pedtrack track. config: the tracker's TrackerConfig.");
+  py::class_<ReportIds>(
+      m, "IdLinker",
+      "The ids that pedtrack track writes: a newly written track takes the id of a written track\n"
+      "that the engine deleted shortly before, where that track carried forward would be\n"
+      "(config.report.link_gap, link_distance, link_growth, link_size_ratio; off when\n"
+      "link_gap is 0). Step it with every FrameResult of a frame loop, in order:\n\n"
+      "    linker = pt.IdLinker(config)\n"
+      "    result = tracker.step(boxes, scores, timestamp=t)\n"
+      "    keep = pt.report_mask(result, config)\n"
+      "    ids = linker.ids(result)[keep]   # the ids of pedtrack track's rows")
+      .def(py::init([](const TrackerConfig& config) {
+             validate_config(config);
+             return ReportIds{IdLinker(config.report), config};
+           }),
+           py::arg("config"), "config: the tracker's TrackerConfig (its report fields).")
+      .def(
+          "ids",
+          [](ReportIds& self, const FrameResult& result) {
+            const std::vector<std::int64_t> ids = written_ids(self.linker, result, self.config);
+            py::array_t<std::int64_t> out(static_cast<py::ssize_t>(ids.size()));
+            std::copy(ids.begin(), ids.end(), out.mutable_data());
+            return out;
+          },
+          py::arg("result"),
+          "(K,) int64: the written id of each row of this frame's FrameResult (takes the frame;\n"
+          "call once per frame, in order).");
   m.def(
       "track_sequence",
       [](const std::filesystem::path& detections, const std::filesystem::path& seqinfo,

@@ -27,6 +27,7 @@
 #include "pedtrack/geometry/ground_plane.hpp"
 #include "pedtrack/io/detection_stream.hpp"
 #include "pedtrack/io/mot.hpp"
+#include "pedtrack/runtime/relink.hpp"
 #include "pedtrack/runtime/tracker.hpp"
 
 namespace pedtrack {
@@ -71,6 +72,20 @@ inline bool reported(const FrameResult& res, std::size_t j, const ReportConfig& 
   if (res.misses[j] > report.max_misses) return false;
   if (jipda && res.existence(static_cast<Eigen::Index>(j)) < report.min_existence) return false;
   return true;
+}
+
+/// The ids that a sequence run writes for each row of `res` (reported or not), after `linker`
+/// has taken the frame: what a frame loop over Tracker::step needs to write the ids of
+/// pedtrack track (pedtrack/runtime/relink.hpp; image-plane configurations).
+inline std::vector<std::int64_t> written_ids(IdLinker& linker, const FrameResult& res,
+                                             const TrackerConfig& config) {
+  const bool jipda = config.method == Method::kJipda;
+  std::vector<std::uint8_t> mask(res.ids.size());
+  for (std::size_t j = 0; j < res.ids.size(); ++j) mask[j] = reported(res, j, config.report, jipda);
+  linker.observe(res, mask);
+  std::vector<std::int64_t> out(res.ids.size());
+  for (std::size_t j = 0; j < res.ids.size(); ++j) out[j] = linker.written_id(res.ids[j]);
+  return out;
 }
 
 /// What SequenceRunner needs of every detection row beyond the file format: box corners within
@@ -399,11 +414,15 @@ class SequenceRunner {
     stats_.approximated_clusters += res.approximated_clusters;
     const bool jipda = config_.method == Method::kJipda;
     const std::size_t before = out_.frame.size();
+    written_.resize(res.ids.size());
+    for (std::size_t j = 0; j < res.ids.size(); ++j)
+      written_[j] = reported(res, j, config_.report, jipda);
+    if (!ground_) linker_.observe(res, written_);  // image-plane runs (box heights as the unit)
     for (std::size_t j = 0; j < res.ids.size(); ++j) {
-      if (!reported(res, j, config_.report, jipda)) continue;
+      if (!written_[j]) continue;
       const auto b = res.boxes.row(static_cast<Eigen::Index>(j));
       out_.frame.push_back(frame);
-      out_.id.push_back(static_cast<int>(res.ids[j]));
+      out_.id.push_back(static_cast<int>(ground_ ? res.ids[j] : linker_.written_id(res.ids[j])));
       flat_boxes_.insert(flat_boxes_.end(), {b(0), b(1), b(2) - b(0), b(3) - b(1)});
       scores_.push_back(jipda ? res.existence(static_cast<Eigen::Index>(j)) : 1.0);
       if (ground_) {
@@ -447,6 +466,8 @@ class SequenceRunner {
   std::vector<double> scores_;
   bool open_ = false;
   bool ground_ = false;
+  IdLinker linker_{config_.report};  ///< written ids (pedtrack/runtime/relink.hpp)
+  std::vector<std::uint8_t> written_;  ///< this frame's rows that are written
   GroundPlane plane_;          ///< ground-plane tracking only (use_ground_plane)
   FootPointNoise noise_;
   std::string calibration_;

@@ -1,5 +1,7 @@
-"""The re-linking rule of benchmarks/loso_relink.py on hand-built frame records, where the link
-that the rule's text asks for is worked out here by hand."""
+"""Re-linking of written ids (ReportConfig.link_*, cpp/include/pedtrack/runtime/relink.hpp): the
+engine's ids against benchmarks/loso_relink.py's independent implementation of the rule on MOT15
+runs, and that implementation on hand-built frame records, where the link the rule asks for is
+worked out by hand."""
 
 from __future__ import annotations
 
@@ -7,6 +9,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
+
+import pedtrack_cpp as pt
 
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "benchmarks"))
@@ -81,3 +86,21 @@ def test_a_lost_track_is_taken_once_and_only_after_it_is_gone() -> None:
     # A track born while track 1 is still alive (frame 12) is never linked to it.
     early = base + rows_of(2, range(12, 30), 195.0, 50.0)
     assert 2 in lr.relink(record(early + end), max_gap=2.0, tau=0.15).tolist()
+
+
+@pytest.mark.parametrize("seq", ["TUD-Campus", "PETS09-S2L1", "ADL-Rundle-6", "ETH-Bahnhof"])
+def test_the_engine_links_as_the_independent_implementation(data, seq):
+    """The default's written ids (re-linking on) equal the script's rule applied to the same run
+    with re-linking off; the rows themselves are the same."""
+    split = data / "MOT15" / "train"
+    det, seqinfo = split / seq / "det" / "frcnn.txt", split / seq / "seqinfo.ini"
+    config = pt.TrackerConfig.image_plane()
+    assert config.report.link_gap > 0.0, "the default links"
+    linked = pt.track_sequence(det, seqinfo, config)
+    rec = lr.record(det, seqinfo)  # re-linking off
+    expected = lr.relink(rec, config.report.link_gap, config.report.link_distance)
+    np.testing.assert_array_equal(linked["frame"], rec["result"]["frame"])
+    np.testing.assert_array_equal(linked["boxes"], rec["result"]["boxes"])
+    assert (expected != rec["result"]["ids"]).any(), "the rule links something on this sequence"
+    np.testing.assert_array_equal(linked["ids"], expected)
+
