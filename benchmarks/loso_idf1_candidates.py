@@ -59,21 +59,6 @@ def config(family: str, value: float, frame_rate: float) -> Any:
     return c
 
 
-def per_sequence_lines(seqs: list[str], name: str, grid: tuple[float, ...],
-                       per: dict[float, dict[str, Any]]) -> list[str]:
-    """Per sequence, IDF1 at each grid value minus IDF1 at the default (the grid's first value):
-    where a family's in-sample gain comes from, and which sequences pay for it."""
-    head = " | ".join(f"{name} = {v:g}" for v in grid[1:])
-    out = ["<details><summary>per sequence: IDF1 at the default, and the change at each value"
-           "</summary>", "", f"| sequence | IDF1 at {name} = {grid[0]:g} | {head} |",
-           "| --- | --- |" + " --- |" * (len(grid) - 1)]
-    for s in seqs:
-        base = mc.summary(per[grid[0]][s])["IDF1"]
-        cells = " | ".join(f"{mc.summary(per[v][s])['IDF1'] - base:+.1f}" for v in grid[1:])
-        out.append(f"| {s} | {base:.1f} | {cells} |")
-    return out + ["", "</details>"]
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "results")
@@ -100,13 +85,7 @@ def main(argv: list[str] | None = None) -> int:
                   "| --- | --- | --- | --- | --- |"]
         rec: dict[str, Any] = {}
         for crit in ("HOTA", "IDF1"):
-            held, chosen = {}, {}
-            for s in seqs:
-                others = [x for x in seqs if x != s]
-                best = max(grid, key=lambda v: mc.summary(
-                    ev.combine({x: per[v][x] for x in others}))[crit])
-                chosen[s], held[s] = best, per[best][s]
-            m = mc.summary(ev.combine(held))
+            m, chosen = mc.leave_one_sequence_out(ev, seqs, grid, per, crit)
             picks = ", ".join(f"{name} = {v:g}" for v in sorted(set(chosen.values())))
             lines.append(f"| held out, chosen by {crit} | {m['HOTA']:.2f} | {m['MOTA']:.2f} | "
                          f"{m['IDF1']:.2f} | {picks} |")
@@ -117,7 +96,9 @@ def main(argv: list[str] | None = None) -> int:
             lines.append(f"| {name} = {v:g}{tag}, in-sample | {m['HOTA']:.2f} | {m['MOTA']:.2f} "
                          f"| {m['IDF1']:.2f} | |")
             rec[f"{name} = {v:g}"] = m
-        lines += [""] + per_sequence_lines(seqs, name, grid, per)
+        lines += [""] + mc.idf1_change_lines(
+            seqs, per, [(v, f"{name} = {v:g}") for v in grid],
+            "per sequence: IDF1 at the default, and the change at each value")
         rec["per sequence IDF1"] = {f"{name} = {v:g}": {s: mc.summary(per[v][s])["IDF1"]
                                                        for s in seqs} for v in grid}
         lines.append("")

@@ -158,13 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     lines += ["## frcnn (11 sequences)", "", "| row | HOTA | MOTA | IDF1 | IDSW | chosen |",
               "| --- | --- | --- | --- | --- | --- |"]
     for crit in ("IDF1", "HOTA"):
-        held, chosen = {}, {}
-        for s in seqs:
-            others = [x for x in seqs if x != s]
-            best = max(GRID, key=lambda v: mc.summary(
-                ev.combine({x: per[v][x] for x in others}))[crit])
-            chosen[s], held[s] = best, per[best][s]
-        m = mc.summary(ev.combine(held))
+        m, chosen = mc.leave_one_sequence_out(ev, seqs, GRID, per, crit)
         picks = "; ".join(sorted({label(v) for v in chosen.values()}))
         lines.append(f"| held out, chosen by {crit} | {m['HOTA']:.2f} | {m['MOTA']:.2f} | "
                      f"{m['IDF1']:.2f} | {m['IDSW']} | {picks} |")
@@ -176,15 +170,10 @@ def main(argv: list[str] | None = None) -> int:
                      f"{m['IDF1']:.2f} | {m['IDSW']} | |")
         record_out[f"frcnn {label(v)}"] = m
     choice = max(GRID, key=lambda v: mc.summary(ev.combine(per[v]))["IDF1"])
-    head = " | ".join(label(v) for v in GRID[1:])
-    lines += ["", "<details><summary>per sequence: IDF1 without linking, and the change at each "
-              "value</summary>", "", f"| sequence | IDF1 off | {head} |",
-              "| --- | --- |" + " --- |" * (len(GRID) - 1)]
-    for s in seqs:
-        base = mc.summary(per[None][s])["IDF1"]
-        cells = " | ".join(f"{mc.summary(per[v][s])['IDF1'] - base:+.1f}" for v in GRID[1:])
-        lines.append(f"| {s} | {base:.1f} | {cells} |")
-    lines += ["", "</details>", "",
+    lines += [""] + mc.idf1_change_lines(
+        seqs, per, [(v, label(v)) for v in GRID],
+        "per sequence: IDF1 without linking, and the change at each value")
+    lines += ["",
               f"## Other detectors, with the value chosen by IDF1 on all 11 frcnn sequences "
               f"({label(choice)})", "", "| set | evaluation | row | HOTA | MOTA | IDF1 | IDSW |",
               "| --- | --- | --- | --- | --- | --- | --- |"]

@@ -11,6 +11,8 @@
 * ``make_config(method, detector, params)``: a TrackerConfig from the tuned preset and dotted
   overrides such as ``{"kinematic.sigma_q": 0.3}``, set through ``TrackerConfig.set`` (the keys
   of ``pedtrack_cpp.config_keys()``).
+* ``leave_one_sequence_out`` and ``idf1_change_lines``: the held-out choice over a grid and the
+  per-sequence IDF1 table of the leave-one-sequence-out probes.
 """
 
 from __future__ import annotations
@@ -194,3 +196,35 @@ def summary(result: Mapping[str, Mapping[str, Any]]) -> dict[str, float]:
     if "Identity" in result:
         out["IDF1"] = 100.0 * result["Identity"]["IDF1"]
     return out
+
+
+def leave_one_sequence_out(ev: FastEvaluator, seqs: list[str], grid: Iterable[Any],
+                           per: Mapping[Any, Mapping[str, Any]],
+                           criterion: str) -> tuple[dict[str, float], dict[str, Any]]:
+    """Each sequence scored with the grid value whose combined ``criterion`` (a ``summary`` key)
+    is best on the other sequences; returns (the held-out sequences combined, as ``summary``
+    gives it, {sequence: the value chosen for it}). ``per[value][sequence]``: ``ev.sequence``."""
+    grid = list(grid)
+    held, chosen = {}, {}
+    for s in seqs:
+        others = [x for x in seqs if x != s]
+        best = max(grid, key=lambda v: summary(ev.combine({x: per[v][x] for x in others}))[criterion])
+        chosen[s], held[s] = best, per[best][s]
+    return summary(ev.combine(held)), chosen
+
+
+def idf1_change_lines(seqs: list[str], per: Mapping[Any, Mapping[str, Any]],
+                      columns: list[tuple[Any, str]], summary_text: str) -> list[str]:
+    """A folded Markdown table: per sequence, IDF1 at the first column's value and the change at
+    each other one. ``columns``: (grid value, its label) in order; ``per`` as for
+    leave_one_sequence_out."""
+    (base_value, base_label), rest = columns[0], columns[1:]
+    head = " | ".join(label for _, label in rest)
+    out = [f"<details><summary>{summary_text}</summary>", "",
+           f"| sequence | IDF1 at {base_label} | {head} |",
+           "| --- | --- |" + " --- |" * len(rest)]
+    for s in seqs:
+        base = summary(per[base_value][s])["IDF1"]
+        cells = " | ".join(f"{summary(per[v][s])['IDF1'] - base:+.1f}" for v, _ in rest)
+        out.append(f"| {s} | {base:.1f} | {cells} |")
+    return out + ["", "</details>"]

@@ -95,11 +95,10 @@ void bind_sequence(py::module_& m) {
   m.def(
       "report_mask",
       [](const FrameResult& result, const TrackerConfig& config) {
-        py::array_t<bool> out(static_cast<py::ssize_t>(result.ids.size()));
-        auto* data = out.mutable_data();
-        const bool jipda = config.method == Method::kJipda;
-        for (std::size_t j = 0; j < result.ids.size(); ++j)
-          data[j] = reported(result, j, config.report, jipda);
+        std::vector<std::uint8_t> mask;
+        report_rows(result, config, mask);
+        py::array_t<bool> out(static_cast<py::ssize_t>(mask.size()));
+        std::copy(mask.begin(), mask.end(), out.mutable_data());
         return out;
       },
       py::arg("result"), py::arg("config"),

@@ -52,7 +52,7 @@ class IdLinker {
     for (const std::int64_t id : res.deaths) {  // their last rows were the previous frame's
       const auto alive = alive_.find(id);
       const auto written = written_.find(id);
-      if (alive != alive_.end() && written != written_.end() && alive->second.has_hit) {
+      if (alive != alive_.end() && written != written_.end()) {
         Lost lost = alive->second;
         lost.written = written->second;
         lost_.emplace(id, lost);
@@ -76,7 +76,6 @@ class IdLinker {
         s.h = b(3) - b(1);
         s.vx = res.velocities(row, 0);
         s.vy = res.velocities(row, 1);
-        s.has_hit = true;
       }
       if (reported[j] && !written_.count(id)) {
         const auto birth = pending_.find(id);
@@ -103,7 +102,6 @@ class IdLinker {
     double vx = 0.0, vy = 0.0;                  ///< velocity at that detection [px / s]
     double seen = 0.0;                          ///< time of its last frame result
     std::int64_t written = 0;                   ///< the id its rows were written under
-    bool has_hit = false;                       ///< whether any frame result had misses = 0
   };
 
   template <typename Row>
@@ -153,7 +151,9 @@ class IdLinker {
 
   ReportConfig report_;
   std::map<std::int64_t, Birth> pending_;         ///< born, not yet reported
-  std::map<std::int64_t, Lost> alive_;            ///< every live track: its last detection
+  /// Every live track: its last detection (a track's first frame result is its birth, which a
+  /// detection made, so every entry has one).
+  std::map<std::int64_t, Lost> alive_;
   std::map<std::int64_t, Lost> lost_;             ///< reported, deleted: the candidates
   std::map<std::int64_t, std::int64_t> written_;  ///< reported and alive: the id written
 };

@@ -74,14 +74,21 @@ inline bool reported(const FrameResult& res, std::size_t j, const ReportConfig& 
   return true;
 }
 
+/// reported() of every row of `res` into `mask` (resized).
+inline void report_rows(const FrameResult& res, const TrackerConfig& config,
+                        std::vector<std::uint8_t>& mask) {
+  const bool jipda = config.method == Method::kJipda;
+  mask.resize(res.ids.size());
+  for (std::size_t j = 0; j < res.ids.size(); ++j) mask[j] = reported(res, j, config.report, jipda);
+}
+
 /// The ids that a sequence run writes for each row of `res` (reported or not), after `linker`
 /// has taken the frame: what a frame loop over Tracker::step needs to write the ids of
 /// pedtrack track (pedtrack/runtime/relink.hpp; image-plane configurations).
 inline std::vector<std::int64_t> written_ids(IdLinker& linker, const FrameResult& res,
                                              const TrackerConfig& config) {
-  const bool jipda = config.method == Method::kJipda;
-  std::vector<std::uint8_t> mask(res.ids.size());
-  for (std::size_t j = 0; j < res.ids.size(); ++j) mask[j] = reported(res, j, config.report, jipda);
+  std::vector<std::uint8_t> mask;
+  report_rows(res, config, mask);
   linker.observe(res, mask);
   std::vector<std::int64_t> out(res.ids.size());
   for (std::size_t j = 0; j < res.ids.size(); ++j) out[j] = linker.written_id(res.ids[j]);
@@ -414,9 +421,7 @@ class SequenceRunner {
     stats_.approximated_clusters += res.approximated_clusters;
     const bool jipda = config_.method == Method::kJipda;
     const std::size_t before = out_.frame.size();
-    written_.resize(res.ids.size());
-    for (std::size_t j = 0; j < res.ids.size(); ++j)
-      written_[j] = reported(res, j, config_.report, jipda);
+    report_rows(res, config_, written_);
     if (!ground_) linker_.observe(res, written_);  // image-plane runs (box heights as the unit)
     for (std::size_t j = 0; j < res.ids.size(); ++j) {
       if (!written_[j]) continue;
