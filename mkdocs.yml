@@ -80,6 +80,7 @@ nav:
       - Leave-one-sequence-out: benchmarks/results/loso_default.md
       - Clutter map: benchmarks/results/loso_clutter_map.md
       - Ground against image plane: benchmarks/results/ground_plane.md
+      - Foot-point noise: benchmarks/results/foot_point_noise.md
       - Many cameras: benchmarks/results/multiview_pets.md
       - MOT15 per sequence: benchmarks/results/mot15.md
       - MOT15 tuning: benchmarks/results/tune_mot15.md

@@ -10,6 +10,7 @@ import math
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +30,7 @@ from pedtrack_cpp.ground_plane import (
 from pedtrack_cpp.mot import write_sequence_results
 
 SEQ = "PETS09-S2L1"
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 _EXE = os.environ.get("PEDTRACK_MOT_EXE") or shutil.which("pedtrack-mot")
 
 
@@ -456,13 +458,13 @@ def test_every_pets_view_tracks_and_leaves_out_the_boxes_above_the_horizon(
     boxes from the gt's world trajectories, plus boxes whose foot is above the horizon. Every
     view tracks; the above-horizon boxes are counted as left out; the tracks, judged at 1 m
     against the gt of the persons in view (py-motmetrics), reach MOTA >= 70 and IDF1 >= 60
-    (measured 98.6 / 91.4 on View_001, 73.4 / 74.5 on View_004, IDF1 66.9 and 61.2 on View_005
+    (measured 99.2 / 92.5 on View_001, 94.1 / 85.3 on View_004, IDF1 68.1 and 64.8 on View_005
     and View_006). Not on View_007 and View_008 with the default V (at the false alarms,
     GroundPlane.clutter_area: 39 and 44 m^2, the cameras 2 m up with people 3-20 m away): the
     learned birth existence is about 0.008 and no track is ever confirmed. With V at the
     detections' foot points (GroundPlane.clutter_area_at: 226 and 209 m^2) every view reaches
-    the same bounds (measured MOTA / IDF1 92.1 / 80.2 on View_007, 92.3 / 69.9 on View_008,
-    98.7 / 91.4 on View_001)."""
+    the same bounds (measured MOTA / IDF1 97.7 / 81.2 on View_007, 95.6 / 71.3 on View_008,
+    99.3 / 92.6 on View_001)."""
     seq, above, gt = _view_detections(data, view, tmp_path)
     out = tmp_path / "res" / view
     rc = main(["track", str(seq), "--calibration", str(_calibration_path(data)), "--camera",
@@ -500,11 +502,12 @@ def test_every_pets_view_tracks_and_leaves_out_the_boxes_above_the_horizon(
 
 def test_track_and_eval_on_the_ground_plane_reach_the_targets(data: Path, tmp_path: Path,
                                                               capsys) -> None:
-    """PETS09-S2L1, ACF det.txt (held out: FootPointNoise.sigma, the occlusion model's f(v) = v
-    and the static detection map were designed on frcnn.txt, MOT17-09 and from principle), the
+    """PETS09-S2L1, ACF det.txt (the occlusion model's f(v) = v and the static detection map were
+    designed on frcnn.txt, MOT17-09 and from principle), the
     defaults, judged at 1 m. The issue's targets are MOTA >= 80 and IDF1 >= 75; measured MOTA
-    81.8, IDF1 81.7 with the clutter area of GroundPlane.clutter_area (386 m^2; 80.1 / 77.1 with
-    the earlier 50 m visible polygon, 848 m^2; benchmarks/results/ground_plane.md)."""
+    82.4, IDF1 78.1 with the clutter area of GroundPlane.clutter_area (386 m^2;
+    benchmarks/results/ground_plane.md). FootPointNoise.sigma is the measured pixel noise
+    (benchmarks/foot_point_noise.py, not PETS09-S2L1), but the change to it was checked here."""
     out = tmp_path / "res"
     assert main(["track", str(_seq(data)), "--calibration", str(_calibration_path(data)),
                  "--out", str(out)]) == 0  # fmt: skip
@@ -519,6 +522,44 @@ def test_track_and_eval_on_the_ground_plane_reach_the_targets(data: Path, tmp_pa
     m = evaluate_ground_plane(data / "MOT15" / "train", out)[SEQ]
     assert m["MOTA"] >= 80.0
     assert m["IDF1"] >= 75.0
+
+
+@pytest.mark.parametrize("seq", ["PETS09-S2L1", "TUD-Stadtmitte"])
+@pytest.mark.parametrize("det", ["det.txt", "frcnn.txt"])
+def test_the_ground_default_matches_or_beats_pixels_projected_to_the_ground(
+        data: Path, seq: str, det: str) -> None:
+    """On both static-camera sequences with world ground truth and both public detectors, the
+    ground-plane default is at least as good, on MOTA and on IDF1 at 1 m, as the image-plane
+    default whose foot points are projected through the same calibration
+    (benchmarks/ground_plane_pets.py; PETS09-S2L1 View_001, TUD-Stadtmitte the homography
+    fitted on its gt). Measured MOTA / IDF1 ground against projected: PETS09-S2L1 ACF 82.4 / 78.1
+    against 80.7 / 72.4, frcnn 77.9 / 67.2 against 73.5 / 50.1; TUD-Stadtmitte ACF 33.0 / 54.1
+    against 28.9 / 41.1, frcnn 37.2 / 59.3 against 32.5 / 52.2 (in-sample: the foot-point noise
+    change that made TUD-Stadtmitte pass was checked on all four)."""
+    import ground_plane_pets as gpp
+
+    res = gpp.run(data, seq, det, [], None)
+    ground, image = res["ground"], res["image"]
+    assert ground["MOTA"] >= image["MOTA"], (ground, image)
+    assert ground["IDF1"] >= image["IDF1"], (ground, image)
+
+
+def test_the_foot_point_noise_default_is_the_measured_pixel_noise(data: Path) -> None:
+    """FootPointNoise() against benchmarks/foot_point_noise.py's measurement on the MOT15
+    sequences that the ground-plane benchmark does not use (both detectors pooled): sigma
+    within 10% (measured 0.079 against 0.083), x_ratio within 15% (0.53 against 0.50)."""
+    import foot_point_noise as fpn
+
+    split = data / "MOT15" / "train"
+    off = np.concatenate([
+        fpn.foot_offsets(split / s / "gt" / "gt.txt", split / s / "det" / d)
+        for d in fpn.DETECTORS for s in sorted(p.name for p in split.iterdir())
+        if s not in fpn.GROUND_SEQUENCES and (split / s / "det" / d).is_file()])
+    assert len(off) > 20_000
+    sigma = np.std(off[:, 1])
+    noise = _core.FootPointNoise()
+    assert noise.sigma == pytest.approx(sigma, rel=0.10)
+    assert noise.x_ratio == pytest.approx(np.std(off[:, 0]) / sigma, rel=0.15)
 
 
 @pytest.mark.skipif(not (_EXE and Path(_EXE).is_file()),

@@ -68,11 +68,10 @@
 // again a A_g. A foot point that sees no ground is skipped; none left is an error.
 // Not the default (io::surveillance_area uses it only when given foot points): it needs the
 // sequence's detections before tracking, and on PETS09-S2L1 View_001 (V 386 -> 582 / 532 m^2)
-// it moved MOTA / IDF1 at 1 m from 81.8 / 81.7 to 80.5 / 74.9 on ACF det.txt and from
-// 77.9 / 78.8 to 78.3 / 77.8 on frcnn.txt (benchmarks/results/ground_plane_area_at_detections.md;
-// ACF IDF1 falls with V over 386..848 m^2, so the tracker's other ground constants prefer the
-// denser clutter there). Projected-gt boxes on View_007 / View_008 go from no track to MOTA /
-// IDF1 92.1 / 80.2 and 92.3 / 69.9 (tests/python/test_ground_plane.py).
+// it moves MOTA / IDF1 at 1 m from 82.4 / 78.1 to 80.2 / 77.3 on ACF det.txt and from
+// 77.9 / 67.2 to 77.9 / 65.3 on frcnn.txt (benchmarks/results/ground_plane_area_at_detections.md;
+// TUD-Stadtmitte, with a polygon, is unchanged). Projected-gt boxes on View_007 / View_008 go
+// from no track to MOTA / IDF1 97.7 / 81.2 and 95.6 / 71.3 (tests/python/test_ground_plane.py).
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -423,16 +422,19 @@ inline double polygon_area(const Eigen::Ref<const Polygon>& polygon) {
 /// Pixel noise of a box's foot point: standard deviations relative to the box height h,
 /// Sigma_px = diag((x_ratio sigma h)^2, (sigma h)^2).
 struct FootPointNoise {
-  /// sigma [box heights]. Chosen by measurement on one detector and held out on the other
-  /// (leave-one-detector-out): on PETS09-S2L1 with frcnn.txt, TrackerConfig::ground_plane() and
-  /// the View_001 calibration, judged in 3D at 1 m (benchmarks/ground_plane_pets.py), sigma in
-  /// {0.083 (mot15_frcnn()'s image-plane value), 0.1, 0.12, 0.15, 0.2} gave MOTA / IDF1 76.4 /
-  /// 48.1, 76.8 / 49.7, 76.8 / 49.7, 76.5 / 51.5, 73.8 / 50.8; 0.15 was taken (the best sum).
-  /// Held out, on the ACF det.txt: MOTA 79.1, IDF1 76.7 (0.083: 82.9, 67.3). A matched frcnn
-  /// foot point's ground error against the gt's world position has d^2 median 1.72 under the
-  /// propagated covariance at 0.083 (1.39 if calibrated) and a heavy tail (5.3% beyond the 99%
-  /// gate): the wider noise absorbs the tail.
-  double sigma = 0.15;
+  /// sigma [box heights]: the image-plane default's pixel noise (mot15_frcnn()'s sigma_r,
+  /// 0.141 / 1.7 = 0.083, tuned in pixels on MOT15 frcnn.txt), so both planes assume the same
+  /// detector. It agrees with a measurement (benchmarks/foot_point_noise.py): the foot row of a
+  /// detection matched to its gt box (IoU >= 0.5; MOT15 train frcnn.txt and ACF det.txt on the 9
+  /// sequences without world ground truth, 28698 boxes) is off by sd 0.079 box heights,
+  /// horizontally 0.041 (ratio 0.53). An earlier value, 0.15, was chosen on PETS09-S2L1 frcnn.txt
+  /// to absorb a heavy tail; on TUD-Stadtmitte's low camera it made a far person's ground depth
+  /// sd 3-5 m, so two people in one image column shared a gate and one of them got no track.
+  /// Judged in 3D at 1 m (benchmarks/ground_plane_pets.py, MOTA / IDF1, 0.15 -> 0.083):
+  /// PETS09-S2L1 ACF 81.8 / 81.7 -> 82.4 / 78.1, frcnn 77.9 / 78.8 -> 77.9 / 67.2;
+  /// TUD-Stadtmitte ACF 25.2 / 43.2 -> 33.0 / 54.1, frcnn 27.2 / 51.8 -> 37.2 / 59.3 (in-sample:
+  /// all four were seen while making the change; benchmarks/results/ground_plane.md).
+  double sigma = TrackerConfig::mot15_frcnn().kinematic.sigma_r;
   /// Horizontal to vertical ratio: mot15_frcnn()'s image-plane value (boxes jitter less
   /// sideways; chosen on MOT15 frcnn.txt), not re-chosen here.
   double x_ratio = TrackerConfig::mot15_frcnn().measurement.noise_x_ratio;
