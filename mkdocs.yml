@@ -79,6 +79,7 @@ nav:
       - Default against peers: benchmarks/results/default_vs_peers.md
       - Leave-one-sequence-out: benchmarks/results/loso_default.md
       - Clutter map: benchmarks/results/loso_clutter_map.md
+      - Learned coasting: benchmarks/results/learned_coasting.md
       - Ground against image plane: benchmarks/results/ground_plane.md
       - Foot-point noise: benchmarks/results/foot_point_noise.md
       - Many cameras: benchmarks/results/multiview_pets.md

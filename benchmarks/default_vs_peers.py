@@ -35,9 +35,12 @@ tuned on frcnn (benchmarks/tune_mot15.py, leave-one-sequence-out numbers in
 results/tune_mot15.md); its two other chosen values (jipda.p_gate, report.max_misses) were
 chosen on frcnn and the synthetic demo; the re-linking values (report.link_gap,
 report.link_distance) leave-one-sequence-out on frcnn (benchmarks/loso_relink.py), with ACF
-numbers looked at while the rule was made. So: frcnn is in-sample for the kinematics; nothing was
+numbers looked at while the rule was made; the learned coasting rule (report.learn_coasting)
+has no value, and of its two variants the one kept was decided after a HOG run
+(benchmarks/learned_coasting.py). So: frcnn is in-sample for the kinematics; nothing was
 chosen on ACF (``det`` is the leave-one-detector-out result, not strictly held out for the
-re-linking rule) nor on HOG or MOT17-09 (``hog`` is held out in detector and ground truth); the degraded sets are in-sample footage with a held-out
+re-linking rule) nor on HOG or MOT17-09 (``hog`` is held out in detector and ground truth, not
+strictly for the coasting rule); the degraded sets are in-sample footage with a held-out
 detector. The tuned presets' rows are in-sample on their own detection set.
 
 A run with ``--trackers`` or ``--sequences`` merges into the results files: rows of trackers not
@@ -113,7 +116,7 @@ def label(set_name: str, tracker: str) -> str:
         return "--preset mot15-frcnn: tuned on these sequences' clean frcnn (in-sample footage)"
     return {"frcnn": "kinematics tuned on frcnn (in-sample)",
             "det": "held out (nothing chosen on ACF; looked at for the re-linking rule)",
-            "hog": "held out (nothing chosen on HOG or MOT17-09)"}.get(
+            "hog": "held out (nothing chosen on HOG; looked at for the coasting rule)"}.get(
         set_name, "held-out detector on in-sample footage (frcnn kinematics)")
 
 

@@ -17,14 +17,14 @@ seqinfo = pt.read_seqinfo(args.seq / "seqinfo.ini")
 # ---- the loop ----------------------------------------------------------------------------------
 config = pt.config_for_sequence(pt.preset_config("image"), args.seq / "seqinfo.ini")
 tracker = pt.Tracker(config)
-linker = pt.IdLinker(config)                                            # the ids it writes
+linker = pt.IdLinker(config)                                            # what it writes
 detections = pt.read_detections(args.seq / "det" / "frcnn.txt")  # boxes: left, top, width, height
 rows = []
 for frame, dets in pt.iter_frames(detections, seqinfo["seq_length"]):  # every frame, even empty
     boxes = pt.ltwh_to_xyxy(dets["boxes"])                              # step takes x1, y1, x2, y2
     result = tracker.step(boxes, dets["scores"], timestamp=(frame - 1) / seqinfo["frame_rate"])
-    keep = pt.report_mask(result, config)                               # what pedtrack track writes
-    ids = linker.ids(result)                                            # under its ids
+    ids = linker.ids(result)                                            # pedtrack track's ids
+    keep = linker.keep                                                  # and rows
     rows += [(frame, i, b, r) for i, b, r in zip(ids[keep], result.boxes[keep],
                                                   result.existence[keep])]
 # -----------------------------------------------------------------------------------------------

@@ -622,7 +622,7 @@ class ReportConfig:
     """
     Which tracks a sequence run writes to its result file.
     """
-    _fields: typing.ClassVar[tuple] = ('only_confirmed', 'max_misses', 'min_existence', 'link_gap', 'link_distance', 'link_growth', 'link_size_ratio')
+    _fields: typing.ClassVar[tuple] = ('only_confirmed', 'max_misses', 'min_existence', 'link_gap', 'link_distance', 'link_growth', 'link_size_ratio', 'learn_coasting')
     def __init__(self, **kwargs) -> None:
         """
         Build with the documented defaults, overriding any field by keyword; validated.
@@ -637,6 +637,14 @@ class ReportConfig:
         """
         Raise ValueError naming the field and the value if any field is out of range.
         """
+    @property
+    def learn_coasting(self) -> bool:
+        """
+        write a track's rows without a detection only while the stream's re-detections show such predictions hold (true or false; image-plane sequence runs)
+        """
+    @learn_coasting.setter
+    def learn_coasting(self, arg0: bool) -> None:
+        ...
     @property
     def link_distance(self) -> float:
         """
@@ -1504,15 +1512,18 @@ class MultiTracker:
         ...
 class IdLinker:
     """
-    The ids that pedtrack track writes: a newly written track takes the id of a written track
-    that the engine deleted shortly before, where that track carried forward would be
-    (config.report.link_gap, link_distance, link_growth, link_size_ratio; off when
-    link_gap is 0). Step it with every FrameResult of a frame loop, in order:
+    The rows and ids that pedtrack track writes of a frame loop's results. Ids: a newly
+    written track takes the id of a written track that the engine deleted shortly before,
+    where that track carried forward would be (config.report.link_gap, link_distance,
+    link_growth, link_size_ratio; off when link_gap is 0). Rows: report_mask's rule, and with
+    config.report.learn_coasting a row without a detection only while the stream's
+    re-detections show such predictions hold. Step it with every FrameResult, in order:
     
         linker = pt.IdLinker(config)
         result = tracker.step(boxes, scores, timestamp=t)
-        keep = pt.report_mask(result, config)
-        ids = linker.ids(result)[keep]   # the ids of pedtrack track's rows
+        ids = linker.ids(result)         # takes the frame
+        keep = linker.keep               # the rows pedtrack track writes
+        ids[keep], result.boxes[keep]    # its ids and boxes
     """
     def __init__(self, config: TrackerConfig) -> None:
         """
@@ -1522,6 +1533,12 @@ class IdLinker:
         """
         (K,) int64: the written id of each row of this frame's FrameResult (takes the frame;
         call once per frame, in order).
+        """
+    @property
+    def keep(self) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        (K,) bool: which rows of the last FrameResult given to ids() pedtrack track writes
+        (report_mask with the learned coasting rule).
         """
 class SequenceRunner:
     """
@@ -1940,9 +1957,10 @@ def read_seqinfo(path: os.PathLike | str | bytes) -> dict:
     """
 def report_mask(result: FrameResult, config: TrackerConfig) -> numpy.typing.NDArray[numpy.bool]:
     """
-    (K,) bool: which tracks of a FrameResult the sequence runner writes to its result file
-    under config.report (only_confirmed, max_misses, min_existence for JIPDA): the rows of
-    pedtrack track. config: the tracker's TrackerConfig.
+    (K,) bool: which tracks of a FrameResult config.report writes (only_confirmed,
+    max_misses, min_existence for JIPDA), without the learned coasting rule
+    (report.learn_coasting, which needs every frame: IdLinker.keep gives the rows of
+    pedtrack track). config: the tracker's TrackerConfig.
     """
 def surveillance_area(calibration: Calibration, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, foot_points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] = ...) -> float:
     """

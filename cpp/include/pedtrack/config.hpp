@@ -399,6 +399,10 @@ struct ReportConfig {
   double link_growth = 0.25;
   /// Re-linking: the new track's box height is within this factor of the lost track's.
   double link_size_ratio = 1.5;
+  /// Learned coasting (pedtrack/runtime/coasting.hpp; image-plane sequence runs): write a row
+  /// with k >= 1 misses (k <= max_misses) only while the stream's re-detections show that a
+  /// prediction k frames on still overlaps the track's box (IoU >= 0.5) more often than not.
+  bool learn_coasting = false;
 
   void validate() const {
     PEDTRACK_CHECK(max_misses >= 0, "report.max_misses must be >= 0, got ", max_misses);
@@ -511,6 +515,16 @@ struct TrackerConfig {
     // It costs IDF1 on a forward-moving camera in a crowd (ETH-Bahnhof frcnn -6.5), where a new
     // person often appears where a lost one would be.
     c.report.link_gap = 4.0;
+    // Coasting rows only where the stream shows the predictions hold (no value: the rule is
+    // the MAP decision on the re-detections' IoU >= 0.5, pedtrack/runtime/coasting.hpp).
+    // Measured by benchmarks/learned_coasting.py against max_misses 2 alone: MOT15 ACF (held
+    // out) HOTA / MOTA / IDF1 38.0 / 40.8 / 51.8 -> 38.1 / 41.5 / 52.0, frcnn (in-sample)
+    // 38.3 / 41.9 / 51.3 -> 38.4 / 42.3 / 51.5 (KITTI-13, a moving camera, MOTA -11.3 -> 4.1),
+    // HOG on MOT17-09 27.92 / 30.16 / 41.95 -> 27.93 / 30.29 / 42.00, the demo unchanged. A
+    // variant that also counted a track deleted while coasting as a failed prediction was
+    // dropped after its HOG result (27.32 / 29.65 / 41.48; frcnn 38.4 / 42.9 / 51.5), so HOG is
+    // not held out for this choice.
+    c.report.learn_coasting = true;
     return c;
   }
 

@@ -387,6 +387,11 @@ void for_each_config_field(F&& f) {
   f(NestedField<&C::report, &R::link_size_ratio>{},
     FieldInfo{"report.link_size_ratio",
               "re-link: the new box height within this factor of the lost track's", ""});
+  f(NestedField<&C::report, &R::learn_coasting>{},
+    FieldInfo{"report.learn_coasting",
+              "write a track's rows without a detection only while the stream's re-detections "
+              "show such predictions hold (true or false; image-plane sequence runs)",
+              ""});
   f(NestedField<&C::appearance, &A::kappa_same>{},
     FieldInfo{"appearance.kappa_same",
               "JIPDA appearance: concentration of the similarity to the track's own target's "

@@ -27,10 +27,9 @@ using pedtrack::bindings::with_lock;
 
 namespace {
 
-/// IdLinker with the configuration whose report rule it applies (pt.IdLinker).
+/// The report rule of image-plane sequence runs, frame by frame (pt.IdLinker).
 struct ReportIds {
-  IdLinker linker;
-  TrackerConfig config;
+  ReportRule rule;
 };
 
 py::dict stats_dict(const SequenceStats& stats);
@@ -102,35 +101,49 @@ void bind_sequence(py::module_& m) {
         return out;
       },
       py::arg("result"), py::arg("config"),
-      "(K,) bool: which tracks of a FrameResult the sequence runner writes to its result file\n"
-      "under config.report (only_confirmed, max_misses, min_existence for JIPDA): the rows of\n"
-      "pedtrack track. config: the tracker's TrackerConfig.");
+      "(K,) bool: which tracks of a FrameResult config.report writes (only_confirmed,\n"
+      "max_misses, min_existence for JIPDA), without the learned coasting rule\n"
+      "(report.learn_coasting, which needs every frame: IdLinker.keep gives the rows of\n"
+      "pedtrack track). config: the tracker's TrackerConfig.");
   py::class_<ReportIds>(
       m, "IdLinker",
-      "The ids that pedtrack track writes: a newly written track takes the id of a written track\n"
-      "that the engine deleted shortly before, where that track carried forward would be\n"
-      "(config.report.link_gap, link_distance, link_growth, link_size_ratio; off when\n"
-      "link_gap is 0). Step it with every FrameResult of a frame loop, in order:\n\n"
+      "The rows and ids that pedtrack track writes of a frame loop's results. Ids: a newly\n"
+      "written track takes the id of a written track that the engine deleted shortly before,\n"
+      "where that track carried forward would be (config.report.link_gap, link_distance,\n"
+      "link_growth, link_size_ratio; off when link_gap is 0). Rows: report_mask's rule, and with\n"
+      "config.report.learn_coasting a row without a detection only while the stream's\n"
+      "re-detections show such predictions hold. Step it with every FrameResult, in order:\n\n"
       "    linker = pt.IdLinker(config)\n"
       "    result = tracker.step(boxes, scores, timestamp=t)\n"
-      "    keep = pt.report_mask(result, config)\n"
-      "    ids = linker.ids(result)[keep]   # the ids of pedtrack track's rows")
+      "    ids = linker.ids(result)         # takes the frame\n"
+      "    keep = linker.keep               # the rows pedtrack track writes\n"
+      "    ids[keep], result.boxes[keep]    # its ids and boxes")
       .def(py::init([](const TrackerConfig& config) {
              validate_config(config);
-             return ReportIds{IdLinker(config.report), config};
+             return ReportIds{ReportRule(config)};
            }),
            py::arg("config"), "config: the tracker's TrackerConfig (its report fields).")
       .def(
           "ids",
           [](ReportIds& self, const FrameResult& result) {
-            const std::vector<std::int64_t> ids = written_ids(self.linker, result, self.config);
+            const std::vector<std::int64_t> ids = written_ids(self.rule, result);
             py::array_t<std::int64_t> out(static_cast<py::ssize_t>(ids.size()));
             std::copy(ids.begin(), ids.end(), out.mutable_data());
             return out;
           },
           py::arg("result"),
           "(K,) int64: the written id of each row of this frame's FrameResult (takes the frame;\n"
-          "call once per frame, in order).");
+          "call once per frame, in order).")
+      .def_property_readonly(
+          "keep",
+          [](const ReportIds& self) {
+            const std::vector<std::uint8_t>& mask = self.rule.mask();
+            py::array_t<bool> out(static_cast<py::ssize_t>(mask.size()));
+            std::copy(mask.begin(), mask.end(), out.mutable_data());
+            return out;
+          },
+          "(K,) bool: which rows of the last FrameResult given to ids() pedtrack track writes\n"
+          "(report_mask with the learned coasting rule).");
   m.def(
       "track_sequence",
       [](const std::filesystem::path& detections, const std::filesystem::path& seqinfo,

@@ -27,6 +27,7 @@
 #include "pedtrack/geometry/ground_plane.hpp"
 #include "pedtrack/io/detection_stream.hpp"
 #include "pedtrack/io/mot.hpp"
+#include "pedtrack/runtime/coasting.hpp"
 #include "pedtrack/runtime/relink.hpp"
 #include "pedtrack/runtime/tracker.hpp"
 
@@ -65,33 +66,59 @@ inline RowMatrixXd ltwh_to_xyxy(const Eigen::Ref<const RowMatrixXd>& ltwh) {
   return boxes;
 }
 
-/// Whether ReportConfig writes track j of a frame's result.
+/// Whether ReportConfig writes track j of a frame's result; `coasting` (or nullptr: every
+/// row within max_misses) has taken the frame (pedtrack/runtime/coasting.hpp).
 inline bool reported(const FrameResult& res, std::size_t j, const ReportConfig& report,
-                     bool jipda) {
+                     bool jipda, const CoastingRule* coasting = nullptr) {
   if (report.only_confirmed && !res.confirmed[j]) return false;
   if (res.misses[j] > report.max_misses) return false;
   if (jipda && res.existence(static_cast<Eigen::Index>(j)) < report.min_existence) return false;
+  if (coasting != nullptr && !coasting->allows(res.misses[j])) return false;
   return true;
 }
 
 /// reported() of every row of `res` into `mask` (resized).
 inline void report_rows(const FrameResult& res, const TrackerConfig& config,
-                        std::vector<std::uint8_t>& mask) {
+                        std::vector<std::uint8_t>& mask,
+                        const CoastingRule* coasting = nullptr) {
   const bool jipda = config.method == Method::kJipda;
   mask.resize(res.ids.size());
-  for (std::size_t j = 0; j < res.ids.size(); ++j) mask[j] = reported(res, j, config.report, jipda);
+  for (std::size_t j = 0; j < res.ids.size(); ++j)
+    mask[j] = reported(res, j, config.report, jipda, coasting);
 }
 
-/// The ids that a sequence run writes for each row of `res` (reported or not), after `linker`
-/// has taken the frame: what a frame loop over Tracker::step needs to write the ids of
-/// pedtrack track (pedtrack/runtime/relink.hpp; image-plane configurations).
-inline std::vector<std::int64_t> written_ids(IdLinker& linker, const FrameResult& res,
-                                             const TrackerConfig& config) {
-  std::vector<std::uint8_t> mask;
-  report_rows(res, config, mask);
-  linker.observe(res, mask);
+/// What an image-plane sequence run writes of each frame: which rows (ReportConfig with the
+/// learned coasting rule) and under which ids (IdLinker). Stepped with every frame's result in
+/// order; what a frame loop over Tracker::step needs to write the rows of pedtrack track.
+class ReportRule {
+ public:
+  explicit ReportRule(const TrackerConfig& config)
+      : config_(config), coasting_(config.report), linker_(config.report) {}
+
+  /// Takes frame result `res`: afterwards mask()[j] says whether row j is written and
+  /// written_id(res.ids[j]) its id.
+  void observe(const FrameResult& res) {
+    coasting_.observe(res);
+    report_rows(res, config_, mask_, coasting_.enabled() ? &coasting_ : nullptr);
+    linker_.observe(res, mask_);
+  }
+  const std::vector<std::uint8_t>& mask() const noexcept { return mask_; }
+  std::int64_t written_id(std::int64_t id) const { return linker_.written_id(id); }
+  const CoastingRule& coasting() const noexcept { return coasting_; }
+
+ private:
+  TrackerConfig config_;
+  CoastingRule coasting_;
+  IdLinker linker_;
+  std::vector<std::uint8_t> mask_;
+};
+
+/// The ids that a sequence run writes for each row of `res` (reported or not), after `rule`
+/// has taken the frame (pedtrack/runtime/relink.hpp; image-plane configurations).
+inline std::vector<std::int64_t> written_ids(ReportRule& rule, const FrameResult& res) {
+  rule.observe(res);
   std::vector<std::int64_t> out(res.ids.size());
-  for (std::size_t j = 0; j < res.ids.size(); ++j) out[j] = linker.written_id(res.ids[j]);
+  for (std::size_t j = 0; j < res.ids.size(); ++j) out[j] = rule.written_id(res.ids[j]);
   return out;
 }
 
@@ -421,13 +448,17 @@ class SequenceRunner {
     stats_.approximated_clusters += res.approximated_clusters;
     const bool jipda = config_.method == Method::kJipda;
     const std::size_t before = out_.frame.size();
-    report_rows(res, config_, written_);
-    if (!ground_) linker_.observe(res, written_);  // image-plane runs (box heights as the unit)
+    if (ground_) {
+      report_rows(res, config_, written_);
+    } else {  // image-plane runs (box heights as the unit, predicted boxes)
+      rule_.observe(res);
+    }
+    const std::vector<std::uint8_t>& written = ground_ ? written_ : rule_.mask();
     for (std::size_t j = 0; j < res.ids.size(); ++j) {
-      if (!written_[j]) continue;
+      if (!written[j]) continue;
       const auto b = res.boxes.row(static_cast<Eigen::Index>(j));
       out_.frame.push_back(frame);
-      out_.id.push_back(static_cast<int>(ground_ ? res.ids[j] : linker_.written_id(res.ids[j])));
+      out_.id.push_back(static_cast<int>(ground_ ? res.ids[j] : rule_.written_id(res.ids[j])));
       flat_boxes_.insert(flat_boxes_.end(), {b(0), b(1), b(2) - b(0), b(3) - b(1)});
       scores_.push_back(jipda ? res.existence(static_cast<Eigen::Index>(j)) : 1.0);
       if (ground_) {
@@ -471,7 +502,7 @@ class SequenceRunner {
   std::vector<double> scores_;
   bool open_ = false;
   bool ground_ = false;
-  IdLinker linker_{config_.report};  ///< written ids (pedtrack/runtime/relink.hpp)
+  ReportRule rule_{config_};  ///< image-plane rows and ids (coasting.hpp, relink.hpp)
   std::vector<std::uint8_t> written_;  ///< this frame's rows that are written
   GroundPlane plane_;          ///< ground-plane tracking only (use_ground_plane)
   FootPointNoise noise_;
