@@ -142,3 +142,17 @@ TEST(CoastingRule, OffItAllowsEveryRowAndTheReportRuleUsesIt) {
   EXPECT_TRUE(rule.mask()[1]);
   EXPECT_EQ(rule.written_id(2), 2);
 }
+
+TEST(CoastingRule, AHugeMaxMissesCostsNothingUntilTracksCoastThatLong) {
+  ReportConfig report = coasting(2147483647);  // "coast until deleted"
+  CoastingRule rule(report);
+  EXPECT_DOUBLE_EQ(rule.agreement(1000000), 0.5);  // no trial at that level yet: the prior
+  rule.observe(frame(1, {{1, 100, 0, 0}}));
+  for (int k = 2; k <= 4; ++k) rule.observe(frame(k, {{1, 100, 0, k - 1}}));
+  rule.observe(frame(5, {{1, 100, 0, 0}}));  // after 3 misses, on its prediction
+  EXPECT_DOUBLE_EQ(rule.trials(3), 1.0);
+  EXPECT_DOUBLE_EQ(rule.trials(4), 0.0);
+  EXPECT_DOUBLE_EQ(rule.agreement(3), 2.0 / 3.0);
+  EXPECT_TRUE(rule.allows(2147483647));
+  EXPECT_THROW(rule.agreement(0), InvalidArgument);
+}

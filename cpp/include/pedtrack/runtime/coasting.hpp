@@ -37,9 +37,7 @@ namespace pedtrack {
 class CoastingRule {
  public:
   explicit CoastingRule(const ReportConfig& report)
-      : enabled_(report.learn_coasting),
-        agree_(static_cast<std::size_t>(report.max_misses) + 1, 0.0),
-        trials_(static_cast<std::size_t>(report.max_misses) + 1, 0.0) {}
+      : enabled_(report.learn_coasting), max_misses_(std::max(report.max_misses, 0)) {}
 
   bool enabled() const noexcept { return enabled_; }
 
@@ -59,8 +57,13 @@ class CoastingRule {
         const double predicted[4] = {s.box[0] + sx, s.box[1] + sy, s.box[2] + sx, s.box[3] + sy};
         const double current[4] = {b(0), b(1), b(2), b(3)};
         const bool agrees = iou(predicted, current) >= 0.5;
-        const std::size_t levels = std::min<std::size_t>(static_cast<std::size_t>(s.misses),
-                                                         trials_.size() - 1);
+        // Levels 1..min(k, max_misses), grown as runs that long are seen (a large max_misses
+        // costs nothing until tracks coast that long).
+        const auto levels = static_cast<std::size_t>(std::min(s.misses, max_misses_));
+        if (trials_.size() < levels + 1) {
+          trials_.resize(levels + 1, 0.0);
+          agree_.resize(levels + 1, 0.0);
+        }
         for (std::size_t k = 1; k <= levels; ++k) {
           trials_[k] += 1.0;
           if (agrees) agree_[k] += 1.0;
@@ -77,22 +80,17 @@ class CoastingRule {
   /// Whether a row with `misses` consecutive misses may be written (rows with 0 always; rows
   /// beyond max_misses are for ReportConfig to refuse).
   bool allows(int misses) const {
-    if (!enabled_ || misses <= 0) return true;
-    const auto k = static_cast<std::size_t>(misses);
-    if (k >= trials_.size()) return true;
+    if (!enabled_ || misses <= 0 || misses > max_misses_) return true;
     return agreement(misses) >= 0.5;
   }
 
-  /// a_k = (1 + A_k) / (2 + N_k) at level k in 1..max_misses.
+  /// a_k = (1 + A_k) / (2 + N_k) at level k in 1..max_misses (1/2 before any trial there).
   double agreement(int misses) const {
-    const auto k = static_cast<std::size_t>(misses);
-    PEDTRACK_CHECK(misses >= 1 && k < trials_.size(), "coasting level must be in 1..",
-                   trials_.size() - 1, ", got ", misses);
-    return (1.0 + agree_[k]) / (2.0 + trials_[k]);
+    return (1.0 + count(agree_, misses)) / (2.0 + trials(misses));
   }
 
-  /// Trials counted at level k (re-detections after at least k misses).
-  double trials(int misses) const { return trials_.at(static_cast<std::size_t>(misses)); }
+  /// N_k: trials counted at level k (re-detections after at least k misses).
+  double trials(int misses) const { return count(trials_, misses); }
 
   /// IoU of two boxes x1, y1, x2, y2 (0 when either has no area).
   static double iou(const double* a, const double* b) {
@@ -111,8 +109,16 @@ class CoastingRule {
     double vx = 0.0, vy = 0.0;  ///< [px / s]
   };
 
+  double count(const std::vector<double>& counts, int misses) const {
+    PEDTRACK_CHECK(misses >= 1 && misses <= max_misses_, "coasting level must be in 1..",
+                   max_misses_, ", got ", misses);
+    const auto k = static_cast<std::size_t>(misses);
+    return k < counts.size() ? counts[k] : 0.0;
+  }
+
   bool enabled_;
-  std::vector<double> agree_;   ///< A_k, index k = 0..max_misses (0 unused)
+  int max_misses_;
+  std::vector<double> agree_;   ///< A_k, index k = 0.. the longest level seen (0 unused)
   std::vector<double> trials_;  ///< N_k
   std::map<std::int64_t, Last> last_;  ///< every live track's last frame result
 };
