@@ -79,8 +79,7 @@ import pedtrack_cpp as pt  # noqa: E402
 from pedtrack_cpp.evaluation import COMBINED, evaluate  # noqa: E402
 
 BENCH = Path(__file__).resolve().parent
-HOG_DETECTIONS = BENCH / "data" / "hog" / "ADL-Rundle-6" / "det" / "hog.txt"
-HOG_FOOTAGE, HOG_GT = "ADL-Rundle-6", "MOT17-09"
+HOG_DETECTIONS, HOG_FOOTAGE, HOG_GT = mc.HOG_DETECTIONS, mc.HOG_FOOTAGE, mc.HOG_GT
 DEGRADED = tuple(dd.set_name(k) for k in dd.KINDS)
 SETS = ("frcnn", "det", "hog", *DEGRADED)
 HARD_CASES = ("Venice-2", "ETH-Pedcross2", "ADL-Rundle-8", "KITTI-13")

@@ -40,14 +40,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import mot15_common as mc  # noqa: E402
+from occlusion_detection_rate import iou  # noqa: E402
 
 import pedtrack_cpp as pt  # noqa: E402
-from pedtrack_cpp.evaluation import COMBINED, evaluate  # noqa: E402
-from pedtrack_cpp.mot import write_sequence_results  # noqa: E402
 
 FAMILIES = ("HOTA", "CLEAR", "Identity")
-HOG_DETECTIONS = Path(__file__).resolve().parent / "data" / "hog" / "ADL-Rundle-6" / "det" / "hog.txt"
-HOG_FOOTAGE, HOG_GT = "ADL-Rundle-6", "MOT17-09"
 
 
 def default_config(learn: bool) -> Any:
@@ -74,13 +71,6 @@ def record(det_path: Path, seqinfo: Path, config: Any | None = None,
             "max_misses": int(runner.config.report.max_misses)}  # fmt: skip
 
 
-def iou(a: np.ndarray, b: np.ndarray) -> float:
-    w = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
-    h = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
-    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - w * h
-    return w * h / union if union > 0 else 0.0
-
-
 def learned_rows(rec: dict[str, Any]) -> tuple[np.ndarray, dict[str, list[float]]]:
     """(R,) bool over the result rows of ``rec``: the rows the rule writes; and the final trial
     counts per level."""
@@ -96,7 +86,7 @@ def learned_rows(rec: dict[str, Any]) -> tuple[np.ndarray, dict[str, list[float]
             if i in last and f["misses"][j] == 0 and last[i][0] >= 1:
                 k, t, prev, v = last[i]
                 shift = v * (f["t"] - t)
-                ok = iou(prev + np.r_[shift, shift], box) >= 0.5
+                ok = iou((prev + np.r_[shift, shift])[None], box[None])[0, 0] >= 0.5
                 for level in range(1, min(k, levels) + 1):
                     trials[level] += 1
                     agree[level] += ok
@@ -122,10 +112,8 @@ def mot15_set(split: Path, detector: str) -> dict[str, dict[str, Any]]:
 
 
 def scored(split_dir: Path, seq: str, r: dict[str, Any], keep: np.ndarray) -> dict[str, float]:
-    with tempfile.TemporaryDirectory() as tmp:
-        write_sequence_results(tmp, seq, r["frame"][keep], r["ids"][keep], r["boxes"][keep],
-                               r["scores"][keep])  # fmt: skip
-        return evaluate(split_dir, tmp, [seq])[COMBINED]
+    return mc.evaluate_rows(split_dir, seq, r["frame"][keep], r["ids"][keep], r["boxes"][keep],
+                            r["scores"][keep])  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -163,12 +151,12 @@ def main(argv: list[str] | None = None) -> int:
                            f"{b['MOTA']:.1f} | {a['IDF1']:.1f} -> {b['IDF1']:.1f} | {a['FP']} -> "
                            f"{b['FP']} | {ak[0]} | {ak[1]} |")
         details += ["", "</details>"]
-    gt_split = split.parent.parent / "MOT17" / "train"
-    if HOG_DETECTIONS.is_file() and (gt_split / HOG_GT / "gt" / "gt.txt").is_file():
-        rec = record(HOG_DETECTIONS, mc.seqinfo(split, HOG_FOOTAGE))
+    gt_split = mc.hog_gt_split(split)
+    if gt_split is not None:
+        rec = record(mc.HOG_DETECTIONS, mc.seqinfo(split, mc.HOG_FOOTAGE))
         keep, _ = learned_rows(rec)
         for name, k in (("off", np.ones_like(keep)), ("learned", keep)):
-            m = scored(gt_split, HOG_GT, rec["result"], k)
+            m = scored(gt_split, mc.HOG_GT, rec["result"], k)
             out[f"hog {name}"] = {key: m[key] for key in mc.HEADLINE}
             lines.append(f"| hog (MOT17-09) | looked at | {name} | {m['HOTA']:.2f} | "
                          f"{m['MOTA']:.2f} | {m['IDF1']:.2f} | {int(m['FP'])} | {int(m['FN'])} | "

@@ -42,7 +42,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -52,8 +51,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import mot15_common as mc  # noqa: E402
 
 import pedtrack_cpp as pt  # noqa: E402
-from pedtrack_cpp.evaluation import COMBINED, evaluate  # noqa: E402
-from pedtrack_cpp.mot import write_sequence_results  # noqa: E402
 
 FAMILIES = ("HOTA", "CLEAR", "Identity")
 #: None: no linking. Otherwise (max_gap [s], tau [box heights]).
@@ -63,8 +60,6 @@ GRID: tuple[tuple[float, float] | None, ...] = (
 #: (set by hand, see the docstring).
 GROWTH = pt.ReportConfig().link_growth
 SIZE_FACTOR = pt.ReportConfig().link_size_ratio
-HOG_DETECTIONS = Path(__file__).resolve().parent / "data" / "hog" / "ADL-Rundle-6" / "det" / "hog.txt"
-HOG_FOOTAGE, HOG_GT = "ADL-Rundle-6", "MOT17-09"
 
 
 def record(det_path: Path, seqinfo: Path) -> dict[str, Any]:
@@ -178,16 +173,13 @@ def main(argv: list[str] | None = None) -> int:
               f"({label(choice)})", "", "| set | evaluation | row | HOTA | MOTA | IDF1 | IDSW |",
               "| --- | --- | --- | --- | --- | --- | --- |"]
     # HOG: the detector no value was chosen on; MOT17-09's ground truth, MOT17 rules.
-    hog_seqinfo = mc.seqinfo(split, HOG_FOOTAGE)
-    gt_split = split.parent.parent / "MOT17" / "train"
-    if HOG_DETECTIONS.is_file() and (gt_split / HOG_GT / "gt" / "gt.txt").is_file():
-        rec = record(HOG_DETECTIONS, hog_seqinfo)
+    gt_split = mc.hog_gt_split(split)
+    if gt_split is not None:
+        rec = record(mc.HOG_DETECTIONS, mc.seqinfo(split, mc.HOG_FOOTAGE))
+        r = rec["result"]
         for v in (None, choice):
-            ids = rec["result"]["ids"] if v is None else relink(rec, *v)
-            with tempfile.TemporaryDirectory() as tmp:
-                r = rec["result"]
-                write_sequence_results(tmp, HOG_GT, r["frame"], ids, r["boxes"], r["scores"])
-                m = evaluate(gt_split, tmp, [HOG_GT])[COMBINED]
+            ids = r["ids"] if v is None else relink(rec, *v)
+            m = mc.evaluate_rows(gt_split, mc.HOG_GT, r["frame"], ids, r["boxes"], r["scores"])
             lines.append(f"| hog | held out | {label(v)} | {m['HOTA']:.2f} | {m['MOTA']:.2f} | "
                          f"{m['IDF1']:.2f} | {m['IDSW']} |")
             record_out[f"hog {label(v)}"] = {k: m[k] for k in mc.HEADLINE}

@@ -40,6 +40,32 @@ ALL_SEQUENCES = (
 DETECTORS = ("frcnn", "det")
 #: Report entries printed and stored by the scripts.
 HEADLINE = ("HOTA", "MOTA", "IDF1", "IDSW", "FP", "FN")
+#: The HOG set: OpenCV's HOG people detector on ADL-Rundle-6's frames
+#: (benchmarks/hog_detections.py), scored on MOT17-09's ground truth (the same footage).
+HOG_DETECTIONS = Path(__file__).resolve().parent / "data" / "hog" / "ADL-Rundle-6" / "det" / "hog.txt"
+HOG_FOOTAGE, HOG_GT = "ADL-Rundle-6", "MOT17-09"
+
+
+def hog_gt_split(split: Path) -> Path | None:
+    """The MOT17 train folder beside MOT15 ``split`` when it has MOT17-09's gt and the HOG
+    detections exist, else None."""
+    gt_split = split.parent.parent / "MOT17" / "train"
+    ok = HOG_DETECTIONS.is_file() and (gt_split / HOG_GT / "gt" / "gt.txt").is_file()
+    return gt_split if ok else None
+
+
+def evaluate_rows(gt_split: Path, seq: str, frame: np.ndarray, ids: np.ndarray,
+                  boxes: np.ndarray, scores: np.ndarray) -> dict[str, Any]:
+    """TrackEval's combined metrics of one sequence's rows (boxes left, top, width, height)
+    against ``gt_split``/``seq``."""
+    import tempfile
+
+    from pedtrack_cpp.evaluation import COMBINED, evaluate
+    from pedtrack_cpp.mot import write_sequence_results
+
+    with tempfile.TemporaryDirectory() as tmp:
+        write_sequence_results(tmp, seq, frame, ids, boxes, scores)
+        return evaluate(gt_split, tmp, [seq])[COMBINED]
 
 
 def data_root() -> Path:

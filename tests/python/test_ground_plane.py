@@ -533,7 +533,7 @@ def test_the_ground_default_matches_or_beats_pixels_projected_to_the_ground(
     default whose foot points are projected through the same calibration
     (benchmarks/ground_plane_pets.py; PETS09-S2L1 View_001, TUD-Stadtmitte the homography
     fitted on its gt). Measured MOTA / IDF1 ground against projected: PETS09-S2L1 ACF 82.4 / 78.1
-    against 80.7 / 72.4, frcnn 77.9 / 67.2 against 73.5 / 50.1; TUD-Stadtmitte ACF 33.0 / 54.1
+    against 80.8 / 72.3, frcnn 77.9 / 67.2 against 73.5 / 50.1; TUD-Stadtmitte ACF 33.0 / 54.1
     against 28.9 / 41.1, frcnn 37.2 / 59.3 against 32.5 / 52.2 (in-sample: the foot-point noise
     change that made TUD-Stadtmitte pass was checked on all four)."""
     import ground_plane_pets as gpp

@@ -507,10 +507,11 @@ struct TrackerConfig {
     c.learning.clutter_map = true;
     // Re-linking of written ids (pedtrack/runtime/relink.hpp). The gap (4 s) and the distance
     // (0.15 box heights) were chosen leave-one-sequence-out on MOT15 frcnn by IDF1, with the rule
-    // applied to this default's own frames (benchmarks/loso_relink.py): held out HOTA / MOTA /
-    // IDF1 38.32 / 41.91 / 51.34 against 37.72 / 41.83 / 49.21 without it (chosen by HOTA
-    // instead, the folds disagree and the held-out result is 37.48 / 41.89 / 49.46). Held out
-    // on HOG (MOT17-09): 27.86 / 30.10 / 41.14 -> 27.92 / 30.16 / 41.95. link_growth and
+    // applied to this default's own frames (benchmarks/loso_relink.py; rerun with the learned
+    // coasting below on, the same choice): held out HOTA / MOTA / IDF1 38.37 / 42.33 / 51.45
+    // against 37.77 / 42.25 / 49.33 without it (chosen by HOTA instead, the folds disagree and
+    // the held-out result is 37.53 / 42.31 / 49.56). On HOG (MOT17-09; looked at for the
+    // coasting rule): 27.86 / 30.23 / 41.19 -> 27.93 / 30.29 / 42.00. link_growth and
     // link_size_ratio were set by hand in the first frcnn probes (in-sample) and not varied.
     // It costs IDF1 on a forward-moving camera in a crowd (ETH-Bahnhof frcnn -6.5), where a new
     // person often appears where a lost one would be.

@@ -27,11 +27,6 @@ using pedtrack::bindings::with_lock;
 
 namespace {
 
-/// The report rule of image-plane sequence runs, frame by frame (pt.IdLinker).
-struct ReportIds {
-  ReportRule rule;
-};
-
 py::dict stats_dict(const SequenceStats& stats);
 
 py::dict results_dict(const io::ResultTable& out, const SequenceStats& stats) {
@@ -105,7 +100,7 @@ void bind_sequence(py::module_& m) {
       "max_misses, min_existence for JIPDA), without the learned coasting rule\n"
       "(report.learn_coasting, which needs every frame: IdLinker.keep gives the rows of\n"
       "pedtrack track). config: the tracker's TrackerConfig.");
-  py::class_<ReportIds>(
+  py::class_<ReportRule>(
       m, "IdLinker",
       "The rows and ids that pedtrack track writes of a frame loop's results. Ids: a newly\n"
       "written track takes the id of a written track that the engine deleted shortly before,\n"
@@ -120,13 +115,13 @@ void bind_sequence(py::module_& m) {
       "    ids[keep], result.boxes[keep]    # its ids and boxes")
       .def(py::init([](const TrackerConfig& config) {
              validate_config(config);
-             return ReportIds{ReportRule(config)};
+             return ReportRule(config);
            }),
            py::arg("config"), "config: the tracker's TrackerConfig (its report fields).")
       .def(
           "ids",
-          [](ReportIds& self, const FrameResult& result) {
-            const std::vector<std::int64_t> ids = written_ids(self.rule, result);
+          [](ReportRule& self, const FrameResult& result) {
+            const std::vector<std::int64_t> ids = written_ids(self, result);
             py::array_t<std::int64_t> out(static_cast<py::ssize_t>(ids.size()));
             std::copy(ids.begin(), ids.end(), out.mutable_data());
             return out;
@@ -136,8 +131,8 @@ void bind_sequence(py::module_& m) {
           "call once per frame, in order).")
       .def_property_readonly(
           "keep",
-          [](const ReportIds& self) {
-            const std::vector<std::uint8_t>& mask = self.rule.mask();
+          [](const ReportRule& self) {
+            const std::vector<std::uint8_t>& mask = self.mask();
             py::array_t<bool> out(static_cast<py::ssize_t>(mask.size()));
             std::copy(mask.begin(), mask.end(), out.mutable_data());
             return out;

@@ -39,6 +39,9 @@ class CoastingRule {
   explicit CoastingRule(const ReportConfig& report)
       : enabled_(report.learn_coasting), max_misses_(std::max(report.max_misses, 0)) {}
 
+  /// IoU at which a prediction agrees with the re-detected box: CLEAR MOT's match criterion.
+  static constexpr double kMatchIoU = 0.5;
+
   bool enabled() const noexcept { return enabled_; }
 
   /// Takes frame result `res` (call once per frame, in order, before allows()).
@@ -56,7 +59,7 @@ class CoastingRule {
         const double sx = s.vx * dt, sy = s.vy * dt;
         const double predicted[4] = {s.box[0] + sx, s.box[1] + sy, s.box[2] + sx, s.box[3] + sy};
         const double current[4] = {b(0), b(1), b(2), b(3)};
-        const bool agrees = iou(predicted, current) >= 0.5;
+        const bool agrees = iou(predicted, current) >= kMatchIoU;
         // Levels 1..min(k, max_misses), grown as runs that long are seen (a large max_misses
         // costs nothing until tracks coast that long).
         const auto levels = static_cast<std::size_t>(std::min(s.misses, max_misses_));
@@ -81,7 +84,7 @@ class CoastingRule {
   /// beyond max_misses are for ReportConfig to refuse).
   bool allows(int misses) const {
     if (!enabled_ || misses <= 0 || misses > max_misses_) return true;
-    return agreement(misses) >= 0.5;
+    return agreement(misses) >= 0.5;  // more likely right than wrong
   }
 
   /// a_k = (1 + A_k) / (2 + N_k) at level k in 1..max_misses (1/2 before any trial there).

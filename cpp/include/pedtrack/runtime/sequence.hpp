@@ -238,6 +238,12 @@ class SequenceRunner {
     noise_ = noise;
     calibration_ = calibration;
     ground_ = true;
+    // A ground track's box is its last detection's and its unit metres: neither the coasting
+    // rule (predicted boxes) nor the re-linking (box heights) applies.
+    TrackerConfig report = config_;
+    report.report.link_gap = 0.0;
+    report.report.learn_coasting = false;
+    rule_ = ReportRule(report);
   }
 
   bool ground_plane() const noexcept { return ground_; }
@@ -448,17 +454,12 @@ class SequenceRunner {
     stats_.approximated_clusters += res.approximated_clusters;
     const bool jipda = config_.method == Method::kJipda;
     const std::size_t before = out_.frame.size();
-    if (ground_) {
-      report_rows(res, config_, written_);
-    } else {  // image-plane runs (box heights as the unit, predicted boxes)
-      rule_.observe(res);
-    }
-    const std::vector<std::uint8_t>& written = ground_ ? written_ : rule_.mask();
+    rule_.observe(res);
     for (std::size_t j = 0; j < res.ids.size(); ++j) {
-      if (!written[j]) continue;
+      if (!rule_.mask()[j]) continue;
       const auto b = res.boxes.row(static_cast<Eigen::Index>(j));
       out_.frame.push_back(frame);
-      out_.id.push_back(static_cast<int>(ground_ ? res.ids[j] : rule_.written_id(res.ids[j])));
+      out_.id.push_back(static_cast<int>(rule_.written_id(res.ids[j])));
       flat_boxes_.insert(flat_boxes_.end(), {b(0), b(1), b(2) - b(0), b(3) - b(1)});
       scores_.push_back(jipda ? res.existence(static_cast<Eigen::Index>(j)) : 1.0);
       if (ground_) {
@@ -502,8 +503,7 @@ class SequenceRunner {
   std::vector<double> scores_;
   bool open_ = false;
   bool ground_ = false;
-  ReportRule rule_{config_};  ///< image-plane rows and ids (coasting.hpp, relink.hpp)
-  std::vector<std::uint8_t> written_;  ///< this frame's rows that are written
+  ReportRule rule_{config_};  ///< the rows written and their ids (coasting.hpp, relink.hpp)
   GroundPlane plane_;          ///< ground-plane tracking only (use_ground_plane)
   FootPointNoise noise_;
   std::string calibration_;
