@@ -4,8 +4,8 @@ Both wrap :class:`pedtrack_cpp.Tracker` with the configuration ``pedtrack track`
 first preset, ``image``, unless a :class:`~pedtrack_cpp.TrackerConfig` is given; the
 surveillance area from the image size and the frame interval from the frame rate, as
 ``config_for_sequence`` sets them from a seqinfo.ini) and report the tracks ``pedtrack track``
-writes (``report_mask``: ``report.only_confirmed``, ``report.max_misses``,
-``report.min_existence``; under the ids it writes, ``IdLinker``) **that a detection updated in
+writes (``IdLinker.keep``: ``report.only_confirmed``, ``report.max_misses``,
+``report.min_existence``; under the ids it writes, ``IdLinker.ids``) **that a detection updated in
 this frame**: each output row belongs to
 one input detection, as in the trackers they replace. A track that coasts through a frame (at
 most ``report.max_misses`` misses, 2 in the ``image`` preset) is in ``pedtrack track``'s file
@@ -50,7 +50,6 @@ from ._core import (
     config_keys,
     preset_config,
     preset_names,
-    report_mask,
 )
 
 __all__ = ["ArrayTracker", "SupervisionTracker", "tracking_config"]
@@ -137,8 +136,9 @@ class _Engine:
         for key, tracker, rows in parts:
             # Every tracker steps every frame (empty frames too), so tracks age and die.
             result = tracker.step(boxes[rows], scores[rows], timestamp=t)
-            written = self._linkers[key].ids(result)  # the ids of pedtrack track's rows
-            keep = report_mask(result, self.config) & (result.detection >= 0)
+            linker = self._linkers[key]
+            written = linker.ids(result)  # takes the frame: the ids of pedtrack track's rows
+            keep = linker.keep & (result.detection >= 0)
             ids = written[keep]
             if self.per_class:
                 ids = np.array([self._global_id(key, i) for i in ids.tolist()], np.int64)

@@ -121,9 +121,8 @@ void bind_sequence(py::module_& m) {
       .def(
           "ids",
           [](ReportRule& self, const FrameResult& result) {
-            const std::vector<std::int64_t> ids = written_ids(self, result);
-            py::array_t<std::int64_t> out(static_cast<py::ssize_t>(ids.size()));
-            std::copy(ids.begin(), ids.end(), out.mutable_data());
+            py::array_t<std::int64_t> out(static_cast<py::ssize_t>(result.ids.size()));
+            written_ids(self, result, out.mutable_data());
             return out;
           },
           py::arg("result"),

@@ -114,13 +114,13 @@ class ReportRule {
 };
 
 /// The ids that a sequence run writes for each row of `res` (reported or not), after `rule`
-/// has taken the frame (pedtrack/runtime/relink.hpp; image-plane configurations).
-inline std::vector<std::int64_t> written_ids(ReportRule& rule, const FrameResult& res) {
+/// has taken the frame (pedtrack/runtime/relink.hpp; image-plane configurations), into `out`
+/// (res.ids.size() values: a frame loop's output array, no copy).
+inline void written_ids(ReportRule& rule, const FrameResult& res, std::int64_t* out) {
   rule.observe(res);
-  std::vector<std::int64_t> out(res.ids.size());
   for (std::size_t j = 0; j < res.ids.size(); ++j) out[j] = rule.written_id(res.ids[j]);
-  return out;
 }
+
 
 /// What SequenceRunner needs of every detection row beyond the file format: box corners within
 /// +-kMaxBoxCoordinate (validate_frame's bound) and width, height > 0 (zero-size boxes are legal
