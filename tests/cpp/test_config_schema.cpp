@@ -44,7 +44,7 @@ std::string other_value(const TrackerConfig& config, const ConfigField& field) {
 
 TEST(ConfigSchema, KeysAreUniqueAndReachDistinctMembers) {
   const auto keys = config_keys();
-  EXPECT_EQ(keys.size(), 66u);  // the fields of config.hpp, counted there by hand
+  EXPECT_EQ(keys.size(), 67u);  // the fields of config.hpp, counted there by hand
   EXPECT_EQ(keys.front(), "method");
   EXPECT_EQ(keys.back(), "default_dt");
   EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()).size(), keys.size());
@@ -270,7 +270,7 @@ TEST(ConfigSchema, TomlReadsBackLineByLine) {
     set_field(read, (section.empty() ? "" : section + ".") + line.substr(0, eq), value);
     ++assigned;
   }
-  EXPECT_EQ(assigned, 66);
+  EXPECT_EQ(assigned, 67);
   EXPECT_EQ(to_toml(read), toml);
 }
 

@@ -41,7 +41,7 @@ def other_value(value: Any) -> Any:
 def test_config_keys_are_the_fields_of_the_structs() -> None:
     keys = pt.config_keys()
     assert keys == list(leaves(pt.TrackerConfig()))
-    assert len(keys) == 66 and keys[0] == "method" and "jipda.p_detect" in keys
+    assert len(keys) == 67 and keys[0] == "method" and "jipda.p_detect" in keys
 
 
 @pytest.mark.parametrize("key", pt.config_keys())

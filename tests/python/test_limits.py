@@ -91,6 +91,7 @@ def pile_up(rng: np.random.Generator, n: int, x: float = 500.0, y: float = 500.0
 
 def test_a_crowded_frame_is_refused_before_any_work() -> None:
     config = pt.TrackerConfig.image_plane()
+    config.jipda.duplicate_test = 0.0  # the pile-up's tracks stay (the rule would end most)
     assert config.detection.max_detections == 2048
     config.set("detection.max_detections", "100")
     tracker = pt.Tracker(config)
@@ -122,7 +123,9 @@ def test_a_crowded_frame_in_a_file_is_named_by_line(tmp_path: Path,
 def test_a_pile_up_frame_returns_valid_probabilities() -> None:
     # 300 detections at one spot, frame after frame: one dense cluster, approximated within the
     # budget (the tracker's own existence probabilities stay probabilities).
-    tracker = pt.Tracker(pt.TrackerConfig.image_plane())
+    config = pt.TrackerConfig.image_plane()
+    config.jipda.duplicate_test = 0.0  # the pile-up's tracks stay (the rule would end most)
+    tracker = pt.Tracker(config)
     rng = np.random.default_rng(1)
     for k in range(4):
         result = tracker.step(pile_up(rng, 300), rng.uniform(0.5, 1.0, 300))
@@ -364,6 +367,7 @@ _SLOW_SEQUENCE = textwrap.dedent("""
     out = folder / "out.txt"
     out.write_text("an earlier result\\n")
     config = pt.TrackerConfig.image_plane()
+    config.jipda.duplicate_test = 0.0  # the clump's tracks stay (the duplicate rule would end most)
     print("ready", flush=True)
     if mode == "file":
         pt.track_sequence_to_file(folder / "det.txt", folder / "seqinfo.ini", config, out)

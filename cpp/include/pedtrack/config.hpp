@@ -127,12 +127,25 @@ struct JipdaConfig {
   /// most likely joint event (or none), which cannot pull close tracks together (coalescence,
   /// Blom and Bloem, IEEE Trans. AC 45(2), 2000). Existence and the betas stay exact.
   bool hard_in_clusters = false;
+  /// Duplicate tracks (pedtrack/runtime/duplicates.hpp): two confirmed tracks whose most likely
+  /// detection this frame is the same, and whose kinematic states pass the chi-square(4)
+  /// same-target test at this probability, are one target; the weaker ends. 0 turns the rule
+  /// off, as in every preset. benchmarks/loso_duplicates.py chooses 0.95 (the textbook level)
+  /// leave-one-sequence-out on MOT15 frcnn; with image_plane() it measures, HOTA / MOTA / IDF1,
+  /// frcnn held out 38.36 / 42.38 / 51.43 against 38.37 / 42.33 / 51.45 off, ACF 38.13 / 42.18 /
+  /// 52.69 against 38.07 / 41.54 / 52.01, HOG 27.89 / 30.59 / 41.39 against 27.93 / 30.29 /
+  /// 42.00. It stays off in image_plane() because of PETS09-S2L1 with ACF. There, with the rule,
+  /// the image-plane default projected to the ground reaches MOTA 83.60. That beats the ground
+  /// default: 82.35 without the rule and 83.58 with it, short by one error.
+  double duplicate_test = 0.0;
 
   void validate() const {
     detail::check_probability_open_closed("p_detect", p_detect);
     detail::check_probability_open("p_gate", p_gate);
     detail::check_positive("clutter_count", clutter_count);
     detail::check_probability_open("birth_threshold", birth_threshold);
+    PEDTRACK_CHECK(duplicate_test >= 0.0 && duplicate_test < 1.0,
+                   "jipda.duplicate_test must be in [0, 1) (0: off), got ", duplicate_test);
     PEDTRACK_CHECK(max_exact_nodes >= 1, "max_exact_nodes must be at least 1, got ",
                    max_exact_nodes);
     PEDTRACK_CHECK(max_frame_nodes >= 1, "max_frame_nodes must be at least 1, got ",

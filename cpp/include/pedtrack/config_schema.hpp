@@ -307,6 +307,12 @@ void for_each_config_field(F&& f) {
               "state update of tracks sharing a cluster: the most likely joint event's measurement "
               "instead of PDA (true or false)",
               ""});
+  f(NestedField<&C::jipda, &J::duplicate_test>{},
+    FieldInfo{"jipda.duplicate_test",
+              "two confirmed tracks with the same most likely detection whose states pass the "
+              "chi-square(4) same-target test at this probability are one target: the weaker "
+              "ends (0: off)",
+              ""});
   f(NestedField<&C::detection, &DetectionConfig::score_threshold>{},
     FieldInfo{"detection.score_threshold",
               "detections scoring below this are discarded (any finite value: scores need not "

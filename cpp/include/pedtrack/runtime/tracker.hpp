@@ -92,6 +92,7 @@
 #include "pedtrack/interrupt.hpp"
 #include "pedtrack/io/checkpoint.hpp"
 #include "pedtrack/learning/clutter_map.hpp"
+#include "pedtrack/runtime/duplicates.hpp"
 #include "pedtrack/learning/detection_map.hpp"
 #include "pedtrack/learning/detector_model.hpp"
 #include "pedtrack/learning/occlusion.hpp"
@@ -115,7 +116,8 @@ class Tracker {
                   (config_.learning.score_evidence || config_.learning.learn_rates)),
         detector_(config_.learning, config_.jipda),
         map_(config_.occlusion),
-        clutter_map_(config_.learning) {}
+        clutter_map_(config_.learning),
+        duplicates_(config_.method == Method::kJipda ? config_.jipda.duplicate_test : 0.0) {}
 
   const TrackerConfig& config() const noexcept { return config_; }
   const std::vector<Track>& tracks() const noexcept { return tracks_; }
@@ -632,9 +634,10 @@ class Tracker {
       result.births.push_back(track.id);
       tracks_.push_back(std::move(track));
     }
+    duplicates_.find(tracks_, duplicate_);
     std::size_t kept = 0;
     for (std::size_t j = 0; j < tracks_.size(); ++j) {
-      if (lifecycle_.should_delete(tracks_[j])) {
+      if (duplicate_[j] || lifecycle_.should_delete(tracks_[j])) {
         result.deaths.push_back(tracks_[j].id);
       } else {
         if (kept != j) tracks_[kept] = std::move(tracks_[j]);
@@ -744,6 +747,8 @@ class Tracker {
   VectorXd detect_factors_;       ///< f_j m(c_j) of this frame (occlusion model, static map)
   DetectionMap map_;              ///< learned detection shares of image cells (static map)
   ClutterMap clutter_map_;        ///< learned clutter density factors (learning.clutter_map)
+  DuplicateTracks duplicates_;    ///< the duplicate-track rule (jipda.duplicate_test)
+  std::vector<char> duplicate_;   ///< this frame's tracks that the rule ends
   VectorXd clutter_ratios_;       ///< k_i of this frame's measurements (clutter map)
   VectorXd clutter_factors_;      ///< kappa_i of this frame's measurements (clutter map)
   VectorXd clutter_mass_;         ///< c_i of this frame's measurements (clutter map)
