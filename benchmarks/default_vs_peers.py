@@ -114,8 +114,8 @@ def label(set_name: str, tracker: str) -> str:
             return "held out (--preset mot15-frcnn: tuned on frcnn, not HOG)"
         return "--preset mot15-frcnn: tuned on these sequences' clean frcnn (in-sample footage)"
     return {"frcnn": "kinematics tuned on frcnn (in-sample)",
-            "det": "held out (nothing chosen on ACF; looked at for the re-linking rule)",
-            "hog": "held out (nothing chosen on HOG; looked at for the coasting rule)"}.get(
+            "det": "held out (nothing chosen on ACF; looked at for the re-linking and duplicate-track rules)",
+            "hog": "held out (nothing chosen on HOG; looked at for the coasting and duplicate-track rules)"}.get(
         set_name, "held-out detector on in-sample footage (frcnn kinematics)")
 
 

@@ -3,8 +3,7 @@
 The rule is ``JipdaConfig.duplicate_test`` (cpp/include/pedtrack/runtime/duplicates.hpp). Two
 confirmed tracks that took the same most likely detection this frame, and whose kinematic states
 pass the chi-square(4) same-target test at probability p, are taken as one target, and the weaker
-of the two ends. It is off in every preset. The config field's comment says why
-``TrackerConfig.image_plane()`` leaves it off: the ground-plane comparison on PETS09-S2L1 with ACF.
+of the two ends. ``TrackerConfig.image_plane()`` turns it on with the value chosen here.
 
 Values. The grid holds "off" (p = 0) and the test levels 0.5, 0.9, 0.95, 0.99 and 0.999. On MOT15
 train ``det/frcnn.txt``, each of the 11 sequences is held out in turn. The grid value with the

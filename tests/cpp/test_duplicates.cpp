@@ -143,9 +143,11 @@ TEST(Duplicates, EveryPairEndsItsWeakerTrackWhateverTheOrder) {
   }));
 }
 
-TEST(Duplicates, EveryPresetLeavesTheRuleOffAndValidationNamesTheField) {
-  for (const auto& preset : kConfigPresets)
-    EXPECT_DOUBLE_EQ(preset.make().jipda.duplicate_test, 0.0) << preset.name;
+TEST(Duplicates, TheLearnedDefaultsHaveTheRuleAndValidationNamesTheField) {
+  EXPECT_DOUBLE_EQ(TrackerConfig::image_plane().jipda.duplicate_test, 0.95);
+  EXPECT_DOUBLE_EQ(TrackerConfig::ground_plane().jipda.duplicate_test, 0.95);
+  EXPECT_DOUBLE_EQ(TrackerConfig{}.jipda.duplicate_test, 0.0);
+  EXPECT_DOUBLE_EQ(TrackerConfig::mot15_frcnn().jipda.duplicate_test, 0.0);
   TrackerConfig c = TrackerConfig::image_plane();
   c.jipda.duplicate_test = 1.0;
   try {

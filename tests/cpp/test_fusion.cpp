@@ -502,6 +502,9 @@ TEST(FusedTracker, AnAbsentCameraIsNoEvidenceAnEmptyOneIsAMiss) {
   TrackerConfig config = TrackerConfig::ground_plane();
   config.learning.learn_rates = false;
   config.learning.score_evidence = false;
+  // fixed P_D 0.99 and the paper's gate: one miss of camera b lowers the existence but keeps
+  // the track (with the default's 0.99999 gate, P_D P_G = 0.99 ends it at once)
+  config.jipda.p_gate = 0.99;
   FusedTracker one(config, cams), two(config, cams);
   const Vector2 p(0.0, 5.0);
   const RowMatrixXd ba = box_row(*person_box(cams[0].plane, p));

@@ -130,13 +130,7 @@ struct JipdaConfig {
   /// Duplicate tracks (pedtrack/runtime/duplicates.hpp): two confirmed tracks whose most likely
   /// detection this frame is the same, and whose kinematic states pass the chi-square(4)
   /// same-target test at this probability, are one target; the weaker ends. 0 turns the rule
-  /// off, as in every preset. benchmarks/loso_duplicates.py chooses 0.95 (the textbook level)
-  /// leave-one-sequence-out on MOT15 frcnn; with image_plane() it measures, HOTA / MOTA / IDF1,
-  /// frcnn held out 38.36 / 42.38 / 51.43 against 38.37 / 42.33 / 51.45 off, ACF 38.13 / 42.18 /
-  /// 52.69 against 38.07 / 41.54 / 52.01, HOG 27.89 / 30.59 / 41.39 against 27.93 / 30.29 /
-  /// 42.00. It stays off in image_plane() because of PETS09-S2L1 with ACF. There, with the rule,
-  /// the image-plane default projected to the ground reaches MOTA 83.60. That beats the ground
-  /// default: 82.35 without the rule and 83.58 with it, short by one error.
+  /// off (TrackerConfig{} and the fixed presets); 0.95 in image_plane() and ground_plane().
   double duplicate_test = 0.0;
 
   void validate() const {
@@ -539,6 +533,15 @@ struct TrackerConfig {
     // dropped after its HOG result (27.32 / 29.65 / 41.48; frcnn 38.4 / 42.9 / 51.5), so HOG is
     // not held out for this choice.
     c.report.learn_coasting = true;
+    // Two tracks on one person: the weaker ends (pedtrack/runtime/duplicates.hpp). 0.95 is the
+    // textbook level of the same-target test and what benchmarks/loso_duplicates.py chooses
+    // leave-one-sequence-out on MOT15 frcnn (9 of 11 folds). HOTA / MOTA / IDF1 against the rule
+    // off: frcnn held out 38.36 / 42.38 / 51.43 against 38.37 / 42.33 / 51.45 (in-sample);
+    // ACF 38.07 / 41.54 / 52.01 -> 38.13 / 42.18 / 52.69; HOG on MOT17-09 27.93 / 30.29 / 42.00
+    // -> 27.89 / 30.59 / 41.39. The rule's form (same detection and a 4-D test, rather than
+    // position alone or box overlap) was settled on frcnn's sequences, but ACF and HOG numbers of
+    // the earlier forms were seen while it was made, so they are looked at, not held out.
+    c.jipda.duplicate_test = 0.95;
     return c;
   }
 
@@ -562,6 +565,15 @@ struct TrackerConfig {
     // 65.3 -> 77.8; ACF det.txt (held out, run once) MOTA 80.1 -> 80.1, IDF1 74.7 -> 77.1
     // (benchmarks/results/ground_plane_pets_probes.md).
     c.occlusion.static_map = true;
+    // Two tracks on one person end the weaker, as in image_plane(), with image_plane()'s gate
+    // probability. In-sample on the four ground cells of benchmarks/ground_plane_pets.py, where
+    // the pair was checked (MOTA / IDF1 at 1 m, before -> after): PETS09-S2L1 ACF 82.35 / 78.1 ->
+    // 84.09 / 85.6, frcnn 77.86 / 67.2 -> 78.46 / 72.8; TUD-Stadtmitte ACF 33.04 / 54.1 -> 33.30 /
+    // 54.4, frcnn 37.20 / 59.3 -> 37.28 / 59.4. The rule alone left PETS09-S2L1 ACF one error
+    // short of the image-plane default projected (83.58 against 83.60); the gate alone, 0.8
+    // short. With both, any p_gate from 0.9999 to 0.999999 gives the same four cells to 0.2.
+    c.jipda.duplicate_test = 0.95;
+    c.jipda.p_gate = 0.99999;
     return c;
   }
 
