@@ -458,13 +458,12 @@ def test_every_pets_view_tracks_and_leaves_out_the_boxes_above_the_horizon(
     boxes from the gt's world trajectories, plus boxes whose foot is above the horizon. Every
     view tracks; the above-horizon boxes are counted as left out; the tracks, judged at 1 m
     against the gt of the persons in view (py-motmetrics), reach MOTA >= 70 and IDF1 >= 60
-    (measured 99.2 / 92.5 on View_001, 94.1 / 85.3 on View_004, IDF1 68.1 and 64.8 on View_005
-    and View_006). Not on View_007 and View_008 with the default V (at the false alarms,
-    GroundPlane.clutter_area: 39 and 44 m^2, the cameras 2 m up with people 3-20 m away): the
-    learned birth existence is about 0.008 and no track is ever confirmed. With V at the
-    detections' foot points (GroundPlane.clutter_area_at: 226 and 209 m^2) every view reaches
-    the same bounds (measured MOTA / IDF1 97.7 / 81.2 on View_007, 95.6 / 71.3 on View_008,
-    99.3 / 92.6 on View_001)."""
+    (measured MOTA / IDF1 99.2 / 92.5 on View_001, 92.3 / 83.9 on View_004, 93.3 / 67.9 and
+    95.5 / 65.0 on View_005 and View_006, 95.4 / 80.9 and 91.4 / 69.9 on View_007 and View_008,
+    whose default V is small: at the false alarms, GroundPlane.clutter_area, 39 and 44 m^2, the
+    cameras 2 m up with people 3-20 m away). With V at the detections' foot points
+    (GroundPlane.clutter_area_at: 226 and 209 m^2 on View_007 and View_008) every view reaches
+    the same bounds."""
     seq, above, gt = _view_detections(data, view, tmp_path)
     out = tmp_path / "res" / view
     rc = main(["track", str(seq), "--calibration", str(_calibration_path(data)), "--camera",
@@ -481,10 +480,9 @@ def test_every_pets_view_tracks_and_leaves_out_the_boxes_above_the_horizon(
         for fr, i, b, w in zip(gt["frame"], gt["id"], gt["boxes"], gt["world"]):
             f.write(f"{fr},{i},{b[0]:.3f},{b[1]:.3f},{b[2]:.3f},{b[3]:.3f},1,{w[0]:.6f},"
                     f"{w[1]:.6f},0\n")
-    if view not in ("View_007", "View_008"):  # no rows with V at the false alarms (docstring)
-        m = evaluate_ground_plane(split, out, [SEQ])[SEQ]
-        assert m["MOTA"] >= 70.0, m
-        assert m["IDF1"] >= 60.0, m
+    m = evaluate_ground_plane(split, out, [SEQ])[SEQ]
+    assert m["MOTA"] >= 70.0, m
+    assert m["IDF1"] >= 60.0, m
     # V at the detections' foot points (GroundPlane.clutter_area_at): every view, 007 and 008
     # included, tracks
     cal = _core.read_calibration(_calibration_path(data), view)
@@ -532,10 +530,11 @@ def test_the_ground_default_matches_or_beats_pixels_projected_to_the_ground(
     ground-plane default is at least as good, on MOTA and on IDF1 at 1 m, as the image-plane
     default whose foot points are projected through the same calibration
     (benchmarks/ground_plane_pets.py; PETS09-S2L1 View_001, TUD-Stadtmitte the homography
-    fitted on its gt). Measured MOTA / IDF1 ground against projected: PETS09-S2L1 ACF 82.4 / 78.1
-    against 80.8 / 72.3, frcnn 77.9 / 67.2 against 73.5 / 50.1; TUD-Stadtmitte ACF 33.0 / 54.1
-    against 28.9 / 41.1, frcnn 37.2 / 59.3 against 32.5 / 52.2 (in-sample: the foot-point noise
-    change that made TUD-Stadtmitte pass was checked on all four)."""
+    fitted on its gt). Measured MOTA / IDF1 ground against projected: PETS09-S2L1 ACF 84.1 / 85.6
+    against 83.6 / 66.9, frcnn 78.5 / 72.8 against 72.9 / 53.3; TUD-Stadtmitte ACF 33.3 / 54.4
+    against 27.9 / 42.9, frcnn 37.3 / 59.4 against 32.5 / 52.2 (in-sample: the foot-point noise
+    change that made TUD-Stadtmitte pass, and the duplicate-track rule with its gate, were checked
+    on all four)."""
     import ground_plane_pets as gpp
 
     res = gpp.run(data, seq, det, [], None)
