@@ -35,7 +35,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
